@@ -1,0 +1,21 @@
+# The paper's algorithm (Section 2.3.2, steps 1-10) exactly: one robot, TD(0) critic, the active motor
+# unit alone learns (dW^m_i = rate * delta * m_i * f), P(m_i) = softmax(2 a). The paper gives no rates.
+name: paper
+learner:
+  num_robots: 1
+  gamma: 0.9
+  critic_rate: 0.1
+  motor_rate: 0.1
+  trace_decay: 0.0
+  actor_rule: active
+  inverse_temperature: 2.0
+  final_inverse_temperature: null
+percept:
+  where_sigma: 1.0          # px
+  heading_cells: 7          # Phi: seven Gaussians with centres -45 ... 45 deg
+  heading_min_deg: -45.0
+  heading_max_deg: 45.0
+  heading_sigma_deg: 15.0   # the paper gives none; one cell spacing
+budget:
+  trials: 20000
+  env_steps: null

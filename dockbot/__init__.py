@@ -1,0 +1,1 @@
+"""dockbot: neural-vision robot docking (Weber, Wermter, Zochios), networks, world, training and robots."""

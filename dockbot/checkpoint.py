@@ -1,0 +1,80 @@
+"""Self-describing checkpoints: weights, resume state, phase and resolved config in one file.
+
+Written atomically (temporary file, then rename) so an interrupted save never leaves a torn file,
+and loaded with ``weights_only=True`` so a checkpoint cannot run code. Every problem is reported as
+one :class:`DockbotError` naming the file.
+"""
+
+from __future__ import annotations
+
+import os
+import pickle
+import tempfile
+import zipfile
+from pathlib import Path
+from typing import Any
+
+import torch
+
+from dockbot.errors import DockbotError
+
+FORMAT = "dockbot-checkpoint"
+VERSION = 1
+LAST = "last.pt"
+
+
+def save_checkpoint(path: str | Path, phase: str, config: dict, state: dict[str, Any], **extra: Any) -> Path:
+    """Write ``{format, version, phase, config, state, **extra}`` to ``path`` atomically."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    payload = {"format": FORMAT, "version": VERSION, "phase": phase, "config": config, "state": state, **extra}
+    handle, tmp_name = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(handle, "wb") as tmp:
+            torch.save(payload, tmp)
+            tmp.flush()
+            os.fsync(tmp.fileno())
+        os.replace(tmp_name, path)
+    except BaseException:
+        Path(tmp_name).unlink(missing_ok=True)
+        raise
+    return path
+
+
+def load_checkpoint(path: str | Path, phase: str) -> dict[str, Any]:
+    """Load and check a checkpoint of ``phase``; a missing, corrupt or foreign file is a DockbotError."""
+    path = Path(path)
+    if path.is_dir():
+        path = path / "checkpoints" / LAST if (path / "checkpoints").is_dir() else path / LAST
+    if not path.is_file():
+        raise DockbotError(f"checkpoint not found: {path}")
+    try:
+        payload = torch.load(path, map_location="cpu", weights_only=True)
+    except (RuntimeError, EOFError, OSError, ValueError, pickle.UnpicklingError, zipfile.BadZipFile) as error:
+        raise DockbotError(f"checkpoint {path} is corrupt or not a dockbot checkpoint ({error})") from None
+    if not isinstance(payload, dict) or payload.get("format") != FORMAT:
+        raise DockbotError(f"{path} is not a dockbot checkpoint")
+    if payload.get("version") != VERSION:
+        raise DockbotError(f"checkpoint {path} has format version {payload.get('version')}, expected {VERSION}")
+    if payload.get("phase") != phase:
+        raise DockbotError(f"checkpoint {path} is of phase {payload.get('phase')!r}, expected phase {phase!r}")
+    missing = {"config", "state"} - set(payload)
+    if missing:
+        raise DockbotError(f"checkpoint {path} lacks {sorted(missing)}")
+    payload["path"] = str(path)
+    return payload
+
+
+def newest_checkpoint(root: str | Path, phase: str) -> Path:
+    """The newest ``checkpoints/last.pt`` of a ``phase`` run under ``root`` (by modification time)."""
+    root = Path(root)
+    candidates = sorted(root.glob(f"**/checkpoints/{LAST}"), key=lambda p: p.stat().st_mtime, reverse=True)
+    for candidate in candidates:
+        try:
+            load_checkpoint(candidate, phase)
+        except DockbotError:
+            continue
+        return candidate
+    raise DockbotError(
+        f"no {phase} checkpoint found under {root.resolve()}; train one with: python train.py phase={phase}"
+    )

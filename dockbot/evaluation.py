@@ -1,0 +1,77 @@
+"""Running a motor policy in the simulated world: batched episodes from given starts.
+
+Shared by the rl phase's final evaluation, ``deploy.py robot=sim`` and the benchmarks, so every
+success rate in dockbot is computed the same way.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import torch
+
+from dockbot.perception import PerceptEncoder
+from dockbot.world.docking import OUTCOME_NAMES, DockingWorld, Outcome, WorldConfig, sample_starts
+
+# A policy maps (f, generator) to the chosen motor unit of every robot.
+Policy = Callable[[torch.Tensor, torch.Generator | None], torch.Tensor]
+
+
+@dataclass
+class Episodes:
+    """What happened in a batch of episodes; ``path`` holds every pose, ``(steps + 1, B, 3)``."""
+
+    start: torch.Tensor
+    outcome: torch.Tensor
+    steps: torch.Tensor
+    final: torch.Tensor
+    path: torch.Tensor | None
+
+    def summary(self) -> dict:
+        """The JSON-ready summary: episodes, success rate, mean steps of docked episodes, outcome counts."""
+        docked = self.outcome == Outcome.DOCKED
+        counts = {name: int((self.outcome == index).sum()) for index, name in enumerate(OUTCOME_NAMES, start=1)}
+        mean_steps = float(self.steps[docked].float().mean()) if docked.any() else math.nan
+        return {
+            "episodes": int(self.outcome.numel()),
+            "success_rate": round(float(docked.float().mean()), 4),
+            "mean_steps_docked": None if math.isnan(mean_steps) else round(mean_steps, 3),
+            "outcomes": counts,
+        }
+
+
+def fixed_starts(cfg: WorldConfig, count: int, seed: int) -> torch.Tensor:
+    """The seeded start set used for evaluation, ``(count, 3)`` columns x, y, phi."""
+    generator = torch.Generator().manual_seed(seed)
+    return torch.stack(sample_starts(cfg, count, generator), dim=1)
+
+
+def run_episodes(
+    cfg: WorldConfig,
+    encoder: PerceptEncoder,
+    policy: Policy,
+    starts: torch.Tensor,
+    generator: torch.Generator | None = None,
+    record_path: bool = False,
+) -> Episodes:
+    """Run one episode from each start (``(B, 3)``) until every robot's trial has ended."""
+    world = DockingWorld(cfg, starts.shape[0], torch.Generator().manual_seed(0))
+    world.set_poses(starts[:, 0], starts[:, 1], starts[:, 2])
+    outcome = torch.zeros(starts.shape[0], dtype=torch.int64)
+    steps = torch.zeros_like(outcome)
+    final = starts.clone().float()
+    poses = [final.clone()] if record_path else []
+    running = torch.ones_like(outcome, dtype=torch.bool)
+    while running.any():
+        action = policy(encoder.from_pose(world.x, world.y, world.phi), generator)
+        _, step_outcome = world.step(action)
+        now = torch.stack([world.x, world.y, world.phi], dim=1)
+        ended = running & (step_outcome != Outcome.RUNNING)
+        outcome[ended], steps[ended], final[ended] = step_outcome[ended], world.steps[ended], now[ended]
+        if record_path:
+            poses.append(torch.where(running[:, None], now, poses[-1]))
+        running &= ~ended
+    path = torch.stack(poses) if record_path else None
+    return Episodes(start=starts, outcome=outcome, steps=steps, final=final, path=path)

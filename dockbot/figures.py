@@ -1,0 +1,102 @@
+"""Pictures a person looks at: the weights as in Fig. 6 and top views of docking paths as in Fig. 7.
+
+Images are numpy arrays (float grey in [0, 1] for weights, uint8 BGR for top views) so the same
+picture goes to TensorBoard and to a PNG.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import cv2
+import numpy as np
+import torch
+
+from dockbot.errors import DockbotError
+from dockbot.world.docking import WorldConfig
+
+UNIT_NAMES: tuple[str, ...] = ("critic", "forward", "backward", "left", "right")
+
+
+def weight_figure(weight: torch.Tensor, shape: tuple[int, int, int], gap: int = 1) -> np.ndarray:
+    """Fig. 6: one column per unit (critic, then motors), one 24x16 field per heading cell down it.
+
+    Each unit is scaled to its own largest |weight|: zero is mid grey, positive bright, negative dark.
+    """
+    cells, rows, cols = shape
+    units = weight.detach().cpu().double().reshape(weight.shape[0], cells, rows, cols).numpy()
+    canvas = np.ones((cells * (rows + gap) + gap, units.shape[0] * (cols + gap) + gap))
+    for u, unit in enumerate(units):
+        scale = np.abs(unit).max() or 1.0
+        for k in range(cells):
+            top, left = gap + k * (rows + gap), gap + u * (cols + gap)
+            canvas[top : top + rows, left : left + cols] = 0.5 + 0.5 * unit[k] / scale
+    return canvas
+
+
+def save_grey_png(path: str | Path, image: np.ndarray, zoom: int = 4) -> Path:
+    """Save a grey [0, 1] image as an upscaled PNG (nearest neighbour, so pixels stay visible)."""
+    big = np.kron(np.clip(image, 0.0, 1.0), np.ones((zoom, zoom)))
+    return _write_png(path, (255 * big).round().astype(np.uint8))
+
+
+def _write_png(path: str | Path, image: np.ndarray) -> Path:
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    if not cv2.imwrite(str(path), image):
+        raise DockbotError(f"could not write image {path}")
+    return path
+
+
+def top_view(cfg: WorldConfig, path: np.ndarray, scale: int = 16, every: int = 2) -> np.ndarray:
+    """Fig. 7: table, orange and the robot's outline along ``path`` (``(T, 3)`` poses x, y, phi).
+
+    The table is at the top; the image's right is +y, so a left turn (phi growing) looks like one.
+    Earlier outlines are lighter; the start pose also shows its visual field (dotted in the paper).
+    """
+    path = np.asarray(path, dtype=np.float64)
+    wh, depth = cfg.shoulder_half_width, 2 * cfg.shoulder_half_width
+    reach = np.abs(path[:, 1]).max() + wh + depth
+    x_min = min(-3.0, path[0, 0] - cfg.field_height - 1)  # room for the start's visual field
+    x_max = max(path[:, 0].max() + depth + 2, cfg.field_height + 2)
+    y_half = max(reach, cfg.half_width + 2)
+    height, width = int((x_max - x_min) * scale), int(2 * y_half * scale)
+
+    def pixel(points: np.ndarray) -> np.ndarray:
+        return np.stack([(points[:, 1] + y_half) * scale, (points[:, 0] - x_min) * scale], 1).round().astype(np.int32)
+
+    image = np.full((height, width, 3), 255, np.uint8)
+    cv2.rectangle(image, (0, 0), (width, int(-x_min * scale)), (120, 160, 200), -1)
+    cv2.circle(image, tuple(pixel(np.zeros((1, 2)))[0]), int(0.8 * scale), (0, 140, 255), -1)
+    shown = list(range(0, len(path), every)) + [len(path) - 1]
+    for rank, t in enumerate(shown):
+        x, y, phi = path[t]
+        heading, left = np.array([-np.cos(phi), -np.sin(phi)]), np.array([np.sin(phi), -np.cos(phi)])
+        front = np.array([x, y])
+        body = np.stack([front + wh * left, front - wh * left, front - wh * left - depth * heading,
+                         front + wh * left - depth * heading])  # fmt: skip
+        shade = int(210 - 170 * (rank + 1) / len(shown))
+        cv2.polylines(image, [pixel(body)], True, (shade, shade, shade), 1, cv2.LINE_AA)
+        if t == shown[-1] or t == 0:
+            tip = pixel(np.stack([front - 0.5 * depth * heading, front + 0.3 * depth * heading]))
+            cv2.arrowedLine(image, tuple(tip[0]), tuple(tip[1]), (40, 40, 40), 2, cv2.LINE_AA, tipLength=0.3)
+        if t == 0:
+            corners = ((0, cfg.half_width), (0, -cfg.half_width), (cfg.field_height, -cfg.half_width),
+                       (cfg.field_height, cfg.half_width))  # fmt: skip
+            field = pixel(np.stack([front + lat * left + fwd * heading for fwd, lat in corners]))
+            for a, b in zip(field, np.roll(field, -1, axis=0), strict=True):
+                _dotted_line(image, a, b, (200, 120, 60))
+    cv2.polylines(image, [pixel(path[:, :2])], False, (60, 60, 220), 1, cv2.LINE_AA)
+    return image
+
+
+def _dotted_line(image: np.ndarray, a: np.ndarray, b: np.ndarray, colour: tuple[int, int, int]) -> None:
+    count = max(int(np.hypot(*(b - a)) / 6), 1)
+    for s in np.linspace(0, 1, count, endpoint=False):
+        p = (a + s * (b - a)).round().astype(int)
+        cv2.circle(image, (int(p[0]), int(p[1])), 1, colour, -1)
+
+
+def save_top_view(path: str | Path, cfg: WorldConfig, poses: np.ndarray) -> Path:
+    """Draw :func:`top_view` of one episode's poses and save it as a PNG."""
+    return _write_png(path, top_view(cfg, poses))

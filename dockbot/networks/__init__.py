@@ -1,0 +1,1 @@
+"""The networks: each one an nn.Module with its local learning rules beside it."""

@@ -1,0 +1,112 @@
+"""The multiplexed actor-critic of Section 2.3: one critic unit and four motor units reading f.
+
+The local learning rules are pure functions at the top of this file (each testable on a hand-made
+case); :class:`ActorCritic` holds the weights, infers without touching them, and applies a rule's
+weight change only in :meth:`ActorCritic.learn`, under ``torch.no_grad()`` with explicit rates.
+"""
+
+from __future__ import annotations
+
+import torch
+from torch import nn
+
+ACTOR_RULES: tuple[str, ...] = ("active", "advantage")
+
+
+def td_error(
+    reward: torch.Tensor, value: torch.Tensor, next_value: torch.Tensor, terminal: torch.Tensor, gamma: float
+) -> torch.Tensor:
+    """Step 8: delta = R + gamma * c' - c, with c' = 0 where the trial ended."""
+    return reward + gamma * torch.where(terminal, 0.0, next_value) - value
+
+
+def postsynaptic_factors(
+    action: torch.Tensor, probabilities: torch.Tensor, num_motors: int, actor_rule: str
+) -> torch.Tensor:
+    """The per-unit factor that gates each unit's update, ``(B, 1 + motors)``: 1 for the critic, then
+
+    - ``"active"`` (the paper's step 10): m_i, i.e. 1 for the active motor unit and 0 for the others;
+    - ``"advantage"``: m_i - P(m_i), so the other units are pushed the opposite way (still local: each
+      unit knows only its own activity and firing probability).
+    """
+    active = nn.functional.one_hot(action, num_motors).to(probabilities.dtype)
+    motor = active if actor_rule == "active" else active - probabilities
+    return torch.cat([torch.ones_like(motor[:, :1]), motor], dim=1)
+
+
+def weight_change(delta: torch.Tensor, factors: torch.Tensor, presynaptic: torch.Tensor) -> torch.Tensor:
+    """Steps 9-10 summed over robots: dW_u = sum_b delta_b * factor_bu * f_b, ``(units, N)``.
+
+    Summing (not averaging) makes B robots learning at once apply B robots' worth of the paper's rule.
+
+    ``presynaptic`` is f ``(B, N)`` for the paper's rule, or each unit's eligibility trace ``(B, units, N)``.
+    """
+    gated = delta[:, None] * factors
+    if presynaptic.dim() == 2:
+        return gated.T @ presynaptic
+    return torch.einsum("bu,bun->un", gated, presynaptic) / delta.shape[0]
+
+
+def accumulate_traces(traces: torch.Tensor, factors: torch.Tensor, f: torch.Tensor, decay: float) -> torch.Tensor:
+    """Eligibility traces e <- decay * e + factor * f, in place, ``(B, units, N)``."""
+    return traces.mul_(decay).add_(factors[:, :, None] * f[:, None, :])
+
+
+class ActorCritic(nn.Module):
+    """Critic weights W^c and motor weights W^m over the flattened perceptual state f.
+
+    Both live in one ``weight`` of shape ``(1 + motors, N)`` (row 0 the critic), so one product with f
+    gives the critic value and all motor drives. Weights start at zero; they change only in :meth:`learn`.
+    """
+
+    def __init__(self, num_features: int, num_motors: int = 4, inverse_temperature: float = 2.0) -> None:
+        """Zero weights for ``num_features`` inputs; P(m_i) = softmax(inverse_temperature * a)_i (Eq. 3)."""
+        super().__init__()
+        self.num_motors = num_motors
+        self.inverse_temperature = inverse_temperature
+        self.weight = nn.Parameter(torch.zeros(1 + num_motors, num_features), requires_grad=False)
+
+    @property
+    def critic_weight(self) -> torch.Tensor:
+        """W^c, ``(N,)``."""
+        return self.weight[0]
+
+    @property
+    def motor_weight(self) -> torch.Tensor:
+        """W^m, ``(motors, N)``."""
+        return self.weight[1:]
+
+    def forward(self, f: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """Steps 2-3: the critic value c ``(B,)`` and the motor drives a ``(B, motors)``."""
+        out = f @ self.weight.T
+        return out[:, 0], out[:, 1:]
+
+    def motor_probabilities(self, drive: torch.Tensor, inverse_temperature: float | None = None) -> torch.Tensor:
+        """Eq. 3: P(m_i = 1) = softmax(beta * a)_i; ``beta`` defaults to the module's."""
+        beta = self.inverse_temperature if inverse_temperature is None else inverse_temperature
+        return torch.softmax(beta * drive, dim=-1)
+
+    def act(
+        self,
+        f: torch.Tensor,
+        greedy: bool = False,
+        generator: torch.Generator | None = None,
+        inverse_temperature: float | None = None,
+    ) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+        """Choose one active motor unit per robot: ``(action, probabilities, critic value)``.
+
+        Greedy picks the unit with the largest drive; otherwise one is drawn from Eq. 3.
+        """
+        value, drive = self(f)
+        probabilities = self.motor_probabilities(drive, inverse_temperature)
+        if greedy:
+            action = drive.argmax(dim=-1)
+        else:
+            action = torch.multinomial(probabilities, 1, generator=generator).squeeze(1)
+        return action, probabilities, value
+
+    @torch.no_grad()
+    def learn(self, change: torch.Tensor, critic_rate: float, motor_rate: float) -> None:
+        """Apply a rule's weight change (``(1 + motors, N)``) with the critic's and the motors' rates."""
+        self.weight[0].add_(change[0], alpha=critic_rate)
+        self.weight[1:].add_(change[1:], alpha=motor_rate)

@@ -1,0 +1,104 @@
+"""Perception codes shared by training, evaluation and deployment (Eq. 2).
+
+- the where code p: a Gaussian on the 24x16 where area at the perceived target, in image layout
+  (row 0 is the far edge of the visual field, the last row the gripper tips; pixel centres at +0.5);
+- the heading code Phi: a population of Gaussian tuning curves over the robot's heading phi;
+- the perceptual state f = p (x) Phi, flattened heading-major: ``f[k * H * W + row * W + col]``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+from typing import Any
+
+import torch
+
+from dockbot.errors import DockbotError
+from dockbot.world.docking import WorldConfig, target_in_view
+
+
+@dataclass(frozen=True)
+class PerceptConfig:
+    """Widths and layout of the codes; defaults are the paper's seven heading cells over +-45 deg."""
+
+    where_sigma: float = 1.0
+    heading_cells: int = 7
+    heading_min_deg: float = -45.0
+    heading_max_deg: float = 45.0
+    heading_sigma_deg: float = 15.0
+
+    @classmethod
+    def from_mapping(cls, values: Any) -> PerceptConfig:
+        """Build from a dict or OmegaConf node; an unknown key is a :class:`DockbotError`."""
+        data = dict(values)
+        unknown = sorted(set(data) - {f.name for f in fields(cls)})
+        if unknown:
+            raise DockbotError(f"unknown percept config key(s) {unknown}")
+        config = cls(**data)
+        if config.heading_cells < 1 or config.where_sigma <= 0 or config.heading_sigma_deg <= 0:
+            raise DockbotError("percept: heading_cells must be >= 1 and both sigmas > 0")
+        return config
+
+    def heading_centres(self) -> torch.Tensor:
+        """The preferred headings of the heading cells, in radians."""
+        if self.heading_cells == 1:
+            return torch.tensor([math.radians((self.heading_min_deg + self.heading_max_deg) / 2)])
+        degrees = torch.linspace(self.heading_min_deg, self.heading_max_deg, self.heading_cells, dtype=torch.float64)
+        return torch.deg2rad(degrees).float()
+
+
+def where_code(fwd: torch.Tensor, lat: torch.Tensor, width: int, height: int, sigma: float) -> torch.Tensor:
+    """A unit-peak Gaussian on the ``height x width`` where area at column ``lat + width/2``, ``fwd`` rows up.
+
+    Returns shape ``(B, height, width)``.
+    """
+    cols = torch.arange(width, dtype=fwd.dtype, device=fwd.device) + 0.5
+    rows = torch.arange(height, dtype=fwd.dtype, device=fwd.device) + 0.5
+    col_profile = torch.exp(-((cols - (lat[:, None] + width / 2)) ** 2) / (2 * sigma**2))
+    row_profile = torch.exp(-((rows - (height - fwd[:, None])) ** 2) / (2 * sigma**2))
+    return row_profile[:, :, None] * col_profile[:, None, :]
+
+
+def heading_code(phi: torch.Tensor, centres: torch.Tensor, sigma_deg: float) -> torch.Tensor:
+    """Heading cells' activities ``(B, K)``: unit-peak Gaussians of phi around their centres."""
+    sigma = math.radians(sigma_deg)
+    return torch.exp(-((phi[:, None] - centres.to(phi.device)) ** 2) / (2 * sigma**2))
+
+
+def perceptual_state(where: torch.Tensor, heading: torch.Tensor) -> torch.Tensor:
+    """Eq. 2, f_ijk = p_ij * Phi_k, flattened to ``(B, K * H * W)``."""
+    return (heading[:, :, None, None] * where[:, None, :, :]).flatten(1)
+
+
+class PerceptEncoder:
+    """Turns poses (the simulator's shortcut) or where codes (the eye) into the perceptual state f."""
+
+    def __init__(self, world: WorldConfig, percept: PerceptConfig) -> None:
+        """Keep the field size from ``world`` and the code widths from ``percept``."""
+        self.world, self.percept = world, percept
+        self.centres = percept.heading_centres()
+
+    @property
+    def shape(self) -> tuple[int, int, int]:
+        """``(heading cells, rows, columns)`` of f before flattening."""
+        return self.percept.heading_cells, self.world.field_height, self.world.field_width
+
+    @property
+    def size(self) -> int:
+        """Length of the flattened f."""
+        cells, rows, cols = self.shape
+        return cells * rows * cols
+
+    def where_from_pose(self, x: torch.Tensor, y: torch.Tensor, phi: torch.Tensor) -> torch.Tensor:
+        """The where code p a perfect eye would report at these poses, ``(B, H, W)``."""
+        fwd, lat = target_in_view(x, y, phi)
+        return where_code(fwd, lat, self.world.field_width, self.world.field_height, self.percept.where_sigma)
+
+    def from_where(self, where: torch.Tensor, phi: torch.Tensor) -> torch.Tensor:
+        """f from a where code (e.g. the eye's) and the odometry heading."""
+        return perceptual_state(where, heading_code(phi, self.centres, self.percept.heading_sigma_deg))
+
+    def from_pose(self, x: torch.Tensor, y: torch.Tensor, phi: torch.Tensor) -> torch.Tensor:
+        """f at these poses with the paper's shortcut (a Gaussian placed directly on the where area)."""
+        return self.from_where(self.where_from_pose(x, y, phi), phi)

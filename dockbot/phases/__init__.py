@@ -1,0 +1,1 @@
+"""One training program a phase: vision, where, rl."""

@@ -1,0 +1,240 @@
+"""Phase rl (Section 2.3): train the critic and motor units in the simulated world, then evaluate.
+
+``train_rl(cfg, run_dir)`` is the whole program behind ``python train.py phase=rl``: it builds the
+world, the perceptual code and the learner from the config, steps the learner to its budget with a
+progress bar, logs to TensorBoard, writes periodic and ``last`` checkpoints that carry the resolved
+config, and ends with a greedy evaluation on a fixed seeded set of starts.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+from collections import Counter
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import torch
+from omegaconf import DictConfig, OmegaConf
+from torch.utils.tensorboard import SummaryWriter
+from tqdm import tqdm
+
+from dockbot.checkpoint import LAST, load_checkpoint, save_checkpoint
+from dockbot.errors import DockbotError
+from dockbot.evaluation import Episodes, fixed_starts, run_episodes
+from dockbot.figures import save_grey_png, save_top_view, weight_figure
+from dockbot.networks.actor_critic import ActorCritic
+from dockbot.perception import PerceptConfig, PerceptEncoder
+from dockbot.phases.rl_learner import ActorCriticLearner, LearnerConfig
+from dockbot.world.docking import OUTCOME_NAMES, Outcome, WorldConfig
+
+PHASE = "rl"
+
+
+@dataclass(frozen=True)
+class Budget:
+    """When training stops: after ``env_steps`` robot moves or ``trials`` finished trials (first reached)."""
+
+    env_steps: int | None = None
+    trials: int | None = None
+
+    @classmethod
+    def from_mapping(cls, values: Any) -> Budget:
+        """Build from ``rl.budget``; at least one limit must be set."""
+        budget = cls(**dict(values))
+        if budget.env_steps is None and budget.trials is None:
+            raise DockbotError("rl.budget needs env_steps or trials (or both)")
+        return budget
+
+    def progress(self, env_steps: int, trials: int) -> float:
+        """The share of the budget used so far, in [0, 1]."""
+        shares = [done / limit for done, limit in ((env_steps, self.env_steps), (trials, self.trials)) if limit]
+        return min(max(shares), 1.0)
+
+
+@dataclass
+class RLModel:
+    """What deployment needs from an rl checkpoint: the world, the perceptual code and the network."""
+
+    world: WorldConfig
+    encoder: PerceptEncoder
+    network: ActorCritic
+    config: dict
+
+
+def build_configs(cfg: DictConfig | dict) -> tuple[WorldConfig, PerceptConfig, LearnerConfig, Budget]:
+    """The typed configs of a resolved rl config (``world``, ``rl.percept``, ``rl.learner``, ``rl.budget``)."""
+    cfg = OmegaConf.create(cfg) if isinstance(cfg, dict) else cfg
+    return (
+        WorldConfig.from_mapping(cfg.world),
+        PerceptConfig.from_mapping(cfg.rl.percept),
+        LearnerConfig.from_mapping(cfg.rl.learner),
+        Budget.from_mapping(cfg.rl.budget),
+    )
+
+
+def load_rl_model(path: str | Path) -> RLModel:
+    """Rebuild the trained networks from an rl checkpoint and its config alone."""
+    payload = load_checkpoint(path, PHASE)
+    world, percept, learner, _ = build_configs(payload["config"])
+    encoder = PerceptEncoder(world, percept)
+    network = ActorCritic(encoder.size, inverse_temperature=learner.inverse_temperature)
+    try:
+        network.load_state_dict(payload["state"]["learner"]["network"])
+    except (KeyError, RuntimeError) as error:
+        raise DockbotError(f"checkpoint {payload['path']} does not match its config: {error}") from None
+    return RLModel(world=world, encoder=encoder, network=network, config=payload["config"])
+
+
+def greedy_policy(network: ActorCritic):
+    """A policy for :func:`dockbot.evaluation.run_episodes` that picks the largest motor drive."""
+    return lambda f, generator: network.act(f, greedy=True)[0]
+
+
+def sampled_policy(network: ActorCritic):
+    """A policy that draws the motor unit from Eq. 3 with the network's inverse temperature."""
+    return lambda f, generator: network.act(f, generator=generator)[0]
+
+
+class _Window:
+    """Trials that ended since the last log line: outcome counts, lengths and mean |delta|."""
+
+    def __init__(self) -> None:
+        self.outcomes: Counter[int] = Counter()
+        self.length_sum = 0
+        self.delta_sum, self.steps = 0.0, 0
+
+    def add(self, outcome: torch.Tensor, length: torch.Tensor, abs_delta: float) -> None:
+        self.outcomes.update(outcome.tolist())
+        self.length_sum += int(length.sum())
+        self.delta_sum, self.steps = self.delta_sum + abs_delta, self.steps + 1
+
+    @property
+    def trials(self) -> int:
+        return sum(self.outcomes.values())
+
+    def success_rate(self) -> float:
+        return self.outcomes[int(Outcome.DOCKED)] / self.trials if self.trials else math.nan
+
+    def write(self, writer: SummaryWriter, env_steps: int) -> None:
+        if self.trials:
+            writer.add_scalar("rl/success_rate", self.success_rate(), env_steps)
+            writer.add_scalar("rl/trial_length", self.length_sum / self.trials, env_steps)
+            for index, name in enumerate(OUTCOME_NAMES, start=1):
+                writer.add_scalar(f"rl/outcomes/{name}", self.outcomes[index], env_steps)
+        writer.add_scalar("rl/abs_delta", self.delta_sum / max(self.steps, 1), env_steps)
+
+
+def evaluate(
+    world: WorldConfig, encoder: PerceptEncoder, network: ActorCritic, episodes: int, seed: int, greedy: bool = True
+) -> Episodes:
+    """Run the network on the fixed seeded set of ``episodes`` starts (greedy or sampled with ``seed``)."""
+    starts = fixed_starts(world, episodes, seed)
+    policy = greedy_policy(network) if greedy else sampled_policy(network)
+    return run_episodes(world, encoder, policy, starts, torch.Generator().manual_seed(seed), record_path=True)
+
+
+def train_rl(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
+    """Train phase rl into ``run_dir`` (resuming from ``cfg.resume`` if set); return the eval summary."""
+    run_dir = Path(run_dir)
+    start_counters = {"env_steps": 0, "trials": 0, "updates": 0}
+    resume_state = None
+    if cfg.get("resume"):
+        payload = load_checkpoint(cfg.resume, PHASE)
+        resume_state, start_counters = payload["state"]["learner"], payload["state"]["counters"]
+        cfg = OmegaConf.create({**payload["config"], "resume": str(cfg.resume)})
+        print(f"resuming from {payload['path']} at {start_counters['env_steps']} env steps, with its config")
+    world, percept, learner_cfg, budget = build_configs(cfg)
+    config = OmegaConf.to_container(cfg, resolve=True)
+    learner = ActorCriticLearner(world, percept, learner_cfg, seed=int(cfg.seed))
+    if resume_state is not None:
+        learner.load_state_dict(resume_state)
+    phase = cfg.phase
+    checkpoints = run_dir / "checkpoints"
+    counters = dict(start_counters)
+
+    def checkpoint(name: str) -> None:
+        state = {"learner": learner.state_dict(), "counters": dict(counters)}
+        save_checkpoint(checkpoints / name, PHASE, config, state)
+
+    writer = SummaryWriter(str(run_dir / "tensorboard"))
+    window, started = _Window(), time.perf_counter()
+    next_log = counters["env_steps"] + phase.log_every_env_steps
+    next_checkpoint = counters["env_steps"] + phase.checkpoint_every_env_steps
+    next_figure = counters["env_steps"] + phase.figure_every_env_steps
+    total = budget.env_steps if budget.env_steps else budget.trials
+    bar = tqdm(total=total, initial=counters["env_steps" if budget.env_steps else "trials"], desc="rl",
+               unit="step" if budget.env_steps else "trial", dynamic_ncols=True, mininterval=0.5)  # fmt: skip
+    try:
+        while budget.progress(counters["env_steps"], counters["trials"]) < 1.0:
+            report = learner.step(budget.progress(counters["env_steps"], counters["trials"]))
+            counters["env_steps"] += learner_cfg.num_robots
+            counters["trials"] += int(report.outcome.numel())
+            counters["updates"] += 1
+            window.add(report.outcome, report.length, report.abs_delta)
+            bar.update(learner_cfg.num_robots if budget.env_steps else int(report.outcome.numel()))
+            if counters["env_steps"] >= next_log:
+                window.write(writer, counters["env_steps"])
+                bar.set_postfix(success=f"{window.success_rate():.2f}", trials=counters["trials"], refresh=False)
+                window, next_log = _Window(), next_log + phase.log_every_env_steps
+            if counters["env_steps"] >= next_figure:
+                _log_weights(writer, learner, counters["env_steps"])
+                next_figure += phase.figure_every_env_steps
+            if counters["env_steps"] >= next_checkpoint:
+                checkpoint(f"step_{counters['env_steps']:010d}.pt")
+                checkpoint(LAST)
+                next_checkpoint += phase.checkpoint_every_env_steps
+        bar.close()
+        train_seconds = time.perf_counter() - started
+        checkpoint(LAST)
+        _log_weights(writer, learner, counters["env_steps"])
+        save_grey_png(run_dir / "weights.png", weight_figure(learner.network.weight, learner.encoder.shape))
+        episodes = evaluate(world, learner.encoder, learner.network, phase.eval.episodes, phase.eval.seed)
+        summary = {**episodes.summary(), "train_seconds": round(train_seconds, 2), **counters,
+                   "env_steps_per_second": round((counters["env_steps"] - start_counters["env_steps"])
+                                                 / max(train_seconds, 1e-9), 1)}  # fmt: skip
+        for i in range(min(phase.eval.top_views, episodes.outcome.numel())):
+            save_top_view(run_dir / f"top_view_{i}.png", world, episodes.path[: episodes.steps[i] + 1, i].numpy())
+        _log_summary(writer, config, summary)
+        (run_dir / "eval.json").write_text(json.dumps(summary, indent=2) + "\n")
+    finally:
+        bar.close()
+        writer.close()
+    print(f"rl: trained {counters['env_steps']} env steps ({counters['trials']} trials) in {train_seconds:.1f} s")
+    print("eval:", json.dumps(summary))
+    return summary
+
+
+def _log_weights(writer: SummaryWriter, learner: ActorCriticLearner, env_steps: int) -> None:
+    image = weight_figure(learner.network.weight, learner.encoder.shape)
+    writer.add_image("rl/weights", torch.from_numpy(image).float()[None], env_steps)
+
+
+def _log_summary(writer: SummaryWriter, config: dict, summary: dict[str, Any]) -> None:
+    for key in ("success_rate", "mean_steps_docked"):
+        if summary[key] is not None:
+            writer.add_scalar(f"eval/{key}", summary[key], summary["env_steps"])
+    for name, count in summary["outcomes"].items():
+        writer.add_scalar(f"eval/outcomes/{name}", count, summary["env_steps"])
+    hparams = {
+        key: value
+        for key, value in _flatten({"rl": config["rl"], "seed": config["seed"]}).items()
+        if isinstance(value, int | float | str | bool)
+    }
+    metrics = {
+        "eval/success_rate": summary["success_rate"],
+        "eval/mean_steps_docked": summary["mean_steps_docked"] or 0.0,
+    }
+    writer.add_hparams(hparams, metrics, run_name=".")
+
+
+def _flatten(tree: dict, prefix: str = "") -> dict[str, Any]:
+    flat: dict[str, Any] = {}
+    for key, value in tree.items():
+        if isinstance(value, dict):
+            flat.update(_flatten(value, f"{prefix}{key}."))
+        else:
+            flat[f"{prefix}{key}"] = value
+    return flat

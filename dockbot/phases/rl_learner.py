@@ -1,0 +1,133 @@
+"""The TD actor-critic learner of Section 2.3.2, batched over robots that learn at once.
+
+One :meth:`ActorCriticLearner.step` is steps 1-10 of the paper for every robot: perceive f, choose a
+motor unit, move, perceive f', compute delta and apply the local rules. With one robot, no traces
+(``trace_decay = 0``), the ``"active"`` actor rule and a fixed inverse temperature it is the paper's
+algorithm exactly; the other settings are dockbot's extensions, all local rules on the same f.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, fields
+from typing import Any
+
+import torch
+
+from dockbot.errors import DockbotError
+from dockbot.networks.actor_critic import (
+    ACTOR_RULES,
+    ActorCritic,
+    accumulate_traces,
+    postsynaptic_factors,
+    td_error,
+    weight_change,
+)
+from dockbot.perception import PerceptConfig, PerceptEncoder
+from dockbot.world.docking import DockingWorld, Outcome, WorldConfig
+
+
+@dataclass(frozen=True)
+class LearnerConfig:
+    """The algorithm's settings (one ``conf/rl/*.yaml`` preset, less its budget and percept)."""
+
+    num_robots: int = 1
+    gamma: float = 0.9
+    critic_rate: float = 0.1
+    motor_rate: float = 0.1
+    trace_decay: float = 0.0
+    actor_rule: str = "active"
+    inverse_temperature: float = 2.0
+    final_inverse_temperature: float | None = None
+
+    @classmethod
+    def from_mapping(cls, values: Any) -> LearnerConfig:
+        """Build from a dict or OmegaConf node, checking keys and ranges (a :class:`DockbotError`)."""
+        data = dict(values)
+        unknown = sorted(set(data) - {f.name for f in fields(cls)})
+        if unknown:
+            raise DockbotError(f"unknown rl learner key(s) {unknown}")
+        config = cls(**data)
+        if config.actor_rule not in ACTOR_RULES:
+            raise DockbotError(f"rl.actor_rule must be one of {ACTOR_RULES}, got {config.actor_rule!r}")
+        if not 0.0 <= config.trace_decay <= 1.0 or not 0.0 <= config.gamma <= 1.0:
+            raise DockbotError("rl.gamma and rl.trace_decay must lie in [0, 1]")
+        return config
+
+
+@dataclass
+class StepReport:
+    """What one learner step produced, for logging: outcomes and lengths of the trials that ended."""
+
+    outcome: torch.Tensor
+    length: torch.Tensor
+    abs_delta: float
+
+
+class ActorCriticLearner:
+    """Robots, their eligibility traces, the network and the random stream, stepped together."""
+
+    def __init__(
+        self, world: WorldConfig, percept: PerceptConfig, learner: LearnerConfig, seed: int
+    ) -> None:
+        """Zero weights and fresh random starts drawn from ``seed``."""
+        self.world_cfg, self.cfg = world, learner
+        self.encoder = PerceptEncoder(world, percept)
+        self.network = ActorCritic(self.encoder.size, inverse_temperature=learner.inverse_temperature)
+        self.generator = torch.Generator().manual_seed(seed)
+        self.world = DockingWorld(world, learner.num_robots, self.generator)
+        self.traces = (
+            torch.zeros(learner.num_robots, 5, self.encoder.size) if learner.trace_decay > 0 else None
+        )
+        self.f = self.encoder.from_pose(self.world.x, self.world.y, self.world.phi)
+
+    def inverse_temperature(self, progress: float) -> float:
+        """beta of Eq. 3 at ``progress`` in [0, 1] of the budget: fixed, or linear to its final value."""
+        final = self.cfg.final_inverse_temperature
+        if final is None:
+            return self.cfg.inverse_temperature
+        return self.cfg.inverse_temperature + (final - self.cfg.inverse_temperature) * min(progress, 1.0)
+
+    def step(self, progress: float = 0.0) -> StepReport:
+        """Steps 1-10 for every robot; finished trials restart at once from fresh random starts."""
+        action, probabilities, value = self.network.act(
+            self.f, generator=self.generator, inverse_temperature=self.inverse_temperature(progress)
+        )
+        reward, outcome = self.world.step(action)
+        ended = outcome != Outcome.RUNNING
+        f_next = self.encoder.from_pose(self.world.x, self.world.y, self.world.phi)
+        next_value, _ = self.network(f_next)
+        # A timeout ends the trial but is no terminal state of the task: bootstrap through it.
+        terminal = ended & (outcome != Outcome.TIMEOUT)
+        delta = td_error(reward, value, next_value, terminal, self.cfg.gamma)
+        factors = postsynaptic_factors(action, probabilities, self.network.num_motors, self.cfg.actor_rule)
+        if self.traces is None:
+            change = weight_change(delta, factors, self.f)
+        else:
+            accumulate_traces(self.traces, factors, self.f, self.cfg.gamma * self.cfg.trace_decay)
+            change = weight_change(delta, factors, self.traces)
+            self.traces[ended] = 0.0
+        self.network.learn(change, self.cfg.critic_rate, self.cfg.motor_rate)
+        lengths = self.world.steps[ended].clone()
+        if ended.any():
+            self.world.restart(ended)
+            f_next[ended] = self.encoder.from_pose(self.world.x[ended], self.world.y[ended], self.world.phi[ended])
+        self.f = f_next
+        return StepReport(outcome=outcome[ended], length=lengths, abs_delta=float(delta.abs().mean()))
+
+    def state_dict(self) -> dict[str, Any]:
+        """Everything needed to continue bit-for-bit: weights, robots, traces and the random stream."""
+        return {
+            "network": self.network.state_dict(),
+            "world": self.world.state_dict(),
+            "traces": self.traces,
+            "generator": self.generator.get_state(),
+            "learner": asdict(self.cfg),
+        }
+
+    def load_state_dict(self, state: dict[str, Any]) -> None:
+        """Restore what :meth:`state_dict` returned (same configs assumed)."""
+        self.network.load_state_dict(state["network"])
+        self.world.load_state_dict(state["world"])
+        self.traces = None if state["traces"] is None else state["traces"].clone()
+        self.generator.set_state(state["generator"])
+        self.f = self.encoder.from_pose(self.world.x, self.world.y, self.world.phi)

@@ -1,0 +1,99 @@
+"""``deploy.py robot=sim``: a trained rl checkpoint drives simulated robots from seeded or given starts."""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+from pathlib import Path
+from typing import Any
+
+import torch
+from omegaconf import DictConfig
+
+from dockbot.checkpoint import newest_checkpoint
+from dockbot.errors import DockbotError
+from dockbot.evaluation import Episodes, fixed_starts, run_episodes
+from dockbot.figures import save_top_view
+from dockbot.phases.rl import greedy_policy, load_rl_model, sampled_policy
+from dockbot.world.docking import OUTCOME_NAMES, Outcome, WorldConfig, classify
+
+START_COLUMNS = ("x", "y", "phi")
+
+
+def read_starts(path: str | Path, world: WorldConfig) -> torch.Tensor:
+    """Start poses from a CSV with columns x, y, phi (radians; extra columns ignored), ``(B, 3)``.
+
+    Every start must be a pose where a trial can begin: target in view, not hitting, not docked.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise DockbotError(f"starts file not found: {path}")
+    with path.open(newline="") as handle:
+        reader = csv.DictReader(handle)
+        missing = [c for c in START_COLUMNS if c not in (reader.fieldnames or [])]
+        if missing:
+            raise DockbotError(f"starts file {path} lacks column(s) {missing}; it needs x,y,phi")
+        rows = []
+        for line, row in enumerate(reader, start=2):
+            try:
+                rows.append([float(row[c]) for c in START_COLUMNS])
+            except (TypeError, ValueError):
+                raise DockbotError(f"starts file {path}, line {line}: x, y, phi must be numbers, got {row}") from None
+            if not all(math.isfinite(v) for v in rows[-1]):
+                raise DockbotError(f"starts file {path}, line {line}: x, y, phi must be finite")
+    if not rows:
+        raise DockbotError(f"starts file {path} has no rows")
+    starts = torch.tensor(rows, dtype=torch.float32)
+    outcome = classify(world, starts[:, 0], starts[:, 1], starts[:, 2])
+    for index in torch.nonzero(outcome != Outcome.RUNNING).flatten().tolist():
+        x, y, phi = rows[index]
+        why = {Outcome.DOCKED: "is already docked", Outcome.HIT: "hits the table",
+               Outcome.LOST: "has the target outside the visual field"}[Outcome(int(outcome[index]))]  # fmt: skip
+        raise DockbotError(f"starts file {path}, line {index + 2}: start x={x}, y={y}, phi={phi} {why}")
+    return starts
+
+
+def write_episodes(run_dir: Path, episodes: Episodes) -> None:
+    """``episodes.csv`` (one row an episode) and ``paths/episode_NNNN.csv`` (one row a pose)."""
+    with (run_dir / "episodes.csv").open("w", newline="") as handle:
+        out = csv.writer(handle)
+        out.writerow(["episode", "x", "y", "phi", "outcome", "steps", "final_x", "final_y", "final_phi"])
+        for i in range(episodes.outcome.numel()):
+            out.writerow([i, *_round(episodes.start[i]), OUTCOME_NAMES[int(episodes.outcome[i]) - 1],
+                          int(episodes.steps[i]), *_round(episodes.final[i])])  # fmt: skip
+    paths = run_dir / "paths"
+    paths.mkdir(exist_ok=True)
+    for i in range(episodes.outcome.numel()):
+        with (paths / f"episode_{i:04d}.csv").open("w", newline="") as handle:
+            out = csv.writer(handle)
+            out.writerow(["step", "x", "y", "phi"])
+            for step in range(int(episodes.steps[i]) + 1):
+                out.writerow([step, *_round(episodes.path[step, i])])
+
+
+def _round(pose: torch.Tensor) -> list[float]:
+    return [round(float(v), 6) for v in pose]
+
+
+def deploy_sim(cfg: DictConfig, run_dir: Path) -> dict[str, Any]:
+    """Load the checkpoint, run the episodes, write CSVs and top views; print the summary JSON last."""
+    path = cfg.checkpoint or newest_checkpoint(cfg.get("runs_root", "outputs"), "rl")
+    model = load_rl_model(path)
+    if cfg.starts:
+        starts = read_starts(cfg.starts, model.world)
+    else:
+        if int(cfg.episodes) < 1:
+            raise DockbotError(f"episodes must be at least 1, got {cfg.episodes}")
+        starts = fixed_starts(model.world, int(cfg.episodes), int(cfg.seed))
+    policy = greedy_policy(model.network) if cfg.greedy else sampled_policy(model.network)
+    generator = torch.Generator().manual_seed(int(cfg.seed))
+    episodes = run_episodes(model.world, model.encoder, policy, starts, generator, record_path=True)
+    write_episodes(run_dir, episodes)
+    for i in range(min(int(cfg.top_views), starts.shape[0])):
+        save_top_view(run_dir / f"top_view_{i}.png", model.world, episodes.path[: episodes.steps[i] + 1, i].numpy())
+    summary = episodes.summary()
+    (run_dir / "summary.json").write_text(json.dumps({**summary, "checkpoint": str(path)}, indent=2) + "\n")
+    print(f"checkpoint: {path}")
+    print(json.dumps(summary))
+    return summary

@@ -1,0 +1,69 @@
+"""The task functions behind the entry points: ``train.py`` and ``deploy.py`` only compose a config.
+
+Each one sets up the job (threads, run folder), turns a :class:`DockbotError` into one clear message
+and exit status 2, and returns the job's metric so a Hydra sweeper can optimise it.
+"""
+
+from __future__ import annotations
+
+import sys
+from collections.abc import Callable
+from functools import wraps
+from pathlib import Path
+from typing import Any, TypeVar
+
+import torch
+from hydra.core.hydra_config import HydraConfig
+from omegaconf import DictConfig
+
+from dockbot.errors import DockbotError
+
+T = TypeVar("T")
+
+
+def clear_errors(task: Callable[[DictConfig], T]) -> Callable[[DictConfig], T]:
+    """Report a :class:`DockbotError` as ``error: <message>`` on stderr and exit 2, without a traceback."""
+
+    @wraps(task)
+    def wrapper(cfg: DictConfig) -> T:
+        try:
+            return task(cfg)
+        except DockbotError as error:
+            print(f"error: {error}", file=sys.stderr)
+            raise SystemExit(2) from None
+
+    return wrapper
+
+
+def run_dir() -> Path:
+    """The Hydra output folder of the running job (everything the job writes goes there)."""
+    return Path(HydraConfig.get().runtime.output_dir)
+
+
+def set_threads(cfg: DictConfig) -> None:
+    """Apply ``torch_threads`` so parallel sweep jobs do not oversubscribe the cores."""
+    if cfg.get("torch_threads"):
+        torch.set_num_threads(int(cfg.torch_threads))
+
+
+@clear_errors
+def train(cfg: DictConfig) -> float:
+    """``python train.py``: run the selected phase; return its evaluation success rate."""
+    set_threads(cfg)
+    if cfg.phase.name == "rl":
+        from dockbot.phases.rl import train_rl
+
+        summary: dict[str, Any] = train_rl(cfg, run_dir())
+        return float(summary["success_rate"])
+    raise DockbotError(f"phase {cfg.phase.name!r} is not available; choose phase=rl")
+
+
+@clear_errors
+def deploy(cfg: DictConfig) -> float:
+    """``python deploy.py``: run a trained network on the configured robot; return its success rate."""
+    set_threads(cfg)
+    if cfg.robot.name == "sim":
+        from dockbot.robots.sim import deploy_sim
+
+        return float(deploy_sim(cfg, run_dir())["success_rate"])
+    raise DockbotError(f"robot {cfg.robot.name!r} is not available; choose robot=sim")

@@ -1,0 +1,1 @@
+"""The world: kinematics, outcomes and start poses (it knows no network)."""

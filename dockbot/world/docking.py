@@ -1,0 +1,193 @@
+"""The simulated docking world of Section 2.3.1, batched over robots as torch tensors.
+
+Units are pixels of the 24x16 visual field. The orange sits at the origin on the table edge, the table
+is the half-plane x < 0, and a robot's front-middle is at (x, y) with heading phi (phi = 0 faces the
+table perpendicularly). Motor unit 0 drives forward, 1 backward, 2 turns "left" (phi grows), 3 "right".
+
+Conventions (kept from the paper's equations): the target is seen at ``fwd`` rows above the lower edge
+of the visual field (the gripper tips) and ``lat`` columns off its centre line; with phi growing on a
+left turn, ``lat > 0`` is the robot's left side, and the where area's column is ``lat + width / 2``.
+
+The world knows no network: it moves robots, says how each move ended and draws start poses.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+from enum import IntEnum
+from typing import Any
+
+import torch
+
+from dockbot.errors import DockbotError
+
+
+class Outcome(IntEnum):
+    """How a move ended. ``RUNNING`` means the trial goes on."""
+
+    RUNNING = 0
+    DOCKED = 1
+    HIT = 2
+    LOST = 3
+    TIMEOUT = 4
+
+
+OUTCOME_NAMES: tuple[str, ...] = ("docked", "hit", "lost", "timeout")
+ACTION_NAMES: tuple[str, ...] = ("forward", "backward", "left", "right")
+
+
+@dataclass(frozen=True)
+class WorldConfig:
+    """Every number of the world; defaults are the paper's (``conf/world/paper.yaml``)."""
+
+    field_width: int = 24
+    field_height: int = 16
+    speed: float = 0.9
+    turn_rate: float = 0.1
+    dt: float = 1.0
+    shoulder_half_width: float = 4.0
+    dock_max_abs_phi_deg: float = 0.5
+    dock_max_fwd: float = 1.5
+    dock_max_abs_lat: float = 1.0
+    reward_docked: float = 1.0
+    reward_hit: float = -0.3
+    reward_lost: float = -0.3
+    max_steps: int = 300
+    start_phi_min_deg: float = 0.0
+    start_phi_max_deg: float = 0.0
+
+    @classmethod
+    def from_mapping(cls, values: Any) -> WorldConfig:
+        """Build from a dict or OmegaConf node; an unknown key is a :class:`DockbotError`."""
+        data = dict(values)
+        known = {f.name for f in fields(cls)}
+        unknown = sorted(set(data) - known)
+        if unknown:
+            raise DockbotError(f"unknown world config key(s) {unknown}; known keys: {sorted(known)}")
+        config = cls(**data)
+        if config.start_phi_min_deg > config.start_phi_max_deg:
+            raise DockbotError("world.start_phi_min_deg must not exceed world.start_phi_max_deg")
+        return config
+
+    @property
+    def half_width(self) -> float:
+        """Half the visual field's width: the largest |lat| still in view."""
+        return self.field_width / 2.0
+
+
+def target_in_view(x: torch.Tensor, y: torch.Tensor, phi: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+    """Where the robot sees the target: ``(fwd, lat)`` in pixels of its visual field."""
+    cos_phi, sin_phi = torch.cos(phi), torch.sin(phi)
+    return x * cos_phi + y * sin_phi, y * cos_phi - x * sin_phi
+
+
+def classify(cfg: WorldConfig, x: torch.Tensor, y: torch.Tensor, phi: torch.Tensor) -> torch.Tensor:
+    """The outcome of being at a pose, checked in the paper's order: docked, hit, lost (int64)."""
+    fwd, lat = target_in_view(x, y, phi)
+    docked = (phi.abs() < math.radians(cfg.dock_max_abs_phi_deg)) & (fwd < cfg.dock_max_fwd)
+    docked &= lat.abs() < cfg.dock_max_abs_lat
+    hit = (x < torch.sin(phi).abs() * cfg.shoulder_half_width) | (x < 0)
+    lost = (fwd < 0) | (fwd >= cfg.field_height) | (lat.abs() >= cfg.half_width)
+    outcome = torch.full_like(x, int(Outcome.RUNNING), dtype=torch.int64)
+    outcome = torch.where(lost, int(Outcome.LOST), outcome)
+    outcome = torch.where(hit, int(Outcome.HIT), outcome)
+    return torch.where(docked, int(Outcome.DOCKED), outcome)
+
+
+def move(
+    cfg: WorldConfig, x: torch.Tensor, y: torch.Tensor, phi: torch.Tensor, action: torch.Tensor
+) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+    """Eq. 1: the pose after each robot's motor unit ``action`` (0 fwd, 1 back, 2 left, 3 right)."""
+    speed = torch.where(action == 0, cfg.speed, torch.where(action == 1, -cfg.speed, 0.0)).to(x.dtype)
+    turn = torch.where(action == 2, cfg.turn_rate, torch.where(action == 3, -cfg.turn_rate, 0.0))
+    x_next = x - speed * cfg.dt * torch.cos(phi)
+    y_next = y - speed * cfg.dt * torch.sin(phi)
+    return x_next, y_next, phi + turn.to(phi.dtype) * cfg.dt
+
+
+def reward_of(cfg: WorldConfig, outcome: torch.Tensor) -> torch.Tensor:
+    """The reward signal R for each outcome (0 while running and on timeout)."""
+    table = torch.tensor(
+        [0.0, cfg.reward_docked, cfg.reward_hit, cfg.reward_lost, 0.0], dtype=torch.float32, device=outcome.device
+    )
+    return table[outcome]
+
+
+def sample_starts(
+    cfg: WorldConfig, count: int, generator: torch.Generator, device: torch.device | str = "cpu"
+) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+    """Uniform start poses where the target is in view and no outcome holds (rejection sampling).
+
+    x and y are drawn from the box that bounds the visual field at the drawn heading, so every valid
+    pose has the same density whatever the heading range.
+    """
+    reach = math.hypot(cfg.field_height, cfg.half_width)
+    xs, ys, phis, have = [], [], [], 0
+    while have < count:
+        batch = max(2 * (count - have), 64)
+        u = torch.rand(3, batch, generator=generator, device=device)
+        phi_lo, phi_hi = math.radians(cfg.start_phi_min_deg), math.radians(cfg.start_phi_max_deg)
+        phi = phi_lo + (phi_hi - phi_lo) * u[0]
+        if phi_lo == phi_hi == 0.0:  # the paper's starts: the field is the box itself
+            x, y = cfg.field_height * u[1], cfg.half_width * (2 * u[2] - 1)
+        else:
+            x, y = reach * u[1], reach * (2 * u[2] - 1)
+        ok = classify(cfg, x, y, phi) == Outcome.RUNNING
+        xs.append(x[ok]), ys.append(y[ok]), phis.append(phi[ok])
+        have += int(ok.sum())
+    return torch.cat(xs)[:count], torch.cat(ys)[:count], torch.cat(phis)[:count]
+
+
+class DockingWorld:
+    """B robots, each in its own trial; finished trials restart from fresh random starts on request.
+
+    Attributes ``x``, ``y``, ``phi`` (float32) and ``steps`` (int64) are the state, one entry a robot.
+    """
+
+    def __init__(
+        self, cfg: WorldConfig, num_robots: int, generator: torch.Generator, device: torch.device | str = "cpu"
+    ) -> None:
+        """Create ``num_robots`` robots at random starts drawn with ``generator``."""
+        if num_robots < 1:
+            raise DockbotError(f"num_robots must be at least 1, got {num_robots}")
+        self.cfg, self.generator, self.device = cfg, generator, torch.device(device)
+        self.x, self.y, self.phi = sample_starts(cfg, num_robots, generator, self.device)
+        self.steps = torch.zeros(num_robots, dtype=torch.int64, device=self.device)
+
+    @property
+    def num_robots(self) -> int:
+        """How many robots the world simulates."""
+        return self.x.shape[0]
+
+    def set_poses(self, x: torch.Tensor, y: torch.Tensor, phi: torch.Tensor) -> None:
+        """Place the robots at given poses (e.g. a fixed evaluation set) and restart their step counts."""
+        self.x, self.y, self.phi = (t.to(self.device, torch.float32).clone() for t in (x, y, phi))
+        self.steps = torch.zeros_like(self.x, dtype=torch.int64)
+
+    def step(self, action: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """Move every robot by its motor unit; return ``(reward, outcome)`` with timeouts marked."""
+        self.x, self.y, self.phi = move(self.cfg, self.x, self.y, self.phi, action)
+        self.steps += 1
+        outcome = classify(self.cfg, self.x, self.y, self.phi)
+        timeout = (outcome == Outcome.RUNNING) & (self.steps >= self.cfg.max_steps)
+        outcome = torch.where(timeout, int(Outcome.TIMEOUT), outcome)
+        return reward_of(self.cfg, outcome), outcome
+
+    def restart(self, mask: torch.Tensor) -> None:
+        """Draw fresh random starts for the robots where ``mask`` is true."""
+        count = int(mask.sum())
+        if count == 0:
+            return
+        x, y, phi = sample_starts(self.cfg, count, self.generator, self.device)
+        self.x[mask], self.y[mask], self.phi[mask] = x, y, phi
+        self.steps[mask] = 0
+
+    def state_dict(self) -> dict[str, torch.Tensor]:
+        """The robots' poses and step counts, for checkpoints."""
+        return {"x": self.x, "y": self.y, "phi": self.phi, "steps": self.steps}
+
+    def load_state_dict(self, state: dict[str, torch.Tensor]) -> None:
+        """Restore what :meth:`state_dict` returned."""
+        self.x, self.y, self.phi = (state[k].to(self.device).clone() for k in ("x", "y", "phi"))
+        self.steps = state["steps"].to(self.device).clone()

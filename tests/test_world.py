@@ -1,0 +1,91 @@
+import math
+
+import pytest
+import torch
+
+from dockbot.errors import DockbotError
+from dockbot.world.docking import DockingWorld, Outcome, WorldConfig, classify, move, sample_starts, target_in_view
+
+CFG = WorldConfig()
+
+
+def t(*values: float) -> torch.Tensor:
+    return torch.tensor(values, dtype=torch.float32)
+
+
+def test_eq1_kinematics_by_hand():
+    phi = math.radians(30)
+    x, y, p = move(CFG, t(10.0, 10.0, 10.0, 10.0), t(2.0, 2.0, 2.0, 2.0), t(phi, phi, phi, phi), torch.arange(4))
+    expected_x = [10 - 0.9 * math.cos(phi), 10 + 0.9 * math.cos(phi), 10.0, 10.0]
+    expected_y = [2 - 0.9 * math.sin(phi), 2 + 0.9 * math.sin(phi), 2.0, 2.0]
+    assert x.tolist() == pytest.approx(expected_x, abs=1e-6)
+    assert y.tolist() == pytest.approx(expected_y, abs=1e-6)
+    assert p.tolist() == pytest.approx([phi, phi, phi + 0.1, phi - 0.1], abs=1e-6)
+
+
+def test_perceived_target_matches_angle_and_distance():
+    x, y, phi = t(8.0), t(3.0), t(0.2)
+    fwd, lat = target_in_view(x, y, phi)
+    theta, d = math.atan2(3, 8) - 0.2, math.hypot(8, 3)
+    assert float(fwd) == pytest.approx(d * math.cos(theta), abs=1e-5)
+    assert float(lat) == pytest.approx(d * math.sin(theta), abs=1e-5)
+
+
+@pytest.mark.parametrize(
+    ("x", "y", "phi_deg", "outcome"),
+    [
+        (1.4, 0.9, 0.0, Outcome.DOCKED),
+        (1.4, 0.9, 0.49, Outcome.DOCKED),
+        (1.4, 0.9, 0.6, Outcome.RUNNING),  # heading off by more than 0.5 deg
+        (1.6, 0.0, 0.0, Outcome.RUNNING),  # not close enough
+        (1.4, 1.1, 0.0, Outcome.RUNNING),  # too far to the side
+        (-0.5, 0.0, 0.0, Outcome.DOCKED),  # docked is checked before hit
+        (-0.1, 5.0, 0.0, Outcome.HIT),  # front beyond the table edge
+        (1.0, 5.0, 20.0, Outcome.HIT),  # shoulders: 1 < sin(20 deg) * 4 = 1.37
+        (1.5, 5.0, 20.0, Outcome.RUNNING),  # 1.5 > 1.37
+        (1.5, 5.0, -20.0, Outcome.LOST),  # no shoulder hit, but fwd = 1.5 cos 20 - 5 sin 20 < 0
+        (1.0, 5.0, -20.0, Outcome.HIT),  # target lost too, but hit is checked before lost
+        (5.0, 11.99, 0.0, Outcome.RUNNING),
+        (5.0, 12.0, 0.0, Outcome.LOST),  # |lat| >= 12: on the border
+        (5.0, -12.0, 0.0, Outcome.LOST),
+        (15.99, 0.0, 0.0, Outcome.RUNNING),
+        (16.0, 0.0, 0.0, Outcome.LOST),  # fwd >= 16
+        (5.0, -5.0, 60.0, Outcome.LOST),  # fwd = 5 cos 60 - 5 sin 60 < 0, and 5 > 4 sin 60
+    ],
+)
+def test_outcomes_by_hand(x, y, phi_deg, outcome):
+    assert int(classify(CFG, t(x), t(y), t(math.radians(phi_deg)))) == outcome
+
+
+def test_step_rewards_and_timeout():
+    world = DockingWorld(WorldConfig(max_steps=3), 3, torch.Generator().manual_seed(0))
+    world.set_poses(t(2.0, 0.5, 8.0), t(0.0, 5.0, 0.0), t(0.0, 0.0, 0.0))
+    reward, outcome = world.step(torch.tensor([0, 0, 2]))
+    assert outcome.tolist() == [Outcome.DOCKED, Outcome.HIT, Outcome.RUNNING]
+    assert reward.tolist() == pytest.approx([1.0, -0.3, 0.0])
+    world.step(torch.tensor([0, 0, 3]))
+    _, outcome = world.step(torch.tensor([0, 0, 2]))
+    assert int(outcome[2]) == Outcome.TIMEOUT
+
+
+def test_starts_are_valid_uniform_and_seeded():
+    starts = torch.stack(sample_starts(CFG, 4000, torch.Generator().manual_seed(3)), 1)
+    again = torch.stack(sample_starts(CFG, 4000, torch.Generator().manual_seed(3)), 1)
+    assert torch.equal(starts, again)
+    assert (classify(CFG, *starts.T) == Outcome.RUNNING).all()
+    assert (starts[:, 2] == 0).all()
+    assert starts[:, 0].min() >= 0 and starts[:, 0].max() < 16 and starts[:, 1].abs().max() < 12
+    assert float(starts[:, 1].mean()) == pytest.approx(0.0, abs=0.4)
+    assert float(starts[:, 0].mean()) == pytest.approx(8.0, abs=0.4)
+
+
+def test_starts_with_heading_range_are_valid():
+    cfg = WorldConfig(start_phi_min_deg=-30, start_phi_max_deg=30)
+    starts = torch.stack(sample_starts(cfg, 500, torch.Generator().manual_seed(1)), 1)
+    assert (classify(cfg, *starts.T) == Outcome.RUNNING).all()
+    assert starts[:, 2].abs().max() <= math.radians(30) + 1e-6
+
+
+def test_unknown_world_key_is_a_clear_error():
+    with pytest.raises(DockbotError, match="speeed"):
+        WorldConfig.from_mapping({"speeed": 1.0})
