@@ -8,9 +8,7 @@ one :class:`DockbotError` naming the file.
 from __future__ import annotations
 
 import os
-import pickle
 import tempfile
-import zipfile
 from pathlib import Path
 from typing import Any
 
@@ -50,7 +48,7 @@ def load_checkpoint(path: str | Path, phase: str) -> dict[str, Any]:
         raise DockbotError(f"checkpoint not found: {path}")
     try:
         payload = torch.load(path, map_location="cpu", weights_only=True)
-    except (RuntimeError, EOFError, OSError, ValueError, pickle.UnpicklingError, zipfile.BadZipFile) as error:
+    except Exception as error:  # the unpickler raises many kinds on a torn or foreign file; all mean unusable
         raise DockbotError(f"checkpoint {path} is corrupt or not a dockbot checkpoint ({error})") from None
     if not isinstance(payload, dict) or payload.get("format") != FORMAT:
         raise DockbotError(f"{path} is not a dockbot checkpoint")

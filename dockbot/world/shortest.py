@@ -296,7 +296,6 @@ def shortest_paths(
     result: list[list[int] | None] = [None] * starts.shape[0]
     for lo in range(0, starts.shape[0], chunk):
         block = starts[lo : lo + chunk]
-        packer = _Packer(cfg, max_depth, block.shape[0])
         zero = torch.zeros(block.shape[0], dtype=torch.int64)
         bound = lower_bound(cfg, block[:, 0], block[:, 1], zero)
         todo = torch.nonzero(bound <= max_depth).flatten()
@@ -316,7 +315,6 @@ def shortest_paths(
             again = torch.tensor([p is None for p in paths]) & ~overflowed & (next_bound <= max_depth)
             bound[todo[again]] = next_bound[again]
             todo = todo[again]
-        del packer
     return result
 
 

@@ -1,0 +1,43 @@
+import pytest
+import torch
+
+from dockbot.networks.actor_critic import ActorCritic, postsynaptic_factors, td_error, weight_change
+
+
+def test_one_paper_td_update_equals_the_formula():
+    net = ActorCritic(num_features=3)
+    with torch.no_grad():
+        net.weight.copy_(torch.tensor([[0.5, 0.0, 0.0], [0.1, 0.2, 0.3], [0.0, 0.0, 0.0], [0.3, 0.1, 0.0], [0, 0, 0]]))
+    f, f_next = torch.tensor([[1.0, 0.5, 0.0]]), torch.tensor([[0.0, 1.0, 1.0]])
+    value, drive = net(f)
+    next_value, _ = net(f_next)
+    assert float(value) == pytest.approx(0.5) and float(next_value) == pytest.approx(0.0)
+    assert drive.tolist()[0] == pytest.approx([0.2, 0.0, 0.35, 0.0])
+    probabilities = net.motor_probabilities(drive)
+    assert probabilities.tolist()[0] == pytest.approx(torch.softmax(2 * drive, -1).tolist()[0])
+    reward = torch.tensor([0.0])
+    delta = td_error(reward, value, next_value, torch.tensor([False]), gamma=0.9)
+    assert float(delta) == pytest.approx(0.0 + 0.9 * 0.0 - 0.5)
+    action = torch.tensor([2])  # the "left" unit is the active one
+    before = net.weight.clone()
+    net.learn(weight_change(delta, postsynaptic_factors(action, probabilities, 4, "active"), f), 0.2, 0.3)
+    expected = before.clone()
+    expected[0] += 0.2 * -0.5 * f[0]  # step 9: dw^c = rate * delta * f
+    expected[1 + 2] += 0.3 * -0.5 * f[0]  # step 10: only the active motor unit changes
+    assert torch.allclose(net.weight, expected)
+
+
+def test_terminal_step_does_not_bootstrap():
+    delta = td_error(torch.tensor([1.0, 0.0]), torch.tensor([0.2, 0.2]), torch.tensor([5.0, 5.0]),
+                     torch.tensor([True, False]), gamma=0.9)  # fmt: skip
+    assert delta.tolist() == pytest.approx([0.8, 4.3])
+
+
+def test_inference_does_not_change_weights():
+    net = ActorCritic(num_features=6)
+    with torch.no_grad():
+        net.weight.normal_()
+    before = net.weight.clone()
+    f = torch.rand(4, 6)
+    net(f), net.act(f, generator=torch.Generator().manual_seed(0)), net.act(f, greedy=True)
+    assert torch.equal(before, net.weight) and not net.weight.requires_grad

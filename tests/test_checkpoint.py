@@ -1,0 +1,52 @@
+import pytest
+import torch
+
+from dockbot.checkpoint import load_checkpoint, newest_checkpoint, save_checkpoint
+from dockbot.errors import DockbotError
+
+
+def test_roundtrip_and_atomic_write(tmp_path):
+    path = save_checkpoint(tmp_path / "c" / "last.pt", "rl", {"seed": 1}, {"w": torch.arange(3)})
+    assert sorted(p.name for p in path.parent.iterdir()) == ["last.pt"]  # no temporary file left behind
+    payload = load_checkpoint(path, "rl")
+    assert payload["config"] == {"seed": 1} and torch.equal(payload["state"]["w"], torch.arange(3))
+
+
+def test_missing_checkpoint(tmp_path):
+    with pytest.raises(DockbotError, match="checkpoint not found"):
+        load_checkpoint(tmp_path / "nope.pt", "rl")
+
+
+def test_corrupt_checkpoint(tmp_path):
+    path = tmp_path / "bad.pt"
+    path.write_bytes(b"this is not a checkpoint")
+    with pytest.raises(DockbotError, match="corrupt"):
+        load_checkpoint(path, "rl")
+
+
+def test_truncated_checkpoint(tmp_path):
+    path = save_checkpoint(tmp_path / "last.pt", "rl", {}, {"w": torch.zeros(1000)})
+    path.write_bytes(path.read_bytes()[:500])
+    with pytest.raises(DockbotError, match="corrupt"):
+        load_checkpoint(path, "rl")
+
+
+def test_foreign_and_other_phase_checkpoints(tmp_path):
+    torch.save({"weights": torch.zeros(2)}, tmp_path / "foreign.pt")
+    with pytest.raises(DockbotError, match="not a dockbot checkpoint"):
+        load_checkpoint(tmp_path / "foreign.pt", "rl")
+    save_checkpoint(tmp_path / "vision.pt", "vision", {}, {})
+    with pytest.raises(DockbotError, match="phase 'vision', expected phase 'rl'"):
+        load_checkpoint(tmp_path / "vision.pt", "rl")
+
+
+def test_newest_checkpoint_skips_other_phases(tmp_path):
+    import os
+
+    older = save_checkpoint(tmp_path / "a" / "checkpoints" / "last.pt", "rl", {}, {})
+    newer = save_checkpoint(tmp_path / "b" / "checkpoints" / "last.pt", "vision", {}, {})
+    os.utime(older, (1, 1))
+    assert newer.stat().st_mtime > older.stat().st_mtime
+    assert newest_checkpoint(tmp_path, "rl") == older
+    with pytest.raises(DockbotError, match="no where checkpoint"):
+        newest_checkpoint(tmp_path, "where")

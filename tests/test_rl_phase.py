@@ -1,0 +1,68 @@
+import json
+
+import pytest
+import torch
+from conftest import compose_train
+from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+from dockbot.checkpoint import load_checkpoint
+from dockbot.errors import DockbotError
+from dockbot.evaluation import fixed_starts
+from dockbot.phases.rl import load_rl_model, train_rl
+
+
+def test_short_run_writes_everything(tiny_run):
+    summary = json.loads((tiny_run / "eval.json").read_text())
+    assert summary["episodes"] == 20 and sum(summary["outcomes"].values()) == 20
+    assert summary["env_steps"] >= 4000
+    names = {p.name for p in (tiny_run / "checkpoints").iterdir()}
+    assert {"last.pt", "step_0000002000.pt", "step_0000004000.pt"} <= names
+    assert (tiny_run / "weights.png").is_file() and (tiny_run / "top_view_0.png").is_file()
+    events = EventAccumulator(str(tiny_run / "tensorboard"))
+    events.Reload()
+    scalars = set(events.Tags()["scalars"])
+    assert {"rl/success_rate", "rl/trial_length", "rl/abs_delta", "rl/outcomes/docked", "eval/success_rate"} <= scalars
+    assert "rl/weights" in events.Tags()["images"]
+
+
+def test_checkpoint_carries_config_and_rebuilds_identical_actions(tiny_run):
+    payload = load_checkpoint(tiny_run / "checkpoints" / "last.pt", "rl")
+    assert payload["config"]["rl"]["learner"]["num_robots"] == 8
+    model = load_rl_model(tiny_run)
+    assert model.network.weight.abs().sum() > 0  # it learnt something
+    starts = fixed_starts(model.world, 50, 7)
+    f = model.encoder.from_pose(starts[:, 0], starts[:, 1], starts[:, 2])
+    again = load_rl_model(tiny_run / "checkpoints" / "last.pt")
+    assert torch.equal(model.network.act(f, greedy=True)[0], again.network.act(f, greedy=True)[0])
+    g1, g2 = torch.Generator().manual_seed(3), torch.Generator().manual_seed(3)
+    assert torch.equal(model.network.act(f, generator=g1)[0], again.network.act(f, generator=g2)[0])
+
+
+def test_resume_equals_uninterrupted_run(tiny_run, tmp_path):
+    middle = tiny_run / "checkpoints" / "step_0000002000.pt"
+    train_rl(compose_train(f"resume={middle}"), tmp_path)
+    resumed = load_checkpoint(tmp_path / "checkpoints" / "last.pt", "rl")["state"]["learner"]
+    straight = load_checkpoint(tiny_run / "checkpoints" / "last.pt", "rl")["state"]["learner"]
+    assert torch.equal(resumed["network"]["weight"], straight["network"]["weight"])
+    assert torch.equal(resumed["world"]["x"], straight["world"]["x"])
+
+
+def test_same_seed_same_weights(tmp_path):
+    overrides = ["rl.budget.env_steps=800", "phase.eval.episodes=5"]
+    train_rl(compose_train(*overrides), tmp_path / "a")
+    train_rl(compose_train(*overrides), tmp_path / "b")
+    a = load_checkpoint(tmp_path / "a" / "checkpoints" / "last.pt", "rl")["state"]["learner"]["network"]["weight"]
+    b = load_checkpoint(tmp_path / "b" / "checkpoints" / "last.pt", "rl")["state"]["learner"]["network"]["weight"]
+    assert torch.equal(a, b)
+
+
+def test_paper_preset_composes_to_the_paper_algorithm():
+    cfg = compose_train("rl=paper")
+    learner = cfg.rl.learner
+    assert (learner.actor_rule, learner.trace_decay, learner.inverse_temperature, learner.gamma) == ("active", 0, 2, 0.9)
+    assert cfg.rl.percept.heading_cells == 7
+
+
+def test_bad_learner_key_is_a_clear_error(tmp_path):
+    with pytest.raises(DockbotError, match="rl.actor_rule"):
+        train_rl(compose_train("rl.learner.actor_rule=backprop"), tmp_path)
