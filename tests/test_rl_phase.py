@@ -59,7 +59,12 @@ def test_same_seed_same_weights(tmp_path):
 def test_paper_preset_composes_to_the_paper_algorithm():
     cfg = compose_train("rl=paper")
     learner = cfg.rl.learner
-    assert (learner.actor_rule, learner.trace_decay, learner.inverse_temperature, learner.gamma) == ("active", 0, 2, 0.9)
+    assert (learner.actor_rule, learner.trace_decay, learner.inverse_temperature, learner.gamma) == (
+        "active",
+        0,
+        2,
+        0.9,
+    )
     assert cfg.rl.percept.heading_cells == 7
 
 
