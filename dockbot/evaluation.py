@@ -48,6 +48,7 @@ def fixed_starts(cfg: WorldConfig, count: int, seed: int) -> torch.Tensor:
     return torch.stack(sample_starts(cfg, count, generator), dim=1)
 
 
+@torch.inference_mode()
 def run_episodes(
     cfg: WorldConfig,
     encoder: PerceptEncoder,

@@ -95,9 +95,13 @@ class PerceptEncoder:
         fwd, lat = target_in_view(x, y, phi)
         return where_code(fwd, lat, self.world.field_width, self.world.field_height, self.percept.where_sigma)
 
+    def heading(self, phi: torch.Tensor) -> torch.Tensor:
+        """The heading code Phi of these headings, ``(B, K)``."""
+        return heading_code(phi, self.centres, self.percept.heading_sigma_deg)
+
     def from_where(self, where: torch.Tensor, phi: torch.Tensor) -> torch.Tensor:
         """f from a where code (e.g. the eye's) and the odometry heading."""
-        return perceptual_state(where, heading_code(phi, self.centres, self.percept.heading_sigma_deg))
+        return perceptual_state(where, self.heading(phi))
 
     def from_pose(self, x: torch.Tensor, y: torch.Tensor, phi: torch.Tensor) -> torch.Tensor:
         """f at these poses with the paper's shortcut (a Gaussian placed directly on the where area)."""

@@ -23,7 +23,9 @@ def td_error(
 def postsynaptic_factors(
     action: torch.Tensor, probabilities: torch.Tensor, num_motors: int, actor_rule: str
 ) -> torch.Tensor:
-    """The per-unit factor that gates each unit's update, ``(B, 1 + motors)``: 1 for the critic, then
+    """The per-unit factor that gates each unit's update, ``(B, 1 + motors)``.
+
+    It is 1 for the critic; for the motor units it depends on the actor rule:
 
     - ``"active"`` (the paper's step 10): m_i, i.e. 1 for the active motor unit and 0 for the others;
     - ``"advantage"``: m_i - P(m_i), so the other units are pushed the opposite way (still local: each
@@ -44,7 +46,20 @@ def weight_change(delta: torch.Tensor, factors: torch.Tensor, presynaptic: torch
     gated = delta[:, None] * factors
     if presynaptic.dim() == 2:
         return gated.T @ presynaptic
-    return torch.einsum("bu,bun->un", gated, presynaptic) / delta.shape[0]
+    # Summed like the trace-free rule, so trace_decay -> 0 recovers it at the same rates.
+    return torch.einsum("bu,bun->un", gated, presynaptic)
+
+
+def factored_weight_change(
+    delta: torch.Tensor, factors: torch.Tensor, where: torch.Tensor, heading: torch.Tensor
+) -> torch.Tensor:
+    """:func:`weight_change` for f = p (x) Phi given as its factors ``(B, H, W)`` and ``(B, K)``.
+
+    dW_{u,k,j} = sum_b delta_b * factor_bu * Phi_bk * p_bj: the same local rule, summed in another order.
+    """
+    gated = (delta[:, None] * factors)[:, :, None] * heading[:, None, :]  # (B, units, K)
+    change = gated.flatten(1).T @ where.flatten(1)  # (units * K, H * W)
+    return change.view(factors.shape[1], -1)
 
 
 def accumulate_traces(traces: torch.Tensor, factors: torch.Tensor, f: torch.Tensor, decay: float) -> torch.Tensor:
@@ -98,12 +113,34 @@ class ActorCritic(nn.Module):
         Greedy picks the unit with the largest drive; otherwise one is drawn from Eq. 3.
         """
         value, drive = self(f)
+        action, probabilities = self.choose(drive, greedy, generator, inverse_temperature)
+        return action, probabilities, value
+
+    def choose(
+        self,
+        drive: torch.Tensor,
+        greedy: bool = False,
+        generator: torch.Generator | None = None,
+        inverse_temperature: float | None = None,
+    ) -> tuple[torch.Tensor, torch.Tensor]:
+        """Step 3 from given drives: ``(action, probabilities)``, greedy or drawn from Eq. 3."""
         probabilities = self.motor_probabilities(drive, inverse_temperature)
         if greedy:
-            action = drive.argmax(dim=-1)
-        else:
-            action = torch.multinomial(probabilities, 1, generator=generator).squeeze(1)
-        return action, probabilities, value
+            return drive.argmax(dim=-1), probabilities
+        return torch.multinomial(probabilities, 1, generator=generator).squeeze(1), probabilities
+
+    def factored_forward(self, where: torch.Tensor, heading: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """:meth:`forward` for f = p (x) Phi given as its factors ``(B, H, W)`` and ``(B, K)``.
+
+        The same sums in another order: each unit first reads p through its K heading layers, then
+        weighs the layers by Phi, so the ``(B, K * H * W)`` product f is never built (K-fold less memory
+        traffic, which is what limits many robots on a CPU).
+        """
+        cells = heading.shape[1]
+        layers = self.weight.view(-1, where[0].numel())  # (units * K, H * W), f is heading-major
+        read = (where.flatten(1) @ layers.T).view(where.shape[0], -1, cells)
+        out = (read * heading[:, None, :]).sum(-1)
+        return out[:, 0], out[:, 1:]
 
     @torch.no_grad()
     def learn(self, change: torch.Tensor, critic_rate: float, motor_rate: float) -> None:

@@ -18,11 +18,12 @@ from dockbot.networks.actor_critic import (
     ACTOR_RULES,
     ActorCritic,
     accumulate_traces,
+    factored_weight_change,
     postsynaptic_factors,
     td_error,
     weight_change,
 )
-from dockbot.perception import PerceptConfig, PerceptEncoder
+from dockbot.perception import PerceptConfig, PerceptEncoder, perceptual_state
 from dockbot.world.docking import DockingWorld, Outcome, WorldConfig
 
 
@@ -64,21 +65,42 @@ class StepReport:
 
 
 class ActorCriticLearner:
-    """Robots, their eligibility traces, the network and the random stream, stepped together."""
+    """Robots, their eligibility traces, the network and the random stream, stepped together.
 
-    def __init__(
-        self, world: WorldConfig, percept: PerceptConfig, learner: LearnerConfig, seed: int
-    ) -> None:
+    The robots' percept is kept as the factors of f = p (x) Phi, ``(where (B, H, W), heading (B, K))``:
+    the network reads and learns from the factors directly (the same sums in another order, see
+    :meth:`ActorCritic.factored_forward`), which saves building the K-fold larger f at every step.
+    Eligibility traces need f itself, so with traces the percept is ``(f,)``.
+    """
+
+    def __init__(self, world: WorldConfig, percept: PerceptConfig, learner: LearnerConfig, seed: int) -> None:
         """Zero weights and fresh random starts drawn from ``seed``."""
         self.world_cfg, self.cfg = world, learner
+        # The Gaussian codes' far tails are subnormal floats, which slow every product with f about
+        # eightfold on x86; flushing them to zero changes nothing above 1e-38. (Process-wide setting.)
+        torch.set_flush_denormal(True)
         self.encoder = PerceptEncoder(world, percept)
         self.network = ActorCritic(self.encoder.size, inverse_temperature=learner.inverse_temperature)
         self.generator = torch.Generator().manual_seed(seed)
         self.world = DockingWorld(world, learner.num_robots, self.generator)
-        self.traces = (
-            torch.zeros(learner.num_robots, 5, self.encoder.size) if learner.trace_decay > 0 else None
-        )
-        self.f = self.encoder.from_pose(self.world.x, self.world.y, self.world.phi)
+        units = 1 + self.network.num_motors
+        self.traces = torch.zeros(learner.num_robots, units, self.encoder.size) if learner.trace_decay > 0 else None
+        self.percept = self._perceive(self.world.x, self.world.y, self.world.phi)
+
+    @property
+    def f(self) -> torch.Tensor:
+        """The robots' current perceptual state f, ``(B, N)``."""
+        return self.percept[0] if self.traces is not None else perceptual_state(*self.percept)
+
+    def _perceive(self, x: torch.Tensor, y: torch.Tensor, phi: torch.Tensor) -> tuple[torch.Tensor, ...]:
+        """Step 1 at these poses: ``(f,)`` with traces, else the factors ``(where, heading)``."""
+        where = self.encoder.where_from_pose(x, y, phi)
+        heading = self.encoder.heading(phi)
+        return (perceptual_state(where, heading),) if self.traces is not None else (where, heading)
+
+    def _read(self, percept: tuple[torch.Tensor, ...]) -> tuple[torch.Tensor, torch.Tensor]:
+        """Steps 2-3: critic value and motor drives from a percept of either form."""
+        return self.network(percept[0]) if len(percept) == 1 else self.network.factored_forward(*percept)
 
     def inverse_temperature(self, progress: float) -> float:
         """beta of Eq. 3 at ``progress`` in [0, 1] of the budget: fixed, or linear to its final value."""
@@ -87,31 +109,36 @@ class ActorCriticLearner:
             return self.cfg.inverse_temperature
         return self.cfg.inverse_temperature + (final - self.cfg.inverse_temperature) * min(progress, 1.0)
 
+    @torch.inference_mode()  # no autograd bookkeeping: about a fifth of a one-robot step's overhead
     def step(self, progress: float = 0.0) -> StepReport:
         """Steps 1-10 for every robot; finished trials restart at once from fresh random starts."""
-        action, probabilities, value = self.network.act(
-            self.f, generator=self.generator, inverse_temperature=self.inverse_temperature(progress)
+        network, cfg = self.network, self.cfg
+        value, drive = self._read(self.percept)
+        action, probabilities = network.choose(
+            drive, generator=self.generator, inverse_temperature=self.inverse_temperature(progress)
         )
         reward, outcome = self.world.step(action)
         ended = outcome != Outcome.RUNNING
-        f_next = self.encoder.from_pose(self.world.x, self.world.y, self.world.phi)
-        next_value, _ = self.network(f_next)
+        percept_next = self._perceive(self.world.x, self.world.y, self.world.phi)
+        next_value, _ = self._read(percept_next)
         # A timeout ends the trial but is no terminal state of the task: bootstrap through it.
         terminal = ended & (outcome != Outcome.TIMEOUT)
-        delta = td_error(reward, value, next_value, terminal, self.cfg.gamma)
-        factors = postsynaptic_factors(action, probabilities, self.network.num_motors, self.cfg.actor_rule)
-        if self.traces is None:
-            change = weight_change(delta, factors, self.f)
-        else:
-            accumulate_traces(self.traces, factors, self.f, self.cfg.gamma * self.cfg.trace_decay)
+        delta = td_error(reward, value, next_value, terminal, cfg.gamma)
+        factors = postsynaptic_factors(action, probabilities, network.num_motors, cfg.actor_rule)
+        if self.traces is not None:
+            accumulate_traces(self.traces, factors, self.percept[0], cfg.gamma * cfg.trace_decay)
             change = weight_change(delta, factors, self.traces)
             self.traces[ended] = 0.0
-        self.network.learn(change, self.cfg.critic_rate, self.cfg.motor_rate)
+        else:
+            change = factored_weight_change(delta, factors, *self.percept)
+        network.learn(change, cfg.critic_rate, cfg.motor_rate)
         lengths = self.world.steps[ended].clone()
         if ended.any():
             self.world.restart(ended)
-            f_next[ended] = self.encoder.from_pose(self.world.x[ended], self.world.y[ended], self.world.phi[ended])
-        self.f = f_next
+            restarted = self._perceive(self.world.x[ended], self.world.y[ended], self.world.phi[ended])
+            for code, fresh in zip(percept_next, restarted, strict=True):
+                code[ended] = fresh
+        self.percept = percept_next
         return StepReport(outcome=outcome[ended], length=lengths, abs_delta=float(delta.abs().mean()))
 
     def state_dict(self) -> dict[str, Any]:
@@ -130,4 +157,4 @@ class ActorCriticLearner:
         self.world.load_state_dict(state["world"])
         self.traces = None if state["traces"] is None else state["traces"].clone()
         self.generator.set_state(state["generator"])
-        self.f = self.encoder.from_pose(self.world.x, self.world.y, self.world.phi)
+        self.percept = self._perceive(self.world.x, self.world.y, self.world.phi)

@@ -11,8 +11,13 @@ world's own float32 torch :func:`~dockbot.world.docking.move` and judges them wi
 accepts. Poses are deduplicated by (heading index, position rounded to :data:`POSITION_TOLERANCE`
 pixels): headings are exact multiples of the turn rate and positions are sums of moves, so two
 paths to "the same" pose differ only by float rounding (about 1e-6 px). A state is pruned when
-``depth + lower_bound > bound``; the lower bound (:func:`lower_bound`) is admissible, so the first
-layer that docks is the optimum as long as the bound is at least the optimum. The bound starts at the
+``depth + lower_bound > bound``; the lower bound is admissible, so the first layer that docks is the
+optimum as long as the bound is at least the optimum. The lower bound is a table (:class:`HeuristicTable`,
+built once a world config, ~10-20 s) of exact shortest distances in a coarsened world whose states
+are (heading index, ``cell`` x ``cell`` px square): a square may step to every square its points can
+reach and is barred only if all of its points hit or lose the target, so its distances never exceed
+the real ones, yet they see the table and the field of view, which the simple geometric bound
+(:func:`lower_bound`, used with ``cell=None``) does not. The bound starts at the
 start's lower bound and, IDA*-style, rises to the least pruned ``depth + lower_bound`` until a path
 is found, which never overshoots the optimum. Every path found is replayed through
 :class:`~dockbot.world.docking.DockingWorld` (float32, exactly as an evaluation steps robots) before
@@ -32,7 +37,9 @@ import json
 import math
 import sys
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
+from functools import lru_cache
 
 import torch
 
@@ -51,7 +58,10 @@ _BOUND_SLACK_PX = 1e-2
 _BOUND_SLACK_RAD = 1e-4
 
 DEFAULT_MAX_FRONTIER = 1_000_000
-DEFAULT_CHUNK = 128
+DEFAULT_CHUNK = 1000
+# 0.05 px squares: a coarser table (0.1) builds 4x faster but is looser (a square may gain up to one
+# square a move), which costs more in the search than it saves on 1000 starts.
+DEFAULT_CELL = 0.05
 _NO_BOUND = torch.iinfo(torch.int64).max
 
 
@@ -64,6 +74,7 @@ class SearchStats:
     largest_layer: int = 0
     overflowed: int = 0
     replay_failures: int = 0
+    table_s: float = 0.0
 
 
 def _dock_heading_index(cfg: WorldConfig) -> int:
@@ -119,6 +130,110 @@ def lower_bound(cfg: WorldConfig, x: torch.Tensor, y: torch.Tensor, k: torch.Ten
     return best.clamp(min=1).to(torch.int64)
 
 
+@dataclass(frozen=True)
+class HeuristicTable:
+    """Admissible steps-to-dock of a coarsened world, ``distance[k + kmax, ix - ix0, iy - iy0]`` (int16).
+
+    Square ``(ix, iy)`` holds the poses with ``ix * cell <= x < (ix + 1) * cell`` (same for y). Build it
+    with :func:`heuristic_table`; :meth:`lookup` gives the bound for poses.
+    """
+
+    distance: torch.Tensor
+    kmax: int
+    ix0: int
+    iy0: int
+    cell: float
+
+    def lookup(self, x: torch.Tensor, y: torch.Tensor, k: torch.Tensor) -> torch.Tensor:
+        """The bound for poses (int64, at least 1); 0 off the table (no running pose is), so still admissible."""
+        nk, nx, ny = self.distance.shape
+        ki = k + self.kmax
+        ix = torch.floor(x.double() / self.cell).long() - self.ix0
+        iy = torch.floor(y.double() / self.cell).long() - self.iy0
+        inside = (ki >= 0) & (ki < nk) & (ix >= 0) & (ix < nx) & (iy >= 0) & (iy < ny)
+        value = self.distance[ki.clamp(0, nk - 1), ix.clamp(0, nx - 1), iy.clamp(0, ny - 1)].long()
+        return torch.where(inside, value, 0).clamp(min=1)
+
+
+@lru_cache(maxsize=4)
+def heuristic_table(cfg: WorldConfig, cell: float = DEFAULT_CELL) -> HeuristicTable:
+    """Exact distances to docking in the coarsened world of ``cell`` px squares (see the module doc).
+
+    Sound by construction: a square is a goal if any of its points (widened by float slack) could be
+    docked, barred only if every point surely hits or loses the target, and a move from a square may
+    land in every square that the move of any of its points, give or take float slack, reaches; so
+    every real path maps to a path of the coarse world that is no longer. Distances come from
+    Bellman sweeps over the headings until nothing changes (every move costs 1).
+    """
+    if cell <= 0:
+        raise DockbotError(f"heuristic cell must be positive, got {cell}")
+    step = abs(cfg.speed * cfg.dt)
+    dphi = cfg.turn_rate * cfg.dt
+    k0 = _dock_heading_index(cfg)
+    margin = 1e-3  # px: float32 position error and heading drift over a trial stay far below it
+    reach = math.hypot(cfg.field_height, cfg.half_width) + step + 1.0
+    kmax = int(math.ceil(math.pi / dphi)) + 1
+    ix0, ix1 = math.floor(-(step + 1.0) / cell), math.ceil(reach / cell)
+    iy0, iy1 = math.floor(-reach / cell), math.ceil(reach / cell)
+    nk, nx, ny = 2 * kmax + 1, ix1 - ix0 + 1, iy1 - iy0 + 1
+    x_lo = (torch.arange(ix0, ix1 + 1, dtype=torch.float64) * cell - margin)[:, None]
+    y_lo = (torch.arange(iy0, iy1 + 1, dtype=torch.float64) * cell - margin)[None, :]
+    x_hi, y_hi = x_lo + cell + 2 * margin, y_lo + cell + 2 * margin
+    infinity = 30000
+    pad = int(math.ceil(step / cell)) + 2
+    # Padded with "unreachable": every pose off the grid is lost, so no move may land there.
+    distance = torch.full((nk, nx + 2 * pad, ny + 2 * pad), infinity, dtype=torch.int16)
+    core = distance[:, pad : pad + nx, pad : pad + ny]
+    barred = torch.zeros((nk, nx, ny), dtype=torch.int16)
+    offsets: list[list[tuple[int, int]]] = []
+    slack = margin / cell
+    for index in range(nk):
+        phi = (index - kmax) * dphi
+        cos_phi, sin_phi = math.cos(phi), math.sin(phi)
+
+        def span(a: float, b: float) -> tuple[torch.Tensor, torch.Tensor]:
+            # a * x + b * y over the square: linear, so its extremes are at corners.
+            lo = torch.minimum(a * x_lo, a * x_hi) + torch.minimum(b * y_lo, b * y_hi)
+            hi = torch.maximum(a * x_lo, a * x_hi) + torch.maximum(b * y_lo, b * y_hi)
+            return lo, hi
+
+        fwd_lo, fwd_hi = span(cos_phi, sin_phi)
+        lat_lo, lat_hi = span(-sin_phi, cos_phi)
+        hit = (x_hi < 0) | (x_hi < abs(sin_phi) * cfg.shoulder_half_width - _BOUND_SLACK_RAD)
+        hit = hit.expand(nx, ny)
+        lost = (fwd_hi < 0) | (fwd_lo >= cfg.field_height) | (lat_lo >= cfg.half_width) | (lat_hi <= -cfg.half_width)
+        goal = (fwd_lo < cfg.dock_max_fwd) & (lat_lo < cfg.dock_max_abs_lat) & (lat_hi > -cfg.dock_max_abs_lat)
+        goal &= abs(index - kmax) <= k0
+        core[index][goal] = 0
+        barred[index] = ((hit | lost) & ~goal).to(torch.int16) * infinity
+        moves = []
+        for sign in (-1.0, 1.0):
+            sx, sy = sign * step * cos_phi / cell, sign * step * sin_phi / cell
+            for ox in range(math.floor(sx - slack), math.ceil(sx + slack) + 1):
+                for oy in range(math.floor(sy - slack), math.ceil(sy + slack) + 1):
+                    moves.append((ox, oy))
+        offsets.append(moves)
+    best = torch.empty((nx, ny), dtype=torch.int16)
+    changed = True
+    while changed:
+        changed = False
+        for index in range(nk):
+            best.fill_(infinity)
+            for ox, oy in offsets[index]:
+                torch.minimum(best, distance[index, pad + ox : pad + ox + nx, pad + oy : pad + oy + ny], out=best)
+            if index > 0:
+                torch.minimum(best, core[index - 1], out=best)
+            if index < nk - 1:
+                torch.minimum(best, core[index + 1], out=best)
+            new = (best + 1).clamp_(max=infinity)
+            torch.maximum(new, barred[index], out=new)
+            torch.minimum(new, core[index], out=new)  # goals stay 0; values only fall
+            if not torch.equal(new, core[index]):
+                core[index] = new
+                changed = True
+    return HeuristicTable(distance=core.clone(), kmax=kmax, ix0=ix0, iy0=iy0, cell=cell)
+
+
 class _Packer:
     """Packs (start, heading index, rounded x, rounded y) into one int64 key for fast sort-based dedupe."""
 
@@ -159,6 +274,7 @@ def _search_pass(
     bound: torch.Tensor,
     max_frontier: int,
     packer: _Packer,
+    bound_of: Callable[[torch.Tensor, torch.Tensor, torch.Tensor], torch.Tensor],
     stats: SearchStats,
 ) -> tuple[list[list[int] | None], torch.Tensor, torch.Tensor]:
     """One bounded breadth-first pass for every start: ``(paths, next_bound, overflowed)``.
@@ -204,7 +320,7 @@ def _search_pass(
             alive[dsid[first]] = False
         keep = (outcome == Outcome.RUNNING) & alive[csid]
         parent, act, cx, cy, cphi, ck, csid = (t[keep] for t in (parent, act, cx, cy, cphi, ck, csid))
-        f = depth + 1 + lower_bound(cfg, cx, cy, ck)
+        f = depth + 1 + bound_of(cx, cy, ck)
         over = f > bound[csid]
         if over.any():
             next_bound.scatter_reduce_(0, csid[over], f[over], reduce="amin")
@@ -245,8 +361,10 @@ def _search_pass(
 
 
 def replay(cfg: WorldConfig, starts: torch.Tensor, paths: list[list[int]]) -> torch.Tensor:
-    """Whether each path, run through :class:`DockingWorld` from its start, docks on its last step
-    with every pose before it ``RUNNING`` (bool, ``(B,)``). An empty path is never valid.
+    """Whether each path docks when replayed through :class:`DockingWorld` (bool, ``(B,)``).
+
+    Valid means every pose before the last step is ``RUNNING`` and the last is ``DOCKED``, stepped in
+    float32 exactly as an evaluation steps robots. An empty path is never valid.
     """
     count = starts.shape[0]
     if count == 0:
@@ -274,15 +392,18 @@ def shortest_paths(
     max_steps: int | None = None,
     max_frontier: int = DEFAULT_MAX_FRONTIER,
     chunk: int = DEFAULT_CHUNK,
+    cell: float | None = DEFAULT_CELL,
     stats: SearchStats | None = None,
 ) -> list[list[int] | None]:
     """A shortest action sequence (0 fwd, 1 back, 2 left, 3 right) to ``DOCKED`` from each start.
 
     ``starts`` is ``(B, 3)`` with columns x, y, phi (radians, used as float32 like the world). Entry i is
     ``None`` when start i has no docking path of at most ``max_steps`` steps (default
-    ``cfg.max_steps``: a longer one would time out) or a layer of its search grew past
-    ``max_frontier`` states. Like the world, the start pose itself is not classified. Starts are
-    searched ``chunk`` at a time, which bounds memory.
+    ``cfg.max_steps``: a longer one would time out), a layer of its search grew past ``max_frontier``
+    states, or (never seen) the world did not accept the path found. Like the world, the start pose
+    itself is not classified. Starts are searched ``chunk`` at a time, which bounds memory. ``cell`` is
+    the square size of the :class:`HeuristicTable` lower bound (built once per config and cell, then
+    cached); ``None`` uses the cheap geometric :func:`lower_bound`, good for short paths only.
     """
     if starts.ndim != 2 or starts.shape[1] != 3:
         raise DockbotError(f"starts must have shape (B, 3) with columns x, y, phi, got {tuple(starts.shape)}")
@@ -294,38 +415,54 @@ def shortest_paths(
     stats = SearchStats() if stats is None else stats
     starts = starts.detach().to("cpu", torch.float32)
     result: list[list[int] | None] = [None] * starts.shape[0]
-    for lo in range(0, starts.shape[0], chunk):
-        block = starts[lo : lo + chunk]
-        zero = torch.zeros(block.shape[0], dtype=torch.int64)
-        bound = lower_bound(cfg, block[:, 0], block[:, 1], zero)
-        todo = torch.nonzero(bound <= max_depth).flatten()
-        while todo.numel():
-            stats.passes += 1
-            paths, next_bound, overflowed = _search_pass(
-                cfg, block[todo], bound[todo], max_frontier, _Packer(cfg, max_depth, todo.numel()), stats
-            )
-            stats.overflowed += int(overflowed.sum())
-            found = [i for i, p in enumerate(paths) if p is not None]
-            if found:
-                ok = replay(cfg, block[todo[found]], [paths[i] for i in found])
-                for i, good in zip(found, ok.tolist(), strict=True):
-                    # A path the world does not accept is dropped, never reported as a length.
-                    stats.replay_failures += int(not good)
-                    result[lo + int(todo[i])] = paths[i] if good else None
-            again = torch.tensor([p is None for p in paths]) & ~overflowed & (next_bound <= max_depth)
-            bound[todo[again]] = next_bound[again]
-            todo = todo[again]
+    # The search does many small tensor ops; with intra-op threads on a busy 2-core machine each op
+    # waited for a core and the search ran ~25x slower than on one thread.
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)
+    try:
+        if cell is None:
+
+            def bound_of(x: torch.Tensor, y: torch.Tensor, k: torch.Tensor) -> torch.Tensor:
+                return lower_bound(cfg, x, y, k)
+        else:
+            began = time.perf_counter()
+            bound_of = heuristic_table(cfg, cell).lookup
+            stats.table_s += time.perf_counter() - began
+        for lo in range(0, starts.shape[0], chunk):
+            block = starts[lo : lo + chunk]
+            bound = bound_of(block[:, 0], block[:, 1], torch.zeros(block.shape[0], dtype=torch.int64))
+            todo = torch.nonzero(bound <= max_depth).flatten()
+            while todo.numel():
+                stats.passes += 1
+                packer = _Packer(cfg, max_depth, todo.numel())
+                paths, next_bound, overflowed = _search_pass(
+                    cfg, block[todo], bound[todo], max_frontier, packer, bound_of, stats
+                )
+                stats.overflowed += int(overflowed.sum())
+                found = [i for i, p in enumerate(paths) if p is not None]
+                if found:
+                    ok = replay(cfg, block[todo[found]], [paths[i] for i in found])
+                    for i, good in zip(found, ok.tolist(), strict=True):
+                        # A path the world does not accept is dropped, never reported as a length.
+                        stats.replay_failures += int(not good)
+                        result[lo + int(todo[i])] = paths[i] if good else None
+                again = torch.tensor([p is None for p in paths]) & ~overflowed & (next_bound <= max_depth)
+                bound[todo[again]] = next_bound[again]
+                todo = todo[again]
+    finally:
+        torch.set_num_threads(threads)
     return result
 
 
 def shortest_path(
-    cfg: WorldConfig, x: float, y: float, phi: float, max_steps: int | None = None
+    cfg: WorldConfig, x: float, y: float, phi: float, max_steps: int | None = None, cell: float | None = DEFAULT_CELL
 ) -> list[int] | None:
     """A shortest action sequence from one start ``(x, y, phi)`` to ``DOCKED``, or ``None`` if not found.
 
-    See :func:`shortest_paths` for the limits.
+    See :func:`shortest_paths` for the limits and ``cell``.
     """
-    return shortest_paths(cfg, torch.tensor([[x, y, phi]], dtype=torch.float32), max_steps=max_steps)[0]
+    starts = torch.tensor([[x, y, phi]], dtype=torch.float32)
+    return shortest_paths(cfg, starts, max_steps=max_steps, cell=cell)[0]
 
 
 def shortest_lengths(
@@ -334,10 +471,16 @@ def shortest_lengths(
     max_steps: int | None = None,
     max_frontier: int = DEFAULT_MAX_FRONTIER,
     chunk: int = DEFAULT_CHUNK,
+    cell: float | None = DEFAULT_CELL,
     stats: SearchStats | None = None,
 ) -> torch.Tensor:
-    """The shortest number of steps to ``DOCKED`` from each start of ``(B, 3)``; int64 ``(B,)``, -1 if not found."""
-    paths = shortest_paths(cfg, starts, max_steps=max_steps, max_frontier=max_frontier, chunk=chunk, stats=stats)
+    """The shortest number of steps to ``DOCKED`` from each start of ``(B, 3)``; int64 ``(B,)``, -1 if not found.
+
+    See :func:`shortest_paths` for the limits and ``cell``.
+    """
+    paths = shortest_paths(
+        cfg, starts, max_steps=max_steps, max_frontier=max_frontier, chunk=chunk, cell=cell, stats=stats
+    )
     return torch.tensor([-1 if p is None else len(p) for p in paths], dtype=torch.int64)
 
 
@@ -350,6 +493,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--max-steps", type=int, default=None, help="longest path searched (default: max_steps)")
     parser.add_argument("--max-frontier", type=int, default=DEFAULT_MAX_FRONTIER, help="states a layer, per start")
     parser.add_argument("--chunk", type=int, default=DEFAULT_CHUNK, help="starts searched together")
+    parser.add_argument("--cell", type=float, default=DEFAULT_CELL, help="heuristic table square, px (0: none)")
     parser.add_argument("--output", help="write per-start lengths to this CSV (x, y, phi, shortest)")
     args = parser.parse_args(argv)
     cfg = WorldConfig()
@@ -367,7 +511,13 @@ def main(argv: list[str] | None = None) -> int:
         stats = SearchStats()
         began = time.perf_counter()
         lengths = shortest_lengths(
-            cfg, starts, max_steps=args.max_steps, max_frontier=args.max_frontier, chunk=args.chunk, stats=stats
+            cfg,
+            starts,
+            max_steps=args.max_steps,
+            max_frontier=args.max_frontier,
+            chunk=args.chunk,
+            cell=args.cell or None,
+            stats=stats,
         )
         wall = time.perf_counter() - began
     except DockbotError as error:
@@ -384,6 +534,7 @@ def main(argv: list[str] | None = None) -> int:
         "min": int(found.min()) if found.numel() else None,
         "max": int(found.max()) if found.numel() else None,
         "wall_s": round(wall, 2),
+        "table_build_s": round(stats.table_s, 2),
         "passes": stats.passes,
         "expanded_states": stats.expanded,
         "largest_layer": stats.largest_layer,

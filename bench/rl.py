@@ -1,0 +1,133 @@
+"""Benchmark phase rl: the paper's algorithm, dockbot's default preset, throughput, path optimality.
+
+    python bench/rl.py                 # everything (about 15 minutes on 2 cores)
+    python bench/rl.py --only paper    # or: default, throughput
+
+Every figure is measured here, on the same 1000 seeded starts (``phase.eval.seed``) that
+``python train.py`` evaluates on; the shortest paths come from :mod:`dockbot.world.shortest`.
+Prints a Markdown table a part (and JSON lines with the raw numbers).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+import torch
+from hydra import compose, initialize_config_dir
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from dockbot.phases.rl import build_configs, evaluate  # noqa: E402
+from dockbot.phases.rl_learner import ActorCriticLearner, LearnerConfig  # noqa: E402
+from dockbot.world.docking import Outcome  # noqa: E402
+from dockbot.world.shortest import shortest_lengths  # noqa: E402
+
+
+def preset(name: str, *overrides: str):
+    """The composed train config for ``rl=<name>``, as ``python train.py`` would build it."""
+    with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
+        return compose(config_name="train", overrides=[f"rl={name}", *overrides])
+
+
+def evaluation_row(label: str, cfg, learner: ActorCriticLearner, shortest: torch.Tensor, extra: dict) -> dict:
+    """Greedy and sampled success on the fixed starts, and the greedy path against the shortest."""
+    world = learner.world_cfg
+    episodes, seed = cfg.phase.eval.episodes, cfg.phase.eval.seed
+    greedy = evaluate(world, learner.encoder, learner.network, episodes, seed, greedy=True)
+    sampled = evaluate(world, learner.encoder, learner.network, episodes, seed, greedy=False)
+    docked = (greedy.outcome == Outcome.DOCKED) & (shortest > 0)
+    path_ratio = float(greedy.steps[docked].sum() / shortest[docked].sum()) if docked.any() else float("nan")
+    return {
+        "run": label,
+        "greedy_success": greedy.summary()["success_rate"],
+        "sampled_success": sampled.summary()["success_rate"],
+        "greedy_outcomes": greedy.summary()["outcomes"],
+        "mean_steps_docked": greedy.summary()["mean_steps_docked"],
+        "mean_shortest_same_starts": round(float(shortest[docked].float().mean()), 2) if docked.any() else None,
+        "path_vs_shortest": round(path_ratio, 3),
+        **extra,
+    }
+
+
+def train_and_evaluate(label: str, cfg, checkpoints: list[tuple[str, int]], shortest: torch.Tensor) -> list[dict]:
+    """Train one preset as ``train_rl`` does; at each (counter, value) mark pause the clock and evaluate."""
+    world, percept, learner_cfg, budget = build_configs(cfg)
+    learner = ActorCriticLearner(world, percept, learner_cfg, seed=int(cfg.seed))
+    rows, env_steps, trials, seconds = [], 0, 0, 0.0
+    for counter, target in checkpoints:
+        started = time.perf_counter()
+        while (env_steps if counter == "env_steps" else trials) < target:
+            report = learner.step(budget.progress(env_steps, trials))  # as train_rl schedules it
+            env_steps += learner_cfg.num_robots
+            trials += int(report.outcome.numel())
+        seconds += time.perf_counter() - started
+        extra = {"trials": trials, "env_steps": env_steps, "train_seconds": round(seconds, 1),
+                 "env_steps_per_s": round(env_steps / seconds)}  # fmt: skip
+        rows.append(evaluation_row(label, cfg, learner, shortest, extra))
+        print(json.dumps(rows[-1]), flush=True)
+    return rows
+
+
+def throughput(cfg, robots: int, seconds: float = 10.0) -> dict:
+    """Learner env steps per second (no evaluation) with ``robots`` robots learning at once."""
+    world, percept, learner_cfg, _ = build_configs(cfg)
+    learner_cfg = LearnerConfig(**{**learner_cfg.__dict__, "num_robots": robots})
+    learner = ActorCriticLearner(world, percept, learner_cfg, seed=0)
+    for _ in range(20):  # warm-up
+        learner.step(0.0)
+    steps, started = 0, time.perf_counter()
+    while time.perf_counter() - started < seconds:
+        learner.step(0.0)
+        steps += robots
+    elapsed = time.perf_counter() - started
+    return {"preset": cfg.rl.name, "robots": robots, "env_steps_per_s": round(steps / elapsed),
+            "us_per_learner_step": round(1e6 * elapsed / (steps / robots), 1)}  # fmt: skip
+
+
+def table(rows: list[dict], columns: list[str]) -> str:
+    """A Markdown table of ``rows``."""
+    lines = ["| " + " | ".join(columns) + " |", "|" + "---|" * len(columns)]
+    lines += ["| " + " | ".join(str(row.get(c, "")) for c in columns) + " |" for row in rows]
+    return "\n".join(lines)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--only", choices=["paper", "default", "throughput"], action="append")
+    parser.add_argument("--threads", type=int, default=2)
+    parser.add_argument("--seed", type=int, default=0)
+    args = parser.parse_args()
+    torch.set_num_threads(args.threads)
+    parts = args.only or ["default", "throughput", "paper"]
+    base = preset("default", f"seed={args.seed}")
+    world = build_configs(base)[0]
+    from dockbot.evaluation import fixed_starts
+
+    started = time.perf_counter()
+    shortest = shortest_lengths(world, fixed_starts(world, base.phase.eval.episodes, base.phase.eval.seed))
+    print(f"shortest paths of {shortest.numel()} starts: mean {shortest[shortest > 0].float().mean():.2f} steps, "
+          f"{int((shortest < 0).sum())} not found, {time.perf_counter() - started:.0f} s")  # fmt: skip
+    columns = ["run", "trials", "env_steps", "train_seconds", "env_steps_per_s", "greedy_success",
+               "sampled_success", "mean_steps_docked", "mean_shortest_same_starts", "path_vs_shortest"]  # fmt: skip
+    if "default" in parts:
+        cfg = preset("default", f"seed={args.seed}")
+        budget = cfg.rl.budget.env_steps
+        marks = [("env_steps", budget // 4), ("env_steps", budget // 2), ("env_steps", budget)]
+        print(table(train_and_evaluate("rl=default", cfg, marks, shortest), columns))
+    if "throughput" in parts:
+        rows = [throughput(preset(name), robots) for name, robots in
+                (("paper", 1), ("default", int(base.rl.learner.num_robots)), ("default", 1024))]  # fmt: skip
+        print(table(rows, ["preset", "robots", "env_steps_per_s", "us_per_learner_step"]))
+    if "paper" in parts:
+        cfg = preset("paper", f"seed={args.seed}")
+        marks = [("trials", 5000), ("trials", 10000), ("trials", 20000)]
+        print(table(train_and_evaluate("rl=paper", cfg, marks, shortest), columns))
+
+
+if __name__ == "__main__":
+    main()
