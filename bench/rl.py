@@ -74,9 +74,16 @@ def train_and_evaluate(label: str, cfg, checkpoints: list[tuple[str, int]], shor
 
 
 def throughput(cfg, robots: int, seconds: float = 10.0) -> dict:
-    """Learner env steps per second (no evaluation) with ``robots`` robots learning at once."""
+    """Learner env steps per second (no evaluation) with ``robots`` robots learning at once.
+
+    Rates are scaled by preset robots / ``robots``, so the summed weight change per step stays the same
+    (the preset's rates with 4x the robots diverge).
+    """
     world, percept, learner_cfg, _ = build_configs(cfg)
-    learner_cfg = LearnerConfig(**{**learner_cfg.__dict__, "num_robots": robots})
+    scale = learner_cfg.num_robots / robots
+    learner_cfg = LearnerConfig(**{**learner_cfg.__dict__, "num_robots": robots,
+                                   "critic_rate": learner_cfg.critic_rate * scale,
+                                   "motor_rate": learner_cfg.motor_rate * scale})  # fmt: skip
     learner = ActorCriticLearner(world, percept, learner_cfg, seed=0)
     for _ in range(20):  # warm-up
         learner.step(0.0)

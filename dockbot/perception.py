@@ -48,6 +48,18 @@ class PerceptConfig:
         return torch.deg2rad(degrees).float()
 
 
+# Tuning-curve values below this are set to zero. Far Gaussian tails (and their products) would
+# otherwise be subnormal floats, which x86 CPUs handle tens of times slower in every product with f;
+# the value is 7.4 sigma out, far below anything that could change a decision.
+TAIL_CUTOFF = 1e-12
+
+
+def gaussian(distance: torch.Tensor, sigma: float) -> torch.Tensor:
+    """A unit-peak Gaussian tuning curve, exp(-d^2 / (2 sigma^2)), with tails below TAIL_CUTOFF zeroed."""
+    value = torch.exp(-(distance**2) / (2 * sigma**2))
+    return torch.where(value < TAIL_CUTOFF, 0.0, value)
+
+
 def where_code(fwd: torch.Tensor, lat: torch.Tensor, width: int, height: int, sigma: float) -> torch.Tensor:
     """A unit-peak Gaussian on the ``height x width`` where area at column ``lat + width/2``, ``fwd`` rows up.
 
@@ -55,15 +67,14 @@ def where_code(fwd: torch.Tensor, lat: torch.Tensor, width: int, height: int, si
     """
     cols = torch.arange(width, dtype=fwd.dtype, device=fwd.device) + 0.5
     rows = torch.arange(height, dtype=fwd.dtype, device=fwd.device) + 0.5
-    col_profile = torch.exp(-((cols - (lat[:, None] + width / 2)) ** 2) / (2 * sigma**2))
-    row_profile = torch.exp(-((rows - (height - fwd[:, None])) ** 2) / (2 * sigma**2))
+    col_profile = gaussian(cols - (lat[:, None] + width / 2), sigma)
+    row_profile = gaussian(rows - (height - fwd[:, None]), sigma)
     return row_profile[:, :, None] * col_profile[:, None, :]
 
 
 def heading_code(phi: torch.Tensor, centres: torch.Tensor, sigma_deg: float) -> torch.Tensor:
     """Heading cells' activities ``(B, K)``: unit-peak Gaussians of phi around their centres."""
-    sigma = math.radians(sigma_deg)
-    return torch.exp(-((phi[:, None] - centres.to(phi.device)) ** 2) / (2 * sigma**2))
+    return gaussian(phi[:, None] - centres.to(phi.device), math.radians(sigma_deg))
 
 
 def perceptual_state(where: torch.Tensor, heading: torch.Tensor) -> torch.Tensor:

@@ -71,3 +71,8 @@ def test_paper_preset_composes_to_the_paper_algorithm():
 def test_bad_learner_key_is_a_clear_error(tmp_path):
     with pytest.raises(DockbotError, match="rl.actor_rule"):
         train_rl(compose_train("rl.learner.actor_rule=backprop"), tmp_path)
+
+
+def test_divergence_is_a_clear_error(tmp_path):
+    with pytest.raises(DockbotError, match="diverged"):
+        train_rl(compose_train("rl.learner.critic_rate=1e6", "rl.learner.motor_rate=1e6"), tmp_path)

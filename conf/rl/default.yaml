@@ -1,20 +1,26 @@
-# dockbot's default preset: many robots learning at once with the 'advantage' actor rule.
+# dockbot's default preset: the paper's rule on the same kind of f, with four changes that are all
+# still local (see README, "Results"):
+# - 256 robots learn at once (their weight changes add up, each robot applying the paper's rule);
+# - the 'advantage' actor rule: every motor unit learns delta * (m_i - P(m_i)) * f, not just the active one;
+# - a finer, wider heading code: one cell per 0.1 rad turn step over +-1 rad (the paper's 7 cells over
+#   +-45 deg alias nearby headings, and greedy robots that turned past 45 deg swung until timeout);
+# - exploration annealed: the inverse temperature beta of Eq. 3 rises from 2 to 8 over the budget.
 name: default
 learner:
-  num_robots: 64
+  num_robots: 256
   gamma: 0.9
-  critic_rate: 0.1
-  motor_rate: 0.1
+  critic_rate: 0.04
+  motor_rate: 0.04
   trace_decay: 0.0
   actor_rule: advantage
   inverse_temperature: 2.0
-  final_inverse_temperature: null
+  final_inverse_temperature: 8.0
 percept:
   where_sigma: 1.0
-  heading_cells: 7
-  heading_min_deg: -45.0
-  heading_max_deg: 45.0
-  heading_sigma_deg: 15.0
+  heading_cells: 21
+  heading_min_deg: -57.29578   # -1 rad
+  heading_max_deg: 57.29578
+  heading_sigma_deg: 5.729578  # 0.1 rad: one turn step
 budget:
-  env_steps: 1000000
+  env_steps: 6000000
   trials: null

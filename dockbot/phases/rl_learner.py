@@ -76,9 +76,6 @@ class ActorCriticLearner:
     def __init__(self, world: WorldConfig, percept: PerceptConfig, learner: LearnerConfig, seed: int) -> None:
         """Zero weights and fresh random starts drawn from ``seed``."""
         self.world_cfg, self.cfg = world, learner
-        # The Gaussian codes' far tails are subnormal floats, which slow every product with f about
-        # eightfold on x86; flushing them to zero changes nothing above 1e-38. (Process-wide setting.)
-        torch.set_flush_denormal(True)
         self.encoder = PerceptEncoder(world, percept)
         self.network = ActorCritic(self.encoder.size, inverse_temperature=learner.inverse_temperature)
         self.generator = torch.Generator().manual_seed(seed)
@@ -114,6 +111,11 @@ class ActorCriticLearner:
         """Steps 1-10 for every robot; finished trials restart at once from fresh random starts."""
         network, cfg = self.network, self.cfg
         value, drive = self._read(self.percept)
+        if not bool(torch.isfinite(drive).all()):
+            raise DockbotError(
+                "rl training diverged: the motor drives are no longer finite; lower rl.learner.critic_rate and "
+                "rl.learner.motor_rate (weight changes add up over rl.learner.num_robots robots)"
+            )
         action, probabilities = network.choose(
             drive, generator=self.generator, inverse_temperature=self.inverse_temperature(progress)
         )

@@ -13,6 +13,7 @@ The world knows no network: it moves robots, says how each move ended and draws 
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, fields
 from enum import IntEnum
@@ -99,19 +100,27 @@ def move(
     cfg: WorldConfig, x: torch.Tensor, y: torch.Tensor, phi: torch.Tensor, action: torch.Tensor
 ) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
     """Eq. 1: the pose after each robot's motor unit ``action`` (0 fwd, 1 back, 2 left, 3 right)."""
-    speed = torch.where(action == 0, cfg.speed, torch.where(action == 1, -cfg.speed, 0.0)).to(x.dtype)
-    turn = torch.where(action == 2, cfg.turn_rate, torch.where(action == 3, -cfg.turn_rate, 0.0))
-    x_next = x - speed * cfg.dt * torch.cos(phi)
-    y_next = y - speed * cfg.dt * torch.sin(phi)
-    return x_next, y_next, phi + turn.to(phi.dtype) * cfg.dt
+    speed, turn = _motor_tables(cfg, x.device)
+    distance = speed[action] * cfg.dt
+    return x - distance * torch.cos(phi), y - distance * torch.sin(phi), phi + turn[action] * cfg.dt
 
 
 def reward_of(cfg: WorldConfig, outcome: torch.Tensor) -> torch.Tensor:
     """The reward signal R for each outcome (0 while running and on timeout)."""
-    table = torch.tensor(
-        [0.0, cfg.reward_docked, cfg.reward_hit, cfg.reward_lost, 0.0], dtype=torch.float32, device=outcome.device
-    )
-    return table[outcome]
+    return _reward_table(cfg, outcome.device)[outcome]
+
+
+@functools.cache
+def _motor_tables(cfg: WorldConfig, device: torch.device) -> tuple[torch.Tensor, torch.Tensor]:
+    """Speed v and turn rate phi_dot of each motor unit (looked up, not branched: one op a step)."""
+    speed = torch.tensor([cfg.speed, -cfg.speed, 0.0, 0.0], device=device)
+    return speed, torch.tensor([0.0, 0.0, cfg.turn_rate, -cfg.turn_rate], device=device)
+
+
+@functools.cache
+def _reward_table(cfg: WorldConfig, device: torch.device) -> torch.Tensor:
+    """R indexed by :class:`Outcome`."""
+    return torch.tensor([0.0, cfg.reward_docked, cfg.reward_hit, cfg.reward_lost, 0.0], device=device)
 
 
 def sample_starts(
@@ -143,7 +152,11 @@ class DockingWorld:
     """B robots, each in its own trial; finished trials restart from fresh random starts on request.
 
     Attributes ``x``, ``y``, ``phi`` (float32) and ``steps`` (int64) are the state, one entry a robot.
+    Restarts take their poses from a pool of pre-drawn starts (``pool_size`` at a time), which draws
+    the same distribution with far fewer small tensor operations per step.
     """
+
+    pool_size = 4096
 
     def __init__(
         self, cfg: WorldConfig, num_robots: int, generator: torch.Generator, device: torch.device | str = "cpu"
@@ -154,6 +167,7 @@ class DockingWorld:
         self.cfg, self.generator, self.device = cfg, generator, torch.device(device)
         self.x, self.y, self.phi = sample_starts(cfg, num_robots, generator, self.device)
         self.steps = torch.zeros(num_robots, dtype=torch.int64, device=self.device)
+        self.pool = torch.empty(0, 3, device=self.device)
 
     @property
     def num_robots(self) -> int:
@@ -179,15 +193,19 @@ class DockingWorld:
         count = int(mask.sum())
         if count == 0:
             return
-        x, y, phi = sample_starts(self.cfg, count, self.generator, self.device)
-        self.x[mask], self.y[mask], self.phi[mask] = x, y, phi
+        if self.pool.shape[0] < count:
+            fresh = sample_starts(self.cfg, max(self.pool_size, count), self.generator, self.device)
+            self.pool = torch.cat([self.pool, torch.stack(fresh, dim=1)])
+        starts, self.pool = self.pool[:count], self.pool[count:]
+        self.x[mask], self.y[mask], self.phi[mask] = starts.unbind(1)
         self.steps[mask] = 0
 
     def state_dict(self) -> dict[str, torch.Tensor]:
-        """The robots' poses and step counts, for checkpoints."""
-        return {"x": self.x, "y": self.y, "phi": self.phi, "steps": self.steps}
+        """The robots' poses, step counts and unused pre-drawn starts, for checkpoints."""
+        return {"x": self.x, "y": self.y, "phi": self.phi, "steps": self.steps, "pool": self.pool}
 
     def load_state_dict(self, state: dict[str, torch.Tensor]) -> None:
         """Restore what :meth:`state_dict` returned."""
         self.x, self.y, self.phi = (state[k].to(self.device).clone() for k in ("x", "y", "phi"))
         self.steps = state["steps"].to(self.device).clone()
+        self.pool = state["pool"].to(self.device).clone()
