@@ -1,7 +1,7 @@
 """Benchmark phase rl: the paper's algorithm, dockbot's default preset, throughput, path optimality.
 
     python bench/rl.py                 # everything (about 15 minutes on 2 cores)
-    python bench/rl.py --only paper    # or: default, throughput
+    python bench/rl.py --only paper    # or: default, throughput, ablation
 
 Every figure is measured here, on the same 1000 seeded starts (``phase.eval.seed``) that
 ``python train.py`` evaluates on; the shortest paths come from :mod:`dockbot.world.shortest`.
@@ -105,7 +105,7 @@ def table(rows: list[dict], columns: list[str]) -> str:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--only", choices=["paper", "default", "throughput"], action="append")
+    parser.add_argument("--only", choices=["paper", "default", "throughput", "ablation"], action="append")
     parser.add_argument("--threads", type=int, default=2)
     parser.add_argument("--seed", type=int, default=0)
     args = parser.parse_args()
@@ -130,6 +130,21 @@ def main() -> None:
         rows = [throughput(preset(name), robots) for name, robots in
                 (("paper", 1), ("default", int(base.rl.learner.num_robots)), ("default", 1024))]  # fmt: skip
         print(table(rows, ["preset", "robots", "env_steps_per_s", "us_per_learner_step"]))
+    if "ablation" in parts:
+        # Each of the default preset's changes undone alone, for the default budget.
+        variants = {
+            "default": [],
+            "paper heading code (7 cells, +-45 deg, sigma 15)": [
+                "rl.percept.heading_cells=7", "rl.percept.heading_min_deg=-45", "rl.percept.heading_max_deg=45",
+                "rl.percept.heading_sigma_deg=15"],
+            "paper actor rule (active unit only)": ["rl.learner.actor_rule=active"],
+            "fixed beta = 2": ["rl.learner.final_inverse_temperature=null"],
+        }  # fmt: skip
+        rows = []
+        for label, overrides in variants.items():
+            cfg = preset("default", f"seed={args.seed}", *overrides)
+            rows += train_and_evaluate(label, cfg, [("env_steps", cfg.rl.budget.env_steps)], shortest)
+        print(table(rows, columns))
     if "paper" in parts:
         cfg = preset("paper", f"seed={args.seed}")
         marks = [("trials", 5000), ("trials", 10000), ("trials", 20000)]
