@@ -22,6 +22,7 @@ from hydra import compose, initialize_config_dir
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from dockbot.errors import DockbotError  # noqa: E402
 from dockbot.phases.rl import build_configs, evaluate  # noqa: E402
 from dockbot.phases.rl_learner import ActorCriticLearner, LearnerConfig  # noqa: E402
 from dockbot.world.docking import Outcome  # noqa: E402
@@ -143,7 +144,10 @@ def main() -> None:
         rows = []
         for label, overrides in variants.items():
             cfg = preset("default", f"seed={args.seed}", *overrides)
-            rows += train_and_evaluate(label, cfg, [("env_steps", cfg.rl.budget.env_steps)], shortest)
+            try:
+                rows += train_and_evaluate(label, cfg, [("env_steps", cfg.rl.budget.env_steps)], shortest)
+            except DockbotError as error:  # a variant that diverges is a result, not a crash
+                rows.append({"run": label, "greedy_success": f"diverged ({error})"[:60]})
         print(table(rows, columns))
     if "paper" in parts:
         cfg = preset("paper", f"seed={args.seed}")

@@ -23,7 +23,7 @@ from tqdm import tqdm
 
 from dockbot.checkpoint import LAST, load_checkpoint, save_checkpoint
 from dockbot.errors import DockbotError
-from dockbot.evaluation import Episodes, fixed_starts, run_episodes
+from dockbot.evaluation import Episodes, Policy, fixed_starts, run_episodes
 from dockbot.figures import save_grey_png, save_top_view, weight_figure
 from dockbot.networks.actor_critic import ActorCritic
 from dockbot.perception import PerceptConfig, PerceptEncoder
@@ -88,12 +88,12 @@ def load_rl_model(path: str | Path) -> RLModel:
     return RLModel(world=world, encoder=encoder, network=network, config=payload["config"])
 
 
-def greedy_policy(network: ActorCritic):
+def greedy_policy(network: ActorCritic) -> Policy:
     """A policy for :func:`dockbot.evaluation.run_episodes` that picks the largest motor drive."""
     return lambda f, generator: network.act(f, greedy=True)[0]
 
 
-def sampled_policy(network: ActorCritic):
+def sampled_policy(network: ActorCritic) -> Policy:
     """A policy that draws the motor unit from Eq. 3 with the network's inverse temperature."""
     return lambda f, generator: network.act(f, generator=generator)[0]
 
