@@ -84,6 +84,14 @@ def test_starts_with_heading_range_are_valid():
     starts = torch.stack(sample_starts(cfg, 500, torch.Generator().manual_seed(1)), 1)
     assert (classify(cfg, *starts.T) == Outcome.RUNNING).all()
     assert starts[:, 2].abs().max() <= math.radians(30) + 1e-6
+    turns = starts[:, 2] / 0.1
+    assert torch.allclose(turns, turns.round(), atol=1e-4)  # whole turn steps: every start can dock
+    assert set(turns.round().int().tolist()) == set(range(-5, 6))
+
+
+def test_heading_range_without_a_turn_step_is_a_clear_error():
+    with pytest.raises(DockbotError, match="no whole turn step"):
+        sample_starts(WorldConfig(start_phi_min_deg=1, start_phi_max_deg=2), 5, torch.Generator())
 
 
 def test_unknown_world_key_is_a_clear_error():

@@ -128,17 +128,27 @@ def sample_starts(
 ) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
     """Uniform start poses where the target is in view and no outcome holds (rejection sampling).
 
-    x and y are drawn from the box that bounds the visual field at the drawn heading, so every valid
-    pose has the same density whatever the heading range.
+    Headings are whole turn steps (k * turn_rate * dt) in ``[start_phi_min_deg, start_phi_max_deg]``:
+    headings only change by turn steps and docking needs |phi| < 0.5 deg, so any other start heading
+    could never dock. x and y are drawn from the box that bounds the visual field at any heading, so
+    every valid pose has the same density whatever the heading range.
     """
     reach = math.hypot(cfg.field_height, cfg.half_width)
+    step = cfg.turn_rate * cfg.dt
+    k_lo = math.ceil(math.radians(cfg.start_phi_min_deg) / step - 1e-9)
+    k_hi = math.floor(math.radians(cfg.start_phi_max_deg) / step + 1e-9)
+    if k_lo > k_hi:
+        raise DockbotError(
+            f"world.start_phi_min_deg..start_phi_max_deg ({cfg.start_phi_min_deg}..{cfg.start_phi_max_deg}) "
+            f"holds no whole turn step ({math.degrees(step):.3f} deg), so no start could ever dock"
+        )
     xs, ys, phis, have = [], [], [], 0
     while have < count:
         batch = max(2 * (count - have), 64)
         u = torch.rand(3, batch, generator=generator, device=device)
-        phi_lo, phi_hi = math.radians(cfg.start_phi_min_deg), math.radians(cfg.start_phi_max_deg)
-        phi = phi_lo + (phi_hi - phi_lo) * u[0]
-        if phi_lo == phi_hi == 0.0:  # the paper's starts: the field is the box itself
+        turns = (k_lo + (u[0] * (k_hi - k_lo + 1)).floor()).clamp(max=k_hi)
+        phi = turns * step
+        if k_lo == k_hi == 0:  # the paper's starts: the field is the box itself
             x, y = cfg.field_height * u[1], cfg.half_width * (2 * u[2] - 1)
         else:
             x, y = reach * u[1], reach * (2 * u[2] - 1)
