@@ -76,3 +76,30 @@ def test_bad_learner_key_is_a_clear_error(tmp_path):
 def test_divergence_is_a_clear_error(tmp_path):
     with pytest.raises(DockbotError, match="diverged"):
         train_rl(compose_train("rl.learner.critic_rate=1e6", "rl.learner.motor_rate=1e6"), tmp_path)
+
+
+def test_ctrl_c_saves_a_checkpoint_that_resumes_exactly(tiny_run, tmp_path, monkeypatch):
+    import signal
+
+    from dockbot.phases.rl_learner import ActorCriticLearner
+
+    step, calls = ActorCriticLearner.step, []
+
+    def step_then_interrupt(self, progress):
+        calls.append(1)
+        if len(calls) == 100:  # Ctrl-C arrives in the middle of the run
+            signal.raise_signal(signal.SIGINT)
+        return step(self, progress)
+
+    monkeypatch.setattr(ActorCriticLearner, "step", step_then_interrupt)
+    with pytest.raises(SystemExit) as stopped:
+        train_rl(compose_train(), tmp_path / "a")
+    assert stopped.value.code == 130
+    monkeypatch.setattr(ActorCriticLearner, "step", step)
+    saved = load_checkpoint(tmp_path / "a" / "checkpoints" / "last.pt", "rl")
+    assert saved["state"]["counters"]["env_steps"] == 100 * 8
+    train_rl(compose_train(f"resume={tmp_path / 'a'}"), tmp_path / "b")
+    resumed = load_checkpoint(tmp_path / "b" / "checkpoints" / "last.pt", "rl")["state"]["learner"]
+    straight = load_checkpoint(tiny_run / "checkpoints" / "last.pt", "rl")["state"]["learner"]
+    assert torch.equal(resumed["network"]["weight"], straight["network"]["weight"])
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler

@@ -10,6 +10,9 @@ from __future__ import annotations
 
 import json
 import math
+import signal
+import sys
+import threading
 import time
 from collections import Counter
 from dataclasses import dataclass
@@ -167,8 +170,14 @@ def train_rl(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
     total = budget.env_steps if budget.env_steps else budget.trials
     bar = tqdm(total=total, initial=counters["env_steps" if budget.env_steps else "trials"], desc="rl",
                unit="step" if budget.env_steps else "trial", dynamic_ncols=True, mininterval=0.5)  # fmt: skip
+    interrupt = _Interrupt()
     try:
         while budget.progress(counters["env_steps"], counters["trials"]) < 1.0:
+            if interrupt.requested:  # Ctrl-C: keep what was learnt, between two whole steps
+                checkpoint(LAST)
+                print(f"\ninterrupted at {counters['env_steps']} env steps; continue with: python train.py "
+                      f"resume={checkpoints / LAST}", file=sys.stderr)  # fmt: skip
+                raise SystemExit(130)
             report = learner.step(budget.progress(counters["env_steps"], counters["trials"]))
             counters["env_steps"] += learner_cfg.num_robots
             counters["trials"] += int(report.outcome.numel())
@@ -200,11 +209,32 @@ def train_rl(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
         _log_summary(writer, config, summary)
         (run_dir / "eval.json").write_text(json.dumps(summary, indent=2) + "\n")
     finally:
+        interrupt.restore()
         bar.close()
         writer.close()
     print(f"rl: trained {counters['env_steps']} env steps ({counters['trials']} trials) in {train_seconds:.1f} s")
     print("eval:", json.dumps(summary))
     return summary
+
+
+class _Interrupt:
+    """Turns Ctrl-C (SIGINT) into a flag that the training loop checks between steps.
+
+    So a checkpoint is never written from a half-done step. Only the main thread can own signal handlers.
+    """
+
+    def __init__(self) -> None:
+        self.requested = False
+        self._previous = None
+        if threading.current_thread() is threading.main_thread():
+            self._previous = signal.signal(signal.SIGINT, self._request)
+
+    def _request(self, signum: int, frame: Any) -> None:
+        self.requested = True
+
+    def restore(self) -> None:
+        if self._previous is not None:
+            signal.signal(signal.SIGINT, self._previous)
 
 
 def _log_weights(writer: SummaryWriter, learner: ActorCriticLearner, env_steps: int) -> None:
