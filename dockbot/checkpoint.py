@@ -33,6 +33,11 @@ def save_checkpoint(path: str | Path, phase: str, config: dict, state: dict[str,
             tmp.flush()
             os.fsync(tmp.fileno())
         os.replace(tmp_name, path)
+        directory = os.open(path.parent, os.O_RDONLY)  # make the rename itself durable
+        try:
+            os.fsync(directory)
+        finally:
+            os.close(directory)
     except BaseException:
         Path(tmp_name).unlink(missing_ok=True)
         raise

@@ -9,11 +9,12 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 from typing import Any
 
 import torch
 
+from dockbot.config import build_section
 from dockbot.errors import DockbotError
 from dockbot.world.docking import WorldConfig, target_in_view
 
@@ -30,12 +31,8 @@ class PerceptConfig:
 
     @classmethod
     def from_mapping(cls, values: Any) -> PerceptConfig:
-        """Build from a dict or OmegaConf node; an unknown key is a :class:`DockbotError`."""
-        data = dict(values)
-        unknown = sorted(set(data) - {f.name for f in fields(cls)})
-        if unknown:
-            raise DockbotError(f"unknown percept config key(s) {unknown}")
-        config = cls(**data)
+        """Build from a dict or OmegaConf node; an unknown key or a wrong type is a :class:`DockbotError`."""
+        config = build_section(cls, values, "rl.percept")
         if config.heading_cells < 1 or config.where_sigma <= 0 or config.heading_sigma_deg <= 0:
             raise DockbotError("percept: heading_cells must be >= 1 and both sigmas > 0")
         return config

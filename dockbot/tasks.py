@@ -16,6 +16,7 @@ import torch
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig
 
+from dockbot.config import whole_number
 from dockbot.errors import DockbotError
 
 T = TypeVar("T")
@@ -42,8 +43,8 @@ def run_dir() -> Path:
 
 def set_threads(cfg: DictConfig) -> None:
     """Apply ``torch_threads`` so parallel sweep jobs do not oversubscribe the cores."""
-    if cfg.get("torch_threads"):
-        torch.set_num_threads(int(cfg.torch_threads))
+    if cfg.get("torch_threads") is not None:
+        torch.set_num_threads(whole_number(cfg, "torch_threads", 1))
 
 
 @clear_errors

@@ -41,3 +41,15 @@ def test_inference_does_not_change_weights():
     f = torch.rand(4, 6)
     net(f), net.act(f, generator=torch.Generator().manual_seed(0)), net.act(f, greedy=True)
     assert torch.equal(before, net.weight) and not net.weight.requires_grad
+
+
+def test_traces_with_zero_decay_equal_the_trace_free_rule():
+    from dockbot.networks.actor_critic import accumulate_traces, trace_weight_change
+
+    generator = torch.Generator().manual_seed(0)
+    f, delta = torch.rand(3, 6, generator=generator), torch.randn(3, generator=generator)
+    probabilities = torch.softmax(torch.randn(3, 4, generator=generator), -1)
+    for rule in ("active", "advantage"):
+        factors = postsynaptic_factors(torch.tensor([0, 2, 3]), probabilities, 4, rule)
+        traces = accumulate_traces(torch.rand(3, 5, 6), factors, f, decay=0.0)
+        assert torch.allclose(trace_weight_change(delta, traces), weight_change(delta, factors, f), atol=1e-6)

@@ -97,3 +97,9 @@ def test_heading_range_without_a_turn_step_is_a_clear_error():
 def test_unknown_world_key_is_a_clear_error():
     with pytest.raises(DockbotError, match="speeed"):
         WorldConfig.from_mapping({"speeed": 1.0})
+
+
+def test_wrong_value_type_is_a_clear_error():
+    with pytest.raises(DockbotError, match=r"world.max_steps must be of type int, got 'abc'"):
+        WorldConfig.from_mapping({"max_steps": "abc"})
+    assert WorldConfig.from_mapping({"speed": 1}).speed == 1  # an int where a float is asked is fine

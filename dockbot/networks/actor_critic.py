@@ -36,18 +36,21 @@ def postsynaptic_factors(
     return torch.cat([torch.ones_like(motor[:, :1]), motor], dim=1)
 
 
-def weight_change(delta: torch.Tensor, factors: torch.Tensor, presynaptic: torch.Tensor) -> torch.Tensor:
+def weight_change(delta: torch.Tensor, factors: torch.Tensor, f: torch.Tensor) -> torch.Tensor:
     """Steps 9-10 summed over robots: dW_u = sum_b delta_b * factor_bu * f_b, ``(units, N)``.
 
     Summing (not averaging) makes B robots learning at once apply B robots' worth of the paper's rule.
-
-    ``presynaptic`` is f ``(B, N)`` for the paper's rule, or each unit's eligibility trace ``(B, units, N)``.
     """
-    gated = delta[:, None] * factors
-    if presynaptic.dim() == 2:
-        return gated.T @ presynaptic
-    # Summed like the trace-free rule, so trace_decay -> 0 recovers it at the same rates.
-    return torch.einsum("bu,bun->un", gated, presynaptic)
+    return (delta[:, None] * factors).T @ f
+
+
+def trace_weight_change(delta: torch.Tensor, traces: torch.Tensor) -> torch.Tensor:
+    """TD(lambda): dW_u = sum_b delta_b * e_bu with eligibility traces ``(B, units, N)``.
+
+    The traces already hold each unit's factor (see :func:`accumulate_traces`), so with trace decay 0
+    this is exactly :func:`weight_change`.
+    """
+    return torch.einsum("b,bun->un", delta, traces)
 
 
 def factored_weight_change(

@@ -25,6 +25,7 @@ from torch.utils.tensorboard import SummaryWriter
 from tqdm import tqdm
 
 from dockbot.checkpoint import LAST, load_checkpoint, save_checkpoint
+from dockbot.config import build_section, whole_number
 from dockbot.errors import DockbotError
 from dockbot.evaluation import Episodes, Policy, fixed_starts, run_episodes
 from dockbot.figures import save_grey_png, save_top_view, weight_figure
@@ -46,9 +47,11 @@ class Budget:
     @classmethod
     def from_mapping(cls, values: Any) -> Budget:
         """Build from ``rl.budget``; at least one limit must be set."""
-        budget = cls(**dict(values))
+        budget = build_section(cls, values, "rl.budget")
         if budget.env_steps is None and budget.trials is None:
             raise DockbotError("rl.budget needs env_steps or trials (or both)")
+        if any(limit is not None and limit < 1 for limit in (budget.env_steps, budget.trials)):
+            raise DockbotError(f"rl.budget limits must be at least 1 (or null), got {budget}")
         return budget
 
     def progress(self, env_steps: int, trials: int) -> float:
@@ -148,13 +151,20 @@ def train_rl(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
         payload = load_checkpoint(cfg.resume, PHASE)
         resume_state, start_counters = payload["state"]["learner"], payload["state"]["counters"]
         cfg = OmegaConf.create({**payload["config"], "resume": str(cfg.resume)})
-        print(f"resuming from {payload['path']} at {start_counters['env_steps']} env steps, with its config")
+        print(f"resuming from {payload['path']} at {start_counters['env_steps']} env steps with the checkpoint's "
+              "config (other overrides given with resume= are ignored)")  # fmt: skip
     world, percept, learner_cfg, budget = build_configs(cfg)
+    phase = cfg.phase
+    intervals = [whole_number(phase, key, 1) for key in
+                 ("log_every_env_steps", "figure_every_env_steps", "checkpoint_every_env_steps")]  # fmt: skip
+    eval_episodes, top_views = whole_number(phase.eval, "episodes", 1), whole_number(phase.eval, "top_views", 0)
+    eval_seed = whole_number(phase.eval, "seed", 0)
     config = OmegaConf.to_container(cfg, resolve=True)
-    learner = ActorCriticLearner(world, percept, learner_cfg, seed=int(cfg.seed))
+    run_dir.mkdir(parents=True, exist_ok=True)
+    OmegaConf.save(cfg, run_dir / "resolved_config.yaml")  # what this run really uses (on resume: the checkpoint's)
+    learner = ActorCriticLearner(world, percept, learner_cfg, seed=whole_number(cfg, "seed", 0))
     if resume_state is not None:
         learner.load_state_dict(resume_state)
-    phase = cfg.phase
     checkpoints = run_dir / "checkpoints"
     counters = dict(start_counters)
 
@@ -164,9 +174,8 @@ def train_rl(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
 
     writer = SummaryWriter(str(run_dir / "tensorboard"))
     window, started = _Window(), time.perf_counter()
-    next_log = counters["env_steps"] + phase.log_every_env_steps
-    next_checkpoint = counters["env_steps"] + phase.checkpoint_every_env_steps
-    next_figure = counters["env_steps"] + phase.figure_every_env_steps
+    # The next multiple of each interval, so a resumed run logs and checkpoints where the original would.
+    next_log, next_figure, next_checkpoint = ((counters["env_steps"] // n + 1) * n for n in intervals)
     total = budget.env_steps if budget.env_steps else budget.trials
     bar = tqdm(total=total, initial=counters["env_steps" if budget.env_steps else "trials"], desc="rl",
                unit="step" if budget.env_steps else "trial", dynamic_ncols=True, mininterval=0.5)  # fmt: skip
@@ -187,24 +196,25 @@ def train_rl(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
             if counters["env_steps"] >= next_log:
                 window.write(writer, counters["env_steps"])
                 bar.set_postfix(success=f"{window.success_rate():.2f}", trials=counters["trials"], refresh=False)
-                window, next_log = _Window(), next_log + phase.log_every_env_steps
+                window, next_log = _Window(), next_log + intervals[0]
             if counters["env_steps"] >= next_figure:
                 _log_weights(writer, learner, counters["env_steps"])
-                next_figure += phase.figure_every_env_steps
+                next_figure += intervals[1]
             if counters["env_steps"] >= next_checkpoint:
                 checkpoint(f"step_{counters['env_steps']:010d}.pt")
                 checkpoint(LAST)
-                next_checkpoint += phase.checkpoint_every_env_steps
+                next_checkpoint += intervals[2]
+        interrupt.restore()  # from here on Ctrl-C stops at once: nothing left to lose
         bar.close()
         train_seconds = time.perf_counter() - started
         checkpoint(LAST)
         _log_weights(writer, learner, counters["env_steps"])
         save_grey_png(run_dir / "weights.png", weight_figure(learner.network.weight, learner.encoder.shape))
-        episodes = evaluate(world, learner.encoder, learner.network, phase.eval.episodes, phase.eval.seed)
+        episodes = evaluate(world, learner.encoder, learner.network, eval_episodes, eval_seed)
         summary = {**episodes.summary(), "train_seconds": round(train_seconds, 2), **counters,
                    "env_steps_per_second": round((counters["env_steps"] - start_counters["env_steps"])
                                                  / max(train_seconds, 1e-9), 1)}  # fmt: skip
-        for i in range(min(phase.eval.top_views, episodes.outcome.numel())):
+        for i in range(min(top_views, episodes.outcome.numel())):
             save_top_view(run_dir / f"top_view_{i}.png", world, episodes.path[: episodes.steps[i] + 1, i].numpy())
         _log_summary(writer, config, summary)
         (run_dir / "eval.json").write_text(json.dumps(summary, indent=2) + "\n")

@@ -8,11 +8,12 @@ algorithm exactly; the other settings are dockbot's extensions, all local rules 
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, fields
+from dataclasses import asdict, dataclass
 from typing import Any
 
 import torch
 
+from dockbot.config import build_section
 from dockbot.errors import DockbotError
 from dockbot.networks.actor_critic import (
     ACTOR_RULES,
@@ -21,7 +22,7 @@ from dockbot.networks.actor_critic import (
     factored_weight_change,
     postsynaptic_factors,
     td_error,
-    weight_change,
+    trace_weight_change,
 )
 from dockbot.perception import PerceptConfig, PerceptEncoder, perceptual_state
 from dockbot.world.docking import DockingWorld, Outcome, WorldConfig
@@ -42,12 +43,10 @@ class LearnerConfig:
 
     @classmethod
     def from_mapping(cls, values: Any) -> LearnerConfig:
-        """Build from a dict or OmegaConf node, checking keys and ranges (a :class:`DockbotError`)."""
-        data = dict(values)
-        unknown = sorted(set(data) - {f.name for f in fields(cls)})
-        if unknown:
-            raise DockbotError(f"unknown rl learner key(s) {unknown}")
-        config = cls(**data)
+        """Build from a dict or OmegaConf node, checking keys, types and ranges (a :class:`DockbotError`)."""
+        config = build_section(cls, values, "rl.learner")
+        if config.num_robots < 1:
+            raise DockbotError(f"rl.learner.num_robots must be at least 1, got {config.num_robots}")
         if config.actor_rule not in ACTOR_RULES:
             raise DockbotError(f"rl.actor_rule must be one of {ACTOR_RULES}, got {config.actor_rule!r}")
         if not 0.0 <= config.trace_decay <= 1.0 or not 0.0 <= config.gamma <= 1.0:
@@ -129,7 +128,7 @@ class ActorCriticLearner:
         factors = postsynaptic_factors(action, probabilities, network.num_motors, cfg.actor_rule)
         if self.traces is not None:
             accumulate_traces(self.traces, factors, self.percept[0], cfg.gamma * cfg.trace_decay)
-            change = weight_change(delta, factors, self.traces)
+            change = trace_weight_change(delta, self.traces)
             self.traces[ended] = 0.0
         else:
             change = factored_weight_change(delta, factors, *self.percept)

@@ -12,6 +12,7 @@ import torch
 from omegaconf import DictConfig
 
 from dockbot.checkpoint import newest_checkpoint
+from dockbot.config import flag, whole_number
 from dockbot.errors import DockbotError
 from dockbot.evaluation import Episodes, fixed_starts, run_episodes
 from dockbot.figures import save_top_view
@@ -28,7 +29,7 @@ def read_starts(path: str | Path, world: WorldConfig) -> torch.Tensor:
     """
     path = Path(path)
     if not path.is_file():
-        raise DockbotError(f"starts file not found: {path}")
+        raise DockbotError(f"starts file not found (or not a file): {path}")
     with path.open(newline="") as handle:
         reader = csv.DictReader(handle)
         missing = [c for c in START_COLUMNS if c not in (reader.fieldnames or [])]
@@ -80,17 +81,16 @@ def deploy_sim(cfg: DictConfig, run_dir: Path) -> dict[str, Any]:
     """Load the checkpoint, run the episodes, write CSVs and top views; print the summary JSON last."""
     path = cfg.checkpoint or newest_checkpoint(cfg.get("runs_root", "outputs"), "rl")
     model = load_rl_model(path)
+    seed, top_views = whole_number(cfg, "seed", 0), whole_number(cfg, "top_views", 0)
     if cfg.starts:
         starts = read_starts(cfg.starts, model.world)
     else:
-        if int(cfg.episodes) < 1:
-            raise DockbotError(f"episodes must be at least 1, got {cfg.episodes}")
-        starts = fixed_starts(model.world, int(cfg.episodes), int(cfg.seed))
-    policy = greedy_policy(model.network) if cfg.greedy else sampled_policy(model.network)
-    generator = torch.Generator().manual_seed(int(cfg.seed))
+        starts = fixed_starts(model.world, whole_number(cfg, "episodes", 1), seed)
+    policy = greedy_policy(model.network) if flag(cfg, "greedy") else sampled_policy(model.network)
+    generator = torch.Generator().manual_seed(seed)
     episodes = run_episodes(model.world, model.encoder, policy, starts, generator, record_path=True)
     write_episodes(run_dir, episodes)
-    for i in range(min(int(cfg.top_views), starts.shape[0])):
+    for i in range(min(top_views, starts.shape[0])):
         save_top_view(run_dir / f"top_view_{i}.png", model.world, episodes.path[: episodes.steps[i] + 1, i].numpy())
     summary = episodes.summary()
     (run_dir / "summary.json").write_text(json.dumps({**summary, "checkpoint": str(path)}, indent=2) + "\n")

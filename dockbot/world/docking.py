@@ -15,12 +15,13 @@ from __future__ import annotations
 
 import functools
 import math
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 from enum import IntEnum
 from typing import Any
 
 import torch
 
+from dockbot.config import build_section
 from dockbot.errors import DockbotError
 
 
@@ -60,13 +61,8 @@ class WorldConfig:
 
     @classmethod
     def from_mapping(cls, values: Any) -> WorldConfig:
-        """Build from a dict or OmegaConf node; an unknown key is a :class:`DockbotError`."""
-        data = dict(values)
-        known = {f.name for f in fields(cls)}
-        unknown = sorted(set(data) - known)
-        if unknown:
-            raise DockbotError(f"unknown world config key(s) {unknown}; known keys: {sorted(known)}")
-        config = cls(**data)
+        """Build from a dict or OmegaConf node; an unknown key or a wrong type is a :class:`DockbotError`."""
+        config = build_section(cls, values, "world")
         if config.start_phi_min_deg > config.start_phi_max_deg:
             raise DockbotError("world.start_phi_min_deg must not exceed world.start_phi_max_deg")
         return config
