@@ -27,7 +27,10 @@ def save_checkpoint(path: str | Path, phase: str, config: dict, state: dict[str,
     path.parent.mkdir(parents=True, exist_ok=True)
     payload = {"format": FORMAT, "version": VERSION, "phase": phase, "config": config, "state": state, **extra}
     handle, tmp_name = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    umask = os.umask(0)
+    os.umask(umask)
     try:
+        os.chmod(tmp_name, 0o666 & ~umask)  # mkstemp makes 0600; a checkpoint is an ordinary file
         with os.fdopen(handle, "wb") as tmp:
             torch.save(payload, tmp)
             tmp.flush()

@@ -50,3 +50,15 @@ def test_newest_checkpoint_skips_other_phases(tmp_path):
     assert newest_checkpoint(tmp_path, "rl") == older
     with pytest.raises(DockbotError, match="no where checkpoint"):
         newest_checkpoint(tmp_path, "where")
+
+
+def test_checkpoint_has_ordinary_file_permissions(tmp_path):
+    import os
+    import stat
+
+    umask = os.umask(0o022)
+    try:
+        path = save_checkpoint(tmp_path / "last.pt", "rl", {}, {})
+    finally:
+        os.umask(umask)
+    assert stat.S_IMODE(path.stat().st_mode) == 0o644
