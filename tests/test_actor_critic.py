@@ -53,3 +53,20 @@ def test_traces_with_zero_decay_equal_the_trace_free_rule():
         factors = postsynaptic_factors(torch.tensor([0, 2, 3]), probabilities, 4, rule)
         traces = accumulate_traces(torch.rand(3, 5, 6), factors, f, decay=0.0)
         assert torch.allclose(trace_weight_change(delta, traces), weight_change(delta, factors, f), atol=1e-6)
+
+
+def test_factored_paths_equal_the_dense_ones():
+    from dockbot.networks.actor_critic import factored_weight_change
+    from dockbot.perception import perceptual_state
+
+    generator = torch.Generator().manual_seed(1)
+    where, heading = torch.rand(4, 3, 5, generator=generator), torch.rand(4, 2, generator=generator)
+    net = ActorCritic(num_features=2 * 3 * 5)
+    with torch.no_grad():
+        net.weight.normal_(generator=generator)
+    f = perceptual_state(where, heading)
+    for dense, factored in zip(net(f), net.factored_forward(where, heading), strict=True):
+        assert torch.allclose(dense, factored, atol=1e-5)
+    delta, factors = torch.randn(4, generator=generator), torch.rand(4, 5, generator=generator)
+    assert torch.allclose(weight_change(delta, factors, f), factored_weight_change(delta, factors, where, heading),
+                          atol=1e-5)  # fmt: skip

@@ -83,11 +83,6 @@ class ActorCriticLearner:
         self.traces = torch.zeros(learner.num_robots, units, self.encoder.size) if learner.trace_decay > 0 else None
         self.percept = self._perceive(self.world.x, self.world.y, self.world.phi)
 
-    @property
-    def f(self) -> torch.Tensor:
-        """The robots' current perceptual state f, ``(B, N)``."""
-        return self.percept[0] if self.traces is not None else perceptual_state(*self.percept)
-
     def _perceive(self, x: torch.Tensor, y: torch.Tensor, phi: torch.Tensor) -> tuple[torch.Tensor, ...]:
         """Step 1 at these poses: ``(f,)`` with traces, else the factors ``(where, heading)``."""
         where = self.encoder.where_from_pose(x, y, phi)
