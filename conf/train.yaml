@@ -1,8 +1,9 @@
-# python train.py [phase=rl] [rl=default|paper] [world=paper] [key=value ...]
+# python train.py [phase=rl|vision] [rl=default|paper] [vision=default] [world=paper] [key=value ...]
 defaults:
   - phase: rl
   - world: paper
   - rl: default
+  - vision: default
   - _self_
 
 seed: 0

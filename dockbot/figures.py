@@ -1,7 +1,7 @@
-"""Pictures a person looks at: the weights as in Fig. 6 and top views of docking paths as in Fig. 7.
+"""Pictures a person looks at: receptive fields (Fig. 4a), weights (Fig. 6), docking paths (Fig. 7).
 
-Images are numpy arrays (float grey in [0, 1] for weights, uint8 BGR for top views) so the same
-picture goes to TensorBoard and to a PNG.
+Images are numpy arrays (float grey in [0, 1] for weights, uint8 RGB for receptive fields, uint8 BGR for
+top views) so the same picture goes to TensorBoard and to a PNG.
 """
 
 from __future__ import annotations
@@ -32,6 +32,36 @@ def weight_figure(weight: torch.Tensor, shape: tuple[int, int, int], gap: int = 
             top, left = gap + k * (rows + gap), gap + u * (cols + gap)
             canvas[top : top + rows, left : left + cols] = 0.5 + 0.5 * unit[k] / scale
     return canvas
+
+
+def receptive_field_figure(fields: torch.Tensor, sheet: tuple[int, int], gap: int = 1) -> np.ndarray:
+    """Fig. 4a for every unit, laid out on the sheet: its RGB field, then its red, green, blue sub-layers.
+
+    ``fields`` is ``(units, 3, rows, cols)``, units in sheet order (row-major). Each unit is scaled to its own
+    largest |weight|: zero is mid grey, positive bright, negative dark. Returns uint8 RGB ``(H, W, 3)``.
+    """
+    units, _, rows, cols = fields.shape
+    if units != sheet[0] * sheet[1]:
+        raise ValueError(f"{units} fields do not fill a {sheet[0]}x{sheet[1]} sheet")
+    scaled = fields.detach().cpu().double().numpy()
+    scaled = 0.5 + 0.5 * scaled / np.maximum(np.abs(scaled).reshape(units, -1).max(1), 1e-300)[:, None, None, None]
+    tile_w = 4 * cols + 3 * gap  # RGB | R | G | B with a thin gap between them
+    canvas = np.full((sheet[0] * (rows + 2 * gap) + 2 * gap, sheet[1] * (tile_w + 2 * gap) + 2 * gap, 3), 0.15)
+    for unit in range(units):
+        top = 2 * gap + (unit // sheet[1]) * (rows + 2 * gap)
+        left = 2 * gap + (unit % sheet[1]) * (tile_w + 2 * gap)
+        canvas[top : top + rows, left : left + tile_w] = 1.0  # the gaps inside a tile are white
+        panels = [scaled[unit].transpose(1, 2, 0)] + [np.repeat(scaled[unit][c][:, :, None], 3, 2) for c in range(3)]
+        for p, panel in enumerate(panels):
+            x = left + p * (cols + gap)
+            canvas[top : top + rows, x : x + cols] = panel
+    return (255 * np.clip(canvas, 0.0, 1.0)).round().astype(np.uint8)
+
+
+def save_rgb_png(path: str | Path, image: np.ndarray, zoom: int = 3) -> Path:
+    """Save a uint8 RGB image as an upscaled PNG (nearest neighbour, so pixels stay visible)."""
+    big = np.repeat(np.repeat(image, zoom, axis=0), zoom, axis=1)
+    return _write_png(path, np.ascontiguousarray(big[:, :, ::-1]))
 
 
 def save_grey_png(path: str | Path, image: np.ndarray, zoom: int = 4) -> Path:

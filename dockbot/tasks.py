@@ -49,14 +49,18 @@ def set_threads(cfg: DictConfig) -> None:
 
 @clear_errors
 def train(cfg: DictConfig) -> float:
-    """``python train.py``: run the selected phase; return its evaluation success rate."""
+    """``python train.py``: run the selected phase; return its metric (rl: success rate, vision: error)."""
     set_threads(cfg)
     if cfg.phase.name == "rl":
         from dockbot.phases.rl import train_rl
 
         summary: dict[str, Any] = train_rl(cfg, run_dir())
         return float(summary["success_rate"])
-    raise DockbotError(f"phase {cfg.phase.name!r} is not available; choose phase=rl")
+    if cfg.phase.name == "vision":
+        from dockbot.phases.vision import train_vision
+
+        return float(train_vision(cfg, run_dir())["reconstruction_error"])
+    raise DockbotError(f"phase {cfg.phase.name!r} is not available; choose phase=rl or phase=vision")
 
 
 @clear_errors

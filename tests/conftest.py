@@ -1,4 +1,4 @@
-"""Shared fixtures: Hydra-composed configs with tiny budgets, a tiny trained checkpoint, RNG isolation."""
+"""Shared fixtures: Hydra-composed configs with tiny budgets, tiny trained runs, RNG isolation."""
 
 from __future__ import annotations
 
@@ -23,12 +23,30 @@ TINY = [
     "phase.eval.episodes=20",
     "phase.eval.top_views=1",
 ]
+VISION_TINY = [
+    "phase=vision",
+    "vision.data.short_side=48",
+    "vision.data.eval_crops=100",
+    "vision.preprocess.fit_crops=500",
+    "vision.network.sheet_rows=4",
+    "vision.network.sheet_cols=5",
+    "vision.training.steps=60",
+    "vision.training.batch_size=20",
+    "phase.log_every_steps=10",
+    "phase.figure_every_steps=30",
+    "phase.checkpoint_every_steps=30",
+]
 
 
-def compose_train(*overrides: str) -> DictConfig:
-    """The train config as ``python train.py`` would compose it, with tiny budgets and ``overrides``."""
+def compose_train(*overrides: str, tiny: tuple[str, ...] | list[str] = TINY) -> DictConfig:
+    """The train config as ``python train.py`` would compose it, with ``tiny`` budgets and ``overrides``."""
     with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
-        return compose(config_name="train", overrides=[*TINY, *overrides])
+        return compose(config_name="train", overrides=[*tiny, *overrides])
+
+
+def compose_vision(*overrides: str) -> DictConfig:
+    """The train config of a tiny phase vision run, with ``overrides``."""
+    return compose_train(*overrides, tiny=VISION_TINY)
 
 
 def run_entry(script: str, *args: str) -> subprocess.CompletedProcess:
@@ -54,4 +72,14 @@ def tiny_run(tmp_path_factory) -> Path:
 
     run_dir = tmp_path_factory.mktemp("rl_run")
     train_rl(compose_train(), run_dir)
+    return run_dir
+
+
+@pytest.fixture(scope="session")
+def vision_run(tmp_path_factory) -> Path:
+    """A finished tiny vision run folder."""
+    from dockbot.phases.vision import train_vision
+
+    run_dir = tmp_path_factory.mktemp("vision_run")
+    train_vision(compose_vision(), run_dir)
     return run_dir

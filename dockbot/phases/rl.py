@@ -10,9 +10,6 @@ from __future__ import annotations
 
 import json
 import math
-import signal
-import sys
-import threading
 import time
 from collections import Counter
 from dataclasses import dataclass
@@ -31,6 +28,7 @@ from dockbot.evaluation import Episodes, Policy, fixed_starts, run_episodes
 from dockbot.figures import save_grey_png, save_top_view, weight_figure
 from dockbot.networks.actor_critic import ActorCritic
 from dockbot.perception import PerceptConfig, PerceptEncoder
+from dockbot.phases.common import Interrupt, log_hparams, prepare_run_dir, resume_config
 from dockbot.phases.rl_learner import ActorCriticLearner, LearnerConfig
 from dockbot.world.docking import OUTCOME_NAMES, Outcome, WorldConfig
 
@@ -145,26 +143,18 @@ def evaluate(
 def train_rl(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
     """Train phase rl into ``run_dir`` (resuming from ``cfg.resume`` if set); return the eval summary."""
     run_dir = Path(run_dir)
-    start_counters = {"env_steps": 0, "trials": 0, "updates": 0}
-    resume_state = None
-    if cfg.get("resume"):
-        payload = load_checkpoint(cfg.resume, PHASE)
-        resume_state, start_counters = payload["state"]["learner"], payload["state"]["counters"]
-        cfg = OmegaConf.create({**payload["config"], "resume": str(cfg.resume)})
-        print(f"resuming from {payload['path']} at {start_counters['env_steps']} env steps with the checkpoint's "
-              "config (other overrides given with resume= are ignored)")  # fmt: skip
+    cfg, resumed = resume_config(cfg, PHASE, "env_steps")
+    start_counters = resumed["counters"] if resumed else {"env_steps": 0, "trials": 0, "updates": 0}
     world, percept, learner_cfg, budget = build_configs(cfg)
     phase = cfg.phase
     intervals = [whole_number(phase, key, 1) for key in
                  ("log_every_env_steps", "figure_every_env_steps", "checkpoint_every_env_steps")]  # fmt: skip
     eval_episodes, top_views = whole_number(phase.eval, "episodes", 1), whole_number(phase.eval, "top_views", 0)
     eval_seed = whole_number(phase.eval, "seed", 0)
-    config = OmegaConf.to_container(cfg, resolve=True)
-    run_dir.mkdir(parents=True, exist_ok=True)
-    OmegaConf.save(cfg, run_dir / "resolved_config.yaml")  # what this run really uses (on resume: the checkpoint's)
+    config = prepare_run_dir(cfg, run_dir)
     learner = ActorCriticLearner(world, percept, learner_cfg, seed=whole_number(cfg, "seed", 0))
-    if resume_state is not None:
-        learner.load_state_dict(resume_state)
+    if resumed:
+        learner.load_state_dict(resumed["learner"])
     checkpoints = run_dir / "checkpoints"
     counters = dict(start_counters)
 
@@ -179,14 +169,12 @@ def train_rl(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
     total = budget.env_steps if budget.env_steps else budget.trials
     bar = tqdm(total=total, initial=counters["env_steps" if budget.env_steps else "trials"], desc="rl",
                unit="step" if budget.env_steps else "trial", dynamic_ncols=True, mininterval=0.5)  # fmt: skip
-    interrupt = _Interrupt()
+    interrupt = Interrupt()
     try:
         while budget.progress(counters["env_steps"], counters["trials"]) < 1.0:
             if interrupt.requested:  # Ctrl-C: keep what was learnt, between two whole steps
                 checkpoint(LAST)
-                print(f"\ninterrupted at {counters['env_steps']} env steps; continue with: python train.py "
-                      f"resume={checkpoints / LAST}", file=sys.stderr)  # fmt: skip
-                raise SystemExit(130)
+                interrupt.stop(checkpoints, f"{counters['env_steps']} env steps")
             report = learner.step(budget.progress(counters["env_steps"], counters["trials"]))
             counters["env_steps"] += learner_cfg.num_robots
             counters["trials"] += int(report.outcome.numel())
@@ -227,26 +215,6 @@ def train_rl(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
     return summary
 
 
-class _Interrupt:
-    """Turns Ctrl-C (SIGINT) into a flag that the training loop checks between steps.
-
-    So a checkpoint is never written from a half-done step. Only the main thread can own signal handlers.
-    """
-
-    def __init__(self) -> None:
-        self.requested = False
-        self._previous = None
-        if threading.current_thread() is threading.main_thread():
-            self._previous = signal.signal(signal.SIGINT, self._request)
-
-    def _request(self, signum: int, frame: Any) -> None:
-        self.requested = True
-
-    def restore(self) -> None:
-        if self._previous is not None:
-            signal.signal(signal.SIGINT, self._previous)
-
-
 def _log_weights(writer: SummaryWriter, learner: ActorCriticLearner, env_steps: int) -> None:
     image = weight_figure(learner.network.weight, learner.encoder.shape)
     writer.add_image("rl/weights", torch.from_numpy(image).float()[None], env_steps)
@@ -258,23 +226,8 @@ def _log_summary(writer: SummaryWriter, config: dict, summary: dict[str, Any]) -
             writer.add_scalar(f"eval/{key}", summary[key], summary["env_steps"])
     for name, count in summary["outcomes"].items():
         writer.add_scalar(f"eval/outcomes/{name}", count, summary["env_steps"])
-    hparams = {
-        key: value
-        for key, value in _flatten({"rl": config["rl"], "seed": config["seed"]}).items()
-        if isinstance(value, int | float | str | bool)
-    }
     metrics = {
         "eval/success_rate": summary["success_rate"],
         "eval/mean_steps_docked": summary["mean_steps_docked"] or 0.0,
     }
-    writer.add_hparams(hparams, metrics, run_name=".")
-
-
-def _flatten(tree: dict, prefix: str = "") -> dict[str, Any]:
-    flat: dict[str, Any] = {}
-    for key, value in tree.items():
-        if isinstance(value, dict):
-            flat.update(_flatten(value, f"{prefix}{key}."))
-        else:
-            flat[f"{prefix}{key}"] = value
-    return flat
+    log_hparams(writer, config, "rl", metrics)

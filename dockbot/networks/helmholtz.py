@@ -1,0 +1,198 @@
+"""The vision module of Section 2.1: a Helmholtz machine trained by the wake-sleep algorithm.
+
+The 'what' area is a 2-D sheet of units. Recognition weights W^bu map a preprocessed image I to the
+drive of the units, a sparse transfer function turns the drive into the code u; generative weights
+W^td map a code back to an image. The local rules are pure functions at the top of this file; the
+:class:`WakeSleep` module infers without touching its weights and changes them only in :meth:`wake`
+(W^td alone) and :meth:`sleep` (W^bu alone), under ``torch.no_grad()`` with explicit rates.
+
+Wake phase: u = g(W^bu I), I_rec = W^td u, dW^td = rate * (I - I_rec) u^T.
+Sleep phase: u_orig = a sparse (topographic) random code, I = W^td u_orig (+ noise), u_rec = g(W^bu I),
+dW^bu = rate * (u_orig - u_rec) I^T.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import torch
+from torch import nn
+
+TRANSFERS: tuple[str, ...] = ("shifted_relu", "top_k")
+
+
+def shifted_relu(drive: torch.Tensor, threshold: torch.Tensor | float) -> torch.Tensor:
+    """u = max(0, drive - threshold): units below their threshold are silent, so the code is sparse."""
+    return (drive - threshold).clamp_min(0.0)
+
+
+def top_k(drive: torch.Tensor, winners: int) -> torch.Tensor:
+    """Only the ``winners`` most driven units fire, each by how far it beats the strongest loser.
+
+    Lateral competition with the (k+1)-th largest drive as a moving threshold, so the code has at most
+    ``winners`` active units and changes continuously with the drive.
+    """
+    values = drive.topk(min(winners + 1, drive.shape[-1]), dim=-1).values
+    threshold = values[..., -1:] if winners < drive.shape[-1] else drive.min(-1, keepdim=True).values
+    return (drive - threshold).clamp_min(0.0)
+
+
+def wake_weight_change(image: torch.Tensor, reconstruction: torch.Tensor, code: torch.Tensor) -> torch.Tensor:
+    """Wake step 4 averaged over a batch: dW^td = (I_orig - I_rec) u^T, ``(inputs, units)``."""
+    return (image - reconstruction).T @ code / image.shape[0]
+
+
+def sleep_weight_change(code: torch.Tensor, reconstruction: torch.Tensor, image: torch.Tensor) -> torch.Tensor:
+    """Sleep step 4 averaged over a batch: dW^bu = (u_orig - u_rec) I^T, ``(units, inputs)``."""
+    return (code - reconstruction).T @ image / code.shape[0]
+
+
+def threshold_change(code: torch.Tensor, target_active: float) -> torch.Tensor:
+    """Homeostasis: a unit active more often than ``target_active`` raises its threshold, and vice versa."""
+    return (code > 0).float().mean(0) - target_active
+
+
+def topographic_kernel(sheet: tuple[int, int], sigma: float) -> torch.Tensor:
+    """``(units, units)`` Gaussian of the distance between units on the sheet, each column summing to 1."""
+    rows, cols = torch.meshgrid(torch.arange(sheet[0]), torch.arange(sheet[1]), indexing="ij")
+    points = torch.stack([rows.flatten(), cols.flatten()], 1).float()
+    kernel = torch.exp(-torch.cdist(points, points).pow(2) / (2 * sigma**2))
+    return kernel / kernel.sum(0, keepdim=True)
+
+
+def sparse_random_code(
+    batch: int,
+    units: int,
+    active_share: float,
+    amplitude: float,
+    generator: torch.Generator,
+    kernel: torch.Tensor | None = None,
+) -> torch.Tensor:
+    """Sleep step 1: each unit fires with probability ``active_share``, with an exponential amplitude.
+
+    With a topographic ``kernel`` each firing spreads to its neighbours on the sheet (the total stays the
+    same), so neighbouring units are co-active in the imagined images and learn similar features.
+    """
+    fires = torch.rand(batch, units, generator=generator) < active_share
+    size = torch.empty(batch, units).exponential_(generator=generator) * amplitude
+    code = fires * size
+    return code if kernel is None else code @ kernel.T
+
+
+@dataclass(frozen=True)
+class WakeSleepStats:
+    """What one wake or sleep step measured: relative reconstruction error and the code's active share."""
+
+    error: float
+    active_share: float
+
+
+class WakeSleep(nn.Module):
+    """Recognition W^bu ``(units, inputs)`` and generation W^td ``(inputs, units)`` over a sheet of units.
+
+    Args:
+        inputs: length of a preprocessed image.
+        sheet: (rows, cols) of the 'what' area.
+        transfer: ``shifted_relu`` (per-unit thresholds, optionally homeostatic) or ``top_k``.
+        threshold: initial threshold of ``shifted_relu``.
+        winners: active units of ``top_k``.
+        code_active_share, code_amplitude: the sleep phase's random code (see :func:`sparse_random_code`).
+        topographic_sigma: spread of the sleep code over the sheet, in units (0: not topographic).
+        sleep_noise: std of the noise added to each imagined pixel, relative to a unit-norm image's pixel.
+        td_column_norm: if set, each unit's generative weights are kept at this norm.
+        generator: seeds the initial weights.
+    """
+
+    def __init__(
+        self,
+        inputs: int,
+        sheet: tuple[int, int],
+        transfer: str = "shifted_relu",
+        threshold: float = 0.0,
+        winners: int = 10,
+        code_active_share: float = 0.05,
+        code_amplitude: float = 0.2,
+        topographic_sigma: float = 0.0,
+        sleep_noise: float = 0.0,
+        td_column_norm: float | None = 1.0,
+        generator: torch.Generator | None = None,
+    ) -> None:
+        super().__init__()
+        if transfer not in TRANSFERS:
+            raise ValueError(f"transfer must be one of {TRANSFERS}, got {transfer!r}")
+        self.inputs, self.sheet, self.transfer = inputs, (int(sheet[0]), int(sheet[1])), transfer
+        self.units = self.sheet[0] * self.sheet[1]
+        self.winners, self.code_active_share, self.code_amplitude = winners, code_active_share, code_amplitude
+        self.topographic_sigma, self.sleep_noise, self.td_column_norm = topographic_sigma, sleep_noise, td_column_norm
+        generator = generator or torch.Generator().manual_seed(0)
+        w_td = torch.randn(inputs, self.units, generator=generator)
+        w_td *= (td_column_norm or 1.0) / w_td.norm(dim=0, keepdim=True)
+        self.w_td = nn.Parameter(w_td, requires_grad=False)
+        self.w_bu = nn.Parameter(w_td.T.clone(), requires_grad=False)
+        self.register_buffer("threshold", torch.full((self.units,), float(threshold)))
+        kernel = topographic_kernel(self.sheet, topographic_sigma) if topographic_sigma > 0 else None
+        self.register_buffer("kernel", kernel, persistent=False)
+
+    # --- inference: never changes a weight ---------------------------------------------------------
+    def drive(self, images: torch.Tensor) -> torch.Tensor:
+        """The units' input W^bu I, ``(B, units)``."""
+        return images @ self.w_bu.T
+
+    def code(self, drive: torch.Tensor) -> torch.Tensor:
+        """The sparse transfer function g applied to a drive."""
+        if self.transfer == "top_k":
+            return top_k(drive, self.winners)
+        return shifted_relu(drive, self.threshold)
+
+    def recognise(self, images: torch.Tensor) -> torch.Tensor:
+        """Wake steps 1-2: the 'what' code u = g(W^bu I) of preprocessed images ``(B, inputs)``."""
+        return self.code(self.drive(images))
+
+    def generate(self, code: torch.Tensor) -> torch.Tensor:
+        """The image W^td u that a code stands for, ``(B, inputs)``."""
+        return code @ self.w_td.T
+
+    def reconstruct(self, images: torch.Tensor) -> torch.Tensor:
+        """Wake step 3: I_rec = W^td g(W^bu I)."""
+        return self.generate(self.recognise(images))
+
+    def sample_code(self, batch: int, generator: torch.Generator) -> torch.Tensor:
+        """Sleep step 1: a sparse, topographic random code ``(batch, units)``."""
+        return sparse_random_code(
+            batch, self.units, self.code_active_share, self.code_amplitude, generator, self.kernel
+        )
+
+    def imagine(self, code: torch.Tensor, generator: torch.Generator) -> torch.Tensor:
+        """Sleep step 2: the imagined picture W^td u_orig, with the generative model's pixel noise."""
+        image = self.generate(code)
+        if self.sleep_noise > 0:
+            noise = torch.randn(image.shape, generator=generator)
+            image = image + noise * (self.sleep_noise / math.sqrt(self.inputs))
+        return image
+
+    # --- plasticity: the only methods that change weights -------------------------------------------
+    @torch.no_grad()
+    def wake(self, images: torch.Tensor, rate: float, threshold_rate: float = 0.0,
+             target_active: float | None = None) -> WakeSleepStats:  # fmt: skip
+        """One wake phase on a batch of preprocessed images: only W^td (and the thresholds) change."""
+        code = self.recognise(images)
+        reconstruction = self.generate(code)
+        self.w_td.add_(wake_weight_change(images, reconstruction, code), alpha=rate)
+        if self.td_column_norm is not None:
+            self.w_td.mul_(self.td_column_norm / self.w_td.norm(dim=0, keepdim=True).clamp_min(1e-12))
+        if threshold_rate > 0 and self.transfer == "shifted_relu":
+            target = self.code_active_share if target_active is None else target_active
+            self.threshold.add_(threshold_change(code, target), alpha=threshold_rate)
+        error = (images - reconstruction).pow(2).sum() / images.pow(2).sum().clamp_min(1e-12)
+        return WakeSleepStats(float(error), float((code > 0).float().mean()))
+
+    @torch.no_grad()
+    def sleep(self, batch: int, rate: float, generator: torch.Generator) -> WakeSleepStats:
+        """One sleep phase on ``batch`` random codes: only W^bu changes."""
+        code = self.sample_code(batch, generator)
+        image = self.imagine(code, generator)
+        reconstruction = self.recognise(image)
+        self.w_bu.add_(sleep_weight_change(code, reconstruction, image), alpha=rate)
+        error = (code - reconstruction).pow(2).sum() / code.pow(2).sum().clamp_min(1e-12)
+        return WakeSleepStats(float(error), float((code > 0).float().mean()))

@@ -1,0 +1,86 @@
+"""What every phase's training program does the same way: resume, run folder, Ctrl-C, hparams."""
+
+from __future__ import annotations
+
+import signal
+import sys
+import threading
+from pathlib import Path
+from typing import Any
+
+from omegaconf import DictConfig, OmegaConf
+from torch.utils.tensorboard import SummaryWriter
+
+from dockbot.checkpoint import LAST, load_checkpoint
+
+
+def resume_config(cfg: DictConfig, phase: str, counter: str) -> tuple[DictConfig, dict[str, Any] | None]:
+    """If ``cfg.resume`` is set: the checkpoint's config and its saved state, else ``(cfg, None)``.
+
+    A resumed run continues with the checkpoint's config, so it ends where the original would have;
+    other overrides given with ``resume=`` are ignored, and the run says so. ``counter`` names the
+    progress counter to report.
+    """
+    if not cfg.get("resume"):
+        return cfg, None
+    payload = load_checkpoint(cfg.resume, phase)
+    state = payload["state"]
+    print(f"resuming from {payload['path']} at {state['counters'][counter]} {counter.replace('_', ' ')} with the "
+          "checkpoint's config (other overrides given with resume= are ignored)")  # fmt: skip
+    return OmegaConf.create({**payload["config"], "resume": str(cfg.resume)}), state
+
+
+def prepare_run_dir(cfg: DictConfig, run_dir: Path) -> dict[str, Any]:
+    """Create the run folder, save what the run really uses there; return the resolved config."""
+    run_dir.mkdir(parents=True, exist_ok=True)
+    OmegaConf.save(cfg, run_dir / "resolved_config.yaml")
+    return OmegaConf.to_container(cfg, resolve=True)
+
+
+class Interrupt:
+    """Turns Ctrl-C (SIGINT) into a flag that a training loop checks between steps.
+
+    So a checkpoint is never written from a half-done step. Only the main thread can own signal handlers.
+    """
+
+    def __init__(self) -> None:
+        self.requested = False
+        self._previous = None
+        if threading.current_thread() is threading.main_thread():
+            self._previous = signal.signal(signal.SIGINT, self._request)
+
+    def _request(self, signum: int, frame: Any) -> None:
+        self.requested = True
+
+    def stop(self, checkpoints: Path, progress: str) -> None:
+        """Report where the run stopped and how to continue it, then exit with status 130."""
+        print(f"\ninterrupted at {progress}; continue with: python train.py resume={checkpoints / LAST}",
+              file=sys.stderr)  # fmt: skip
+        raise SystemExit(130)
+
+    def restore(self) -> None:
+        """Give Ctrl-C back its previous meaning."""
+        if self._previous is not None:
+            signal.signal(signal.SIGINT, self._previous)
+            self._previous = None
+
+
+def log_hparams(writer: SummaryWriter, config: dict, section: str, metrics: dict[str, float]) -> None:
+    """Log the run's ``section`` settings and seed as hparams, with its final ``metrics``."""
+    hparams = {
+        key: value
+        for key, value in flatten({section: config[section], "seed": config["seed"]}).items()
+        if isinstance(value, int | float | str | bool)
+    }
+    writer.add_hparams(hparams, metrics, run_name=".")
+
+
+def flatten(tree: dict, prefix: str = "") -> dict[str, Any]:
+    """``{"a": {"b": 1}}`` → ``{"a.b": 1}``."""
+    flat: dict[str, Any] = {}
+    for key, value in tree.items():
+        if isinstance(value, dict):
+            flat.update(flatten(value, f"{prefix}{key}."))
+        else:
+            flat[f"{prefix}{key}"] = value
+    return flat

@@ -1,0 +1,288 @@
+"""Phase vision (Section 2.1): the 'what' area learns a sparse code of natural images by wake-sleep.
+
+``train_vision(cfg, run_dir)`` is the whole program behind ``python train.py phase=vision``: it loads the
+photos, fits the preprocessing on training crops, alternates wake and sleep phases to the step budget
+with a progress bar, logs to TensorBoard, writes periodic and ``last`` checkpoints that carry the
+resolved config, and ends with an evaluation on crops of the held-out photos.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import torch
+from omegaconf import DictConfig, OmegaConf
+from torch.utils.tensorboard import SummaryWriter
+from tqdm import tqdm
+
+from dockbot.checkpoint import LAST, load_checkpoint, save_checkpoint
+from dockbot.config import build_section, whole_number
+from dockbot.data.photos import DataConfig, PhotoSet, load_photo_sets
+from dockbot.data.preprocess import PreprocessConfig, Preprocessor
+from dockbot.errors import DockbotError
+from dockbot.figures import receptive_field_figure, save_rgb_png
+from dockbot.networks.helmholtz import TRANSFERS, WakeSleep
+from dockbot.phases.common import Interrupt, log_hparams, prepare_run_dir, resume_config
+from dockbot.receptive_fields import active_share, field_shares, kurtosis
+
+PHASE = "vision"
+
+
+@dataclass(frozen=True)
+class NetworkConfig:
+    """``vision.network``: the 'what' sheet, its transfer function and the sleep phase's generator."""
+
+    sheet_rows: int = 16
+    sheet_cols: int = 16
+    transfer: str = "shifted_relu"
+    threshold: float = 0.0
+    winners: int = 10
+    code_active_share: float = 0.05
+    code_amplitude: float = 0.2
+    topographic_sigma: float = 0.0
+    sleep_noise: float = 0.0
+    td_column_norm: float | None = 1.0
+
+    @classmethod
+    def from_mapping(cls, values: Any) -> NetworkConfig:
+        """Build from ``vision.network``, checking the values."""
+        net = build_section(cls, values, "vision.network")
+        if net.transfer not in TRANSFERS:
+            raise DockbotError(f"vision.network.transfer must be one of {list(TRANSFERS)}, got {net.transfer!r}")
+        if min(net.sheet_rows, net.sheet_cols) < 1 or net.winners < 1:
+            raise DockbotError("vision.network.sheet_rows, sheet_cols and winners must be at least 1")
+        if not 0 < net.code_active_share <= 1 or net.code_amplitude <= 0:
+            raise DockbotError("vision.network.code_active_share must be in (0, 1] and code_amplitude positive")
+        if net.topographic_sigma < 0 or net.sleep_noise < 0 or (net.td_column_norm or 1) <= 0:
+            raise DockbotError("vision.network.topographic_sigma and sleep_noise must be >= 0, td_column_norm > 0")
+        return net
+
+    def build(self, inputs: int, generator: torch.Generator) -> WakeSleep:
+        """The network for preprocessed images of length ``inputs``, with weights drawn from ``generator``."""
+        return WakeSleep(
+            inputs, (self.sheet_rows, self.sheet_cols), transfer=self.transfer, threshold=self.threshold,
+            winners=self.winners, code_active_share=self.code_active_share, code_amplitude=self.code_amplitude,
+            topographic_sigma=self.topographic_sigma, sleep_noise=self.sleep_noise,
+            td_column_norm=self.td_column_norm, generator=generator,
+        )  # fmt: skip
+
+
+@dataclass(frozen=True)
+class TrainingConfig:
+    """``vision.training``: budget, batch and the rates of the two local rules (and of homeostasis)."""
+
+    steps: int = 20000  # one step = one wake phase and one sleep phase, each on a batch
+    batch_size: int = 100
+    wake_rate: float = 0.5
+    sleep_rate: float = 0.5
+    threshold_rate: float = 0.0  # homeostasis of shifted_relu thresholds toward code_active_share (0: off)
+
+    @classmethod
+    def from_mapping(cls, values: Any) -> TrainingConfig:
+        """Build from ``vision.training``, checking the values."""
+        training = build_section(cls, values, "vision.training")
+        if training.steps < 1 or training.batch_size < 1:
+            raise DockbotError("vision.training.steps and batch_size must be at least 1")
+        if training.wake_rate <= 0 or training.sleep_rate <= 0 or training.threshold_rate < 0:
+            raise DockbotError("vision.training rates must be positive (threshold_rate: >= 0)")
+        return training
+
+
+@dataclass(frozen=True)
+class VisionConfigs:
+    """The typed sections of a resolved vision config."""
+
+    data: DataConfig
+    preprocess: PreprocessConfig
+    network: NetworkConfig
+    training: TrainingConfig
+
+    @classmethod
+    def from_config(cls, cfg: DictConfig | dict) -> VisionConfigs:
+        """Build from a resolved config's ``vision`` group."""
+        cfg = OmegaConf.create(cfg) if isinstance(cfg, dict) else cfg
+        known = {"name", "data", "preprocess", "network", "training"}
+        unknown = sorted(set(cfg.vision) - known)
+        if unknown:
+            raise DockbotError(f"unknown vision section(s) {unknown}; known: {sorted(known)}")
+        return cls(
+            DataConfig.from_mapping(cfg.vision.data),
+            PreprocessConfig.from_mapping(cfg.vision.preprocess),
+            NetworkConfig.from_mapping(cfg.vision.network),
+            TrainingConfig.from_mapping(cfg.vision.training),
+        )
+
+
+@dataclass
+class VisionModel:
+    """The trained eye up to the 'what' area: preprocessing and the wake-sleep network, with their config."""
+
+    preprocessor: Preprocessor
+    network: WakeSleep
+    config: dict
+
+    @torch.no_grad()
+    def encode(self, images: torch.Tensor) -> torch.Tensor:
+        """The 'what' code u of RGB images in [0, 1], ``(B, 3, rows, cols)`` → ``(B, units)``."""
+        return self.network.recognise(self.preprocessor(images))
+
+    def receptive_fields(self) -> torch.Tensor:
+        """Each unit's W^bu as an RGB patch on the network's input, ``(units, 3, rows, cols)``."""
+        return self.network.w_bu.reshape(self.network.units, *self.preprocessor.shape)
+
+
+def _build(configs: VisionConfigs, seed: int) -> tuple[Preprocessor, WakeSleep, torch.Generator]:
+    data = configs.data
+    preprocessor = Preprocessor(configs.preprocess, (3, data.crop_rows, data.crop_cols))
+    generator = torch.Generator().manual_seed(seed)
+    return preprocessor, configs.network.build(preprocessor.size, generator), generator
+
+
+def load_vision_model(path: str | Path) -> VisionModel:
+    """Rebuild the trained eye from a vision checkpoint and its config alone."""
+    payload = load_checkpoint(path, PHASE)
+    preprocessor, network, _ = _build(VisionConfigs.from_config(payload["config"]), 0)
+    try:
+        preprocessor.load_state_dict(payload["state"]["preprocessor"])
+        network.load_state_dict(payload["state"]["network"])
+    except (KeyError, RuntimeError) as error:
+        raise DockbotError(f"checkpoint {payload['path']} does not match its config: {error}") from None
+    return VisionModel(preprocessor, network, payload["config"])
+
+
+@torch.no_grad()
+def evaluate_vision(model: VisionModel, crops: torch.Tensor) -> dict[str, Any]:
+    """Reconstruction, sparseness and receptive-field shares on RGB crops ``(B, 3, rows, cols)``."""
+    x = model.preprocessor(crops)
+    code = model.network.recognise(x)
+    residual = x - model.network.generate(code)
+    return {
+        "eval_crops": len(crops),
+        "reconstruction_error": round(float(residual.pow(2).sum() / (x - x.mean(0)).pow(2).sum()), 4),
+        "active_share": round(active_share(code), 4),
+        "kurtosis": round(kurtosis(code), 2),
+        "silent_units": int((code.amax(0) <= 0).sum()),
+        "fields": field_shares(model.receptive_fields()).as_dict(),
+        "image_fields": field_shares(model.preprocessor.receptive_fields(model.network.w_bu)).as_dict(),
+    }
+
+
+def eval_crops(held_out: PhotoSet, data: DataConfig) -> torch.Tensor:
+    """The fixed, seeded set of held-out crops that every evaluation of this data config uses."""
+    return held_out.crops(data.eval_crops, torch.Generator().manual_seed(data.eval_seed))
+
+
+def train_vision(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
+    """Train phase vision into ``run_dir`` (resuming from ``cfg.resume`` if set); return the eval summary."""
+    run_dir = Path(run_dir)
+    cfg, resumed = resume_config(cfg, PHASE, "steps")
+    configs = VisionConfigs.from_config(cfg)
+    phase, training = cfg.phase, configs.training
+    intervals = [whole_number(phase, key, 1) for key in ("log_every_steps", "figure_every_steps",
+                                                          "checkpoint_every_steps")]  # fmt: skip
+    train_set, held_out = load_photo_sets(configs.data)
+    config = prepare_run_dir(cfg, run_dir)
+    preprocessor, network, generator = _build(configs, whole_number(cfg, "seed", 0))
+    model = VisionModel(preprocessor, network, config)
+    counters = {"steps": 0, "crops": 0}
+    if resumed:
+        preprocessor.load_state_dict(resumed["preprocessor"])
+        network.load_state_dict(resumed["network"])
+        generator.set_state(resumed["generator"])
+        counters = dict(resumed["counters"])
+    else:
+        preprocessor.fit(train_set.crops(configs.preprocess.fit_crops, generator))
+    start_steps = counters["steps"]
+    validation = preprocessor(eval_crops(held_out, configs.data)[:500])
+    checkpoints = run_dir / "checkpoints"
+
+    def checkpoint(name: str) -> None:
+        state = {"preprocessor": preprocessor.state_dict(), "network": network.state_dict(),
+                 "generator": generator.get_state(), "counters": dict(counters)}  # fmt: skip
+        save_checkpoint(checkpoints / name, PHASE, config, state)
+
+    writer = SummaryWriter(str(run_dir / "tensorboard"))
+    next_log, next_figure, next_checkpoint = ((counters["steps"] // n + 1) * n for n in intervals)
+    window = {"wake": 0.0, "sleep": 0.0, "active": 0.0, "steps": 0}
+    bar = tqdm(total=training.steps, initial=counters["steps"], desc="vision", unit="step", dynamic_ncols=True,
+               mininterval=0.5)  # fmt: skip
+    interrupt, started = Interrupt(), time.perf_counter()
+    try:
+        while counters["steps"] < training.steps:
+            if interrupt.requested:  # Ctrl-C: keep what was learnt, between two whole steps
+                checkpoint(LAST)
+                interrupt.stop(checkpoints, f"step {counters['steps']}")
+            images = preprocessor(train_set.crops(training.batch_size, generator))
+            wake = network.wake(images, training.wake_rate, training.threshold_rate)
+            sleep = network.sleep(training.batch_size, training.sleep_rate, generator)
+            counters["steps"] += 1
+            counters["crops"] += training.batch_size
+            for key, value in (("wake", wake.error), ("sleep", sleep.error), ("active", wake.active_share)):
+                window[key] += value
+            window["steps"] += 1
+            bar.update()
+            if counters["steps"] >= next_log:
+                _log_window(writer, window, network, validation, counters["steps"])
+                bar.set_postfix(wake=f"{window['wake'] / window['steps']:.3f}", refresh=False)
+                window = dict.fromkeys(window, 0.0)
+                next_log += intervals[0]
+            if counters["steps"] >= next_figure:
+                _log_fields(writer, model, counters["steps"])
+                next_figure += intervals[1]
+            if counters["steps"] >= next_checkpoint:
+                checkpoint(f"step_{counters['steps']:08d}.pt")
+                checkpoint(LAST)
+                next_checkpoint += intervals[2]
+        interrupt.restore()  # from here on Ctrl-C stops at once: nothing left to lose
+        bar.close()
+        train_seconds = time.perf_counter() - started
+        checkpoint(LAST)
+        figure = _log_fields(writer, model, counters["steps"])
+        save_rgb_png(run_dir / "receptive_fields.png", figure)
+        summary = {**evaluate_vision(model, eval_crops(held_out, configs.data)), "held_out": held_out.names,
+                   "train_seconds": round(train_seconds, 2), **counters,
+                   "crops_per_second": round((counters["steps"] - start_steps) * training.batch_size
+                                             / max(train_seconds, 1e-9), 1)}  # fmt: skip
+        _log_summary(writer, config, summary)
+        (run_dir / "eval.json").write_text(json.dumps(summary, indent=2) + "\n")
+    finally:
+        interrupt.restore()
+        bar.close()
+        writer.close()
+    print(f"vision: trained {counters['steps']} steps ({counters['crops']} crops) in {train_seconds:.1f} s")
+    print("eval:", json.dumps(summary))
+    return summary
+
+
+def _log_window(writer: SummaryWriter, window: dict, network: WakeSleep, validation: torch.Tensor, step: int) -> None:
+    steps = max(window["steps"], 1)
+    writer.add_scalar("vision/wake_error", window["wake"] / steps, step)
+    writer.add_scalar("vision/sleep_error", window["sleep"] / steps, step)
+    writer.add_scalar("vision/active_share", window["active"] / steps, step)
+    with torch.no_grad():
+        code = network.recognise(validation)
+        error = (validation - network.generate(code)).pow(2).sum() / validation.pow(2).sum()
+    writer.add_scalar("vision/heldout_error", float(error), step)
+    writer.add_scalar("vision/heldout_kurtosis", kurtosis(code), step)
+
+
+def _log_fields(writer: SummaryWriter, model: VisionModel, step: int) -> Any:
+    figure = receptive_field_figure(model.receptive_fields(), model.network.sheet)
+    writer.add_image("vision/receptive_fields", figure, step, dataformats="HWC")
+    return figure
+
+
+def _log_summary(writer: SummaryWriter, config: dict, summary: dict[str, Any]) -> None:
+    metrics = {
+        "eval/reconstruction_error": summary["reconstruction_error"],
+        "eval/active_share": summary["active_share"],
+        "eval/kurtosis": summary["kurtosis"],
+        **{f"eval/{key}": value for key, value in summary["fields"].items()},
+    }
+    for key, value in metrics.items():
+        writer.add_scalar(key, value, summary["steps"])
+    log_hparams(writer, config, "vision", metrics)

@@ -1,0 +1,104 @@
+"""The wake-sleep network: shapes, which weights each phase changes, and each rule against its formula."""
+
+import pytest
+import torch
+
+from dockbot.networks.helmholtz import (
+    WakeSleep,
+    shifted_relu,
+    sleep_weight_change,
+    sparse_random_code,
+    threshold_change,
+    top_k,
+    topographic_kernel,
+    wake_weight_change,
+)
+
+
+def tiny(**kwargs) -> WakeSleep:
+    return WakeSleep(6, (2, 3), generator=torch.Generator().manual_seed(1), **kwargs)
+
+
+def test_shapes_and_inference_leaves_weights_alone():
+    net = WakeSleep(30, (4, 5), threshold=0.01, generator=torch.Generator().manual_seed(0))
+    before = {k: v.clone() for k, v in net.state_dict().items()}
+    images = torch.randn(7, 30)
+    assert net.recognise(images).shape == (7, 20) and net.reconstruct(images).shape == (7, 30)
+    assert net.w_bu.shape == (20, 30) and net.w_td.shape == (30, 20)
+    assert net.sample_code(3, torch.Generator()).shape == (3, 20)
+    assert all(torch.equal(before[k], v) for k, v in net.state_dict().items())
+    assert not any(p.requires_grad for p in net.parameters())  # only local rules change them
+
+
+def test_wake_changes_only_td_by_its_formula():
+    net = tiny(threshold=0.0, td_column_norm=None)
+    images = torch.randn(4, 6)
+    w_bu, w_td = net.w_bu.clone(), net.w_td.clone()
+    code = torch.relu(images @ w_bu.T)
+    expected = w_td + 0.3 * (images - code @ w_td.T).T @ code / 4
+    net.wake(images, rate=0.3)
+    assert torch.equal(net.w_bu, w_bu)
+    assert torch.allclose(net.w_td, expected, atol=1e-6)
+
+
+def test_sleep_changes_only_bu_by_its_formula():
+    net = tiny(threshold=0.1, code_active_share=0.5, code_amplitude=1.0)
+    w_bu, w_td = net.w_bu.clone(), net.w_td.clone()
+    code = net.sample_code(5, torch.Generator().manual_seed(9))
+    image = code @ w_td.T
+    reconstruction = torch.relu(image @ w_bu.T - 0.1)
+    expected = w_bu + 0.2 * (code - reconstruction).T @ image / 5
+    net.sleep(5, rate=0.2, generator=torch.Generator().manual_seed(9))
+    assert torch.equal(net.w_td, w_td)
+    assert torch.allclose(net.w_bu, expected, atol=1e-6)
+
+
+def test_rules_on_a_hand_case():
+    image, reconstruction, code = (
+        torch.tensor([[1.0, 2.0]]),
+        torch.tensor([[0.5, 2.5]]),
+        torch.tensor([[2.0, 0.0, 1.0]]),
+    )
+    assert torch.equal(wake_weight_change(image, reconstruction, code), torch.tensor([[1.0, 0, 0.5], [-1.0, 0, -0.5]]))
+    assert torch.equal(sleep_weight_change(code, code * 0.5, image), torch.tensor([[1.0, 2.0], [0, 0], [0.5, 1.0]]))
+    assert torch.equal(shifted_relu(torch.tensor([0.5, 1.5, -1.0]), 1.0), torch.tensor([0, 0.5, 0]))
+
+
+def test_td_columns_keep_their_norm():
+    net = tiny(td_column_norm=2.0)
+    net.wake(torch.randn(8, 6), rate=0.5)
+    assert torch.allclose(net.w_td.norm(dim=0), torch.full((6,), 2.0))
+
+
+def test_top_k_keeps_at_most_k_units():
+    drive = torch.randn(50, 20)
+    code = top_k(drive, 3)
+    assert ((code > 0).sum(1) <= 3).all() and ((code > 0).sum(1) == 3).float().mean() > 0.9
+    winners = drive.topk(3, dim=1).indices
+    assert torch.equal((code > 0).nonzero()[:, 1].reshape(50, 3).sort(1).values, winners.sort(1).values)
+
+
+def test_sparse_code_and_topography():
+    generator = torch.Generator().manual_seed(0)
+    code = sparse_random_code(4000, 25, 0.1, 0.5, generator)
+    assert abs(float((code > 0).float().mean()) - 0.1) < 0.01 and abs(float(code[code > 0].mean()) - 0.5) < 0.05
+    kernel = topographic_kernel((5, 5), 1.0)
+    assert torch.allclose(kernel.sum(0), torch.ones(25))
+    assert kernel[0, 1] > kernel[0, 2] > kernel[0, 24]  # neighbours on the sheet share more
+    spread = sparse_random_code(4000, 25, 0.1, 0.5, torch.Generator().manual_seed(0), kernel)
+    assert torch.allclose(spread.sum(1), code.sum(1), atol=1e-4)  # the same firing, spread out
+    corr = torch.corrcoef(spread.T)
+    assert corr[12, 13] > 0.3 > corr[12, 0]
+
+
+def test_homeostasis_moves_thresholds_toward_the_target():
+    code = torch.tensor([[1.0, 0.0], [1.0, 0.0], [0.0, 0.0], [1.0, 1.0]])
+    assert torch.equal(threshold_change(code, 0.25), torch.tensor([0.5, 0.0]))
+    net = tiny(threshold=0.0, code_active_share=0.05)
+    net.wake(torch.randn(64, 6), rate=0.1, threshold_rate=0.1)
+    assert (net.threshold > 0).any()  # units firing more often than 5% raise their threshold
+
+
+def test_bad_transfer():
+    with pytest.raises(ValueError, match="transfer"):
+        tiny(transfer="softmax")

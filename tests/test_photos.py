@@ -1,0 +1,85 @@
+"""Photos and crops: the bundled photos, the user's folder and every way it can be wrong."""
+
+import socket
+
+import cv2
+import numpy as np
+import pytest
+import torch
+
+from dockbot.data.photos import DataConfig, PhotoSet, bundled_photo_paths, load_photo, load_photo_sets
+from dockbot.errors import DockbotError
+
+
+def test_bundled_photos_load_without_network(monkeypatch):
+    def no_network(*args, **kwargs):
+        raise AssertionError("tried to use the network")
+
+    monkeypatch.setattr(socket, "socket", no_network)
+    monkeypatch.setattr(socket, "create_connection", no_network)
+    train, held = load_photo_sets(DataConfig())
+    assert len(train) + len(held) == len(bundled_photo_paths()) == 6
+    assert held.names == ["flower.jpg"] and "flower.jpg" not in train.names
+    for photo in train.photos + held.photos:
+        assert photo.shape[0] == 3 and min(photo.shape[1:]) == 96 and photo.min() >= 0 and photo.max() <= 1
+
+
+def test_crops_are_slices_of_the_photos():
+    rows, cols = torch.meshgrid(torch.arange(30.0), torch.arange(40.0), indexing="ij")
+    photo = torch.stack([rows, cols, rows * 100 + cols])  # every pixel says where it is
+    crops = PhotoSet([photo], ["p"], 16, 24).crops(50, torch.Generator().manual_seed(0))
+    assert crops.shape == (50, 3, 16, 24)
+    for crop in crops:
+        top, left = int(crop[0, 0, 0]), int(crop[1, 0, 0])
+        assert torch.equal(crop, photo[:, top : top + 16, left : left + 24])
+    tops = {int(c[0, 0, 0]) for c in crops}
+    assert len(tops) > 5  # positions vary
+
+
+def test_crops_are_seeded():
+    train, _ = load_photo_sets(DataConfig(short_side=48))
+    a = train.crops(10, torch.Generator().manual_seed(4))
+    b = train.crops(10, torch.Generator().manual_seed(4))
+    assert torch.equal(a, b) and not torch.equal(a, train.crops(10, torch.Generator().manual_seed(5)))
+
+
+def _write(path, height, width):
+    cv2.imwrite(str(path), np.random.default_rng(0).integers(0, 255, (height, width, 3), dtype=np.uint8))
+
+
+def test_own_folder_and_holdout(tmp_path):
+    for name in ("b.png", "a.jpg", "c.PNG"):
+        _write(tmp_path / name, 40, 60)
+    (tmp_path / "notes.txt").write_text("not a photo, and not picked up")
+    train, held = load_photo_sets(DataConfig(images_dir=str(tmp_path), short_side=None, holdout=["a.jpg"]))
+    assert train.names == ["b.png", "c.PNG"] and held.names == ["a.jpg"]
+    rgb = load_photo(tmp_path / "b.png")
+    bgr = cv2.imread(str(tmp_path / "b.png"))
+    assert torch.allclose(rgb[0], torch.from_numpy(bgr[:, :, 2] / 255.0).float())  # channel 0 is red
+
+
+@pytest.mark.parametrize(
+    ("setup", "message"),
+    [
+        (lambda d: None, r"no photos \(png/jpg\) in"),
+        (lambda d: (d / "broken.png").write_bytes(b"not an image"), "cannot read"),
+        (lambda d: (_write(d / "big.png", 40, 60), _write(d / "small.png", 10, 12)), "small.png"),
+    ],
+    ids=["empty", "not-an-image", "too-small"],
+)
+def test_folder_errors_name_the_problem(tmp_path, setup, message):
+    setup(tmp_path)
+    with pytest.raises(DockbotError, match=message):
+        load_photo_sets(DataConfig(images_dir=str(tmp_path), short_side=None))
+
+
+def test_config_errors(tmp_path):
+    with pytest.raises(DockbotError, match="not a folder"):
+        load_photo_sets(DataConfig(images_dir=str(tmp_path / "missing")))
+    _write(tmp_path / "only.png", 40, 60)
+    with pytest.raises(DockbotError, match="at least one held-out photo"):
+        load_photo_sets(DataConfig(images_dir=str(tmp_path)))
+    with pytest.raises(DockbotError, match="not among the photos"):
+        load_photo_sets(DataConfig(holdout=["nope.png"]))
+    with pytest.raises(DockbotError, match="unknown vision.data key"):
+        DataConfig.from_mapping({"imagesdir": "x"})

@@ -1,0 +1,97 @@
+"""Phase vision as a program: what a run writes, checkpoints, resume, determinism, and bad input."""
+
+import json
+
+import pytest
+import torch
+from conftest import VISION_TINY, compose_vision, run_entry
+from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+from dockbot.checkpoint import load_checkpoint
+from dockbot.data.photos import DataConfig, load_photo_sets
+from dockbot.errors import DockbotError
+from dockbot.phases.rl import load_rl_model
+from dockbot.phases.vision import eval_crops, evaluate_vision, load_vision_model, train_vision
+
+
+def test_short_run_writes_everything(vision_run):
+    summary = json.loads((vision_run / "eval.json").read_text())
+    assert summary["steps"] == 60 and summary["crops"] == 60 * 20 and summary["held_out"] == ["flower.jpg"]
+    assert 0 < summary["reconstruction_error"] < 1.5 and 0 <= summary["active_share"] <= 1
+    assert set(summary["fields"]) == {"localised", "oriented", "colour_selective"}
+    names = {p.name for p in (vision_run / "checkpoints").iterdir()}
+    assert {"last.pt", "step_00000030.pt", "step_00000060.pt"} <= names
+    assert (vision_run / "receptive_fields.png").is_file() and (vision_run / "resolved_config.yaml").is_file()
+    events = EventAccumulator(str(vision_run / "tensorboard"))
+    events.Reload()
+    scalars = set(events.Tags()["scalars"])
+    assert {"vision/wake_error", "vision/sleep_error", "vision/active_share", "vision/heldout_error",
+            "vision/heldout_kurtosis", "eval/reconstruction_error", "eval/localised"} <= scalars  # fmt: skip
+    assert "vision/receptive_fields" in events.Tags()["images"]
+
+
+def test_training_lowers_the_reconstruction_error(vision_run, tmp_path):
+    summary = train_vision(compose_vision("vision.training.steps=1"), tmp_path)
+    trained = json.loads((vision_run / "eval.json").read_text())
+    assert trained["reconstruction_error"] < 0.9 * summary["reconstruction_error"]  # the same held-out crops
+
+
+def test_checkpoint_round_trip_and_phase_check(vision_run):
+    model = load_vision_model(vision_run)
+    again = load_vision_model(vision_run / "checkpoints" / "last.pt")
+    cfg = compose_vision()
+    crops = eval_crops(
+        load_photo_sets(DataConfig.from_mapping(cfg.vision.data))[1], DataConfig.from_mapping(cfg.vision.data)
+    )
+    assert torch.equal(model.encode(crops), again.encode(crops))
+    assert model.encode(crops).shape == (100, 20)
+    saved = json.loads((vision_run / "eval.json").read_text())
+    assert evaluate_vision(model, crops)["reconstruction_error"] == saved["reconstruction_error"]
+    with pytest.raises(DockbotError, match="of phase 'vision', expected phase 'rl'"):
+        load_rl_model(vision_run)
+
+
+def test_vision_refuses_an_rl_checkpoint(tiny_run):
+    with pytest.raises(DockbotError, match="of phase 'rl', expected phase 'vision'"):
+        load_vision_model(tiny_run)
+
+
+def test_resume_equals_uninterrupted_run(vision_run, tmp_path):
+    train_vision(compose_vision(f"resume={vision_run / 'checkpoints' / 'step_00000030.pt'}"), tmp_path)
+    resumed = load_checkpoint(tmp_path / "checkpoints" / "last.pt", "vision")["state"]["network"]
+    straight = load_checkpoint(vision_run / "checkpoints" / "last.pt", "vision")["state"]["network"]
+    assert all(torch.equal(resumed[k], straight[k]) for k in straight)
+
+
+def test_same_seed_same_weights(vision_run, tmp_path):
+    train_vision(compose_vision(), tmp_path)
+    a = load_checkpoint(tmp_path, "vision")["state"]["network"]
+    b = load_checkpoint(vision_run, "vision")["state"]["network"]
+    assert all(torch.equal(a[k], b[k]) for k in a)
+
+
+@pytest.mark.parametrize(
+    ("override", "message"),
+    [
+        ("vision.network.transfer=softmax", "vision.network.transfer must be one of"),
+        ("vision.preprocess.whiten=pca", "vision.preprocess.whiten must be one of"),
+        ("vision.training.steps=0", "steps and batch_size must be at least 1"),
+        ("vision.data.crop_rows=1", "at least 2x2"),
+    ],
+)
+def test_bad_values_are_clear_errors(tmp_path, override, message):
+    with pytest.raises(DockbotError, match=message):
+        train_vision(compose_vision(override), tmp_path)
+
+
+@pytest.mark.slow
+def test_entry_point_trains_and_reports_an_empty_folder(tmp_path):
+    run = tmp_path / "run"
+    result = run_entry("train.py", *VISION_TINY, f"hydra.run.dir={run}")
+    assert result.returncode == 0, result.stderr
+    assert (run / "checkpoints" / "last.pt").is_file() and (run / ".hydra" / "config.yaml").is_file()
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    result = run_entry("train.py", *VISION_TINY, f"vision.data.images_dir={empty}", f"hydra.run.dir={tmp_path / 'x'}")
+    assert result.returncode == 2 and "Traceback" not in result.stderr
+    assert f"error: no photos (png/jpg) in {empty}" in result.stderr
