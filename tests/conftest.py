@@ -25,16 +25,17 @@ TINY = [
 ]
 VISION_TINY = [
     "phase=vision",
-    "vision.data.short_side=48",
+    "vision.data.short_side=64",
     "vision.data.eval_crops=100",
     "vision.preprocess.fit_crops=500",
-    "vision.network.sheet_rows=4",
-    "vision.network.sheet_cols=5",
-    "vision.training.steps=60",
-    "vision.training.batch_size=20",
-    "phase.log_every_steps=10",
-    "phase.figure_every_steps=30",
-    "phase.checkpoint_every_steps=30",
+    "vision.network.sheet_rows=6",
+    "vision.network.sheet_cols=6",
+    "vision.training.steps=300",
+    "vision.training.batch_size=50",
+    "vision.training.pool_crops=2000",
+    "phase.log_every_steps=50",
+    "phase.figure_every_steps=150",
+    "phase.checkpoint_every_steps=150",
 ]
 
 

@@ -5,18 +5,21 @@ import torch
 
 from dockbot.networks.helmholtz import (
     WakeSleep,
+    hard_threshold,
     shifted_relu,
     sleep_weight_change,
     sparse_random_code,
     threshold_change,
-    top_k,
     topographic_kernel,
     wake_weight_change,
 )
 
 
 def tiny(**kwargs) -> WakeSleep:
-    return WakeSleep(6, (2, 3), generator=torch.Generator().manual_seed(1), **kwargs)
+    """A 2x3 sheet over 6 inputs, with random recognition weights (a new network's W^bu is all zero)."""
+    net = WakeSleep(6, (2, 3), generator=torch.Generator().manual_seed(1), **kwargs)
+    net.w_bu.copy_(torch.randn(6, 6, generator=torch.Generator().manual_seed(2)))
+    return net
 
 
 def test_shapes_and_inference_leaves_weights_alone():
@@ -30,11 +33,19 @@ def test_shapes_and_inference_leaves_weights_alone():
     assert not any(p.requires_grad for p in net.parameters())  # only local rules change them
 
 
+def test_new_network_recognises_nothing_yet():
+    net = WakeSleep(6, (2, 3))
+    assert torch.equal(net.w_bu, torch.zeros(6, 6)) and torch.allclose(net.w_td.norm(dim=0), torch.ones(6))
+    assert not net.recognise(torch.randn(3, 6)).any()
+
+
 def test_wake_changes_only_td_by_its_formula():
-    net = tiny(threshold=0.0, td_column_norm=None)
+    net = tiny(threshold=0.2, td_column_norm=None)
     images = torch.randn(4, 6)
     w_bu, w_td = net.w_bu.clone(), net.w_td.clone()
-    code = torch.relu(images @ w_bu.T)
+    drive = images @ w_bu.T
+    code = drive * (drive > 0.2)
+    assert 0 < (code > 0).sum() < code.numel()  # the hand case has silent and active units
     expected = w_td + 0.3 * (images - code @ w_td.T).T @ code / 4
     net.wake(images, rate=0.3)
     assert torch.equal(net.w_bu, w_bu)
@@ -42,14 +53,26 @@ def test_wake_changes_only_td_by_its_formula():
 
 
 def test_sleep_changes_only_bu_by_its_formula():
-    net = tiny(threshold=0.1, code_active_share=0.5, code_amplitude=1.0)
+    net = tiny(transfer="shifted_relu", threshold=0.1, code_active_share=0.5, code_amplitude=1.0, sleep_noise=0.0)
     w_bu, w_td = net.w_bu.clone(), net.w_td.clone()
     code = net.sample_code(5, torch.Generator().manual_seed(9))
     image = code @ w_td.T
-    reconstruction = torch.relu(image @ w_bu.T - 0.1)
+    reconstruction = shifted_relu(image @ w_bu.T, 0.1)
     expected = w_bu + 0.2 * (code - reconstruction).T @ image / 5
     net.sleep(5, rate=0.2, generator=torch.Generator().manual_seed(9))
     assert torch.equal(net.w_td, w_td)
+    assert torch.allclose(net.w_bu, expected, atol=1e-6)
+
+
+def test_sleep_noise_is_the_generative_models_pixel_noise():
+    net = tiny(sleep_noise=3.0)
+    w_bu, w_td = net.w_bu.clone(), net.w_td.clone()
+    generator = torch.Generator().manual_seed(4)
+    code = net.sample_code(5, generator)
+    image = code @ w_td.T + torch.randn(5, 6, generator=generator) * 3.0 / 6**0.5
+    drive = image @ w_bu.T
+    expected = w_bu + 0.2 * (code - drive * (drive > 0.1)).T @ image / 5
+    net.sleep(5, rate=0.2, generator=torch.Generator().manual_seed(4))
     assert torch.allclose(net.w_bu, expected, atol=1e-6)
 
 
@@ -62,20 +85,13 @@ def test_rules_on_a_hand_case():
     assert torch.equal(wake_weight_change(image, reconstruction, code), torch.tensor([[1.0, 0, 0.5], [-1.0, 0, -0.5]]))
     assert torch.equal(sleep_weight_change(code, code * 0.5, image), torch.tensor([[1.0, 2.0], [0, 0], [0.5, 1.0]]))
     assert torch.equal(shifted_relu(torch.tensor([0.5, 1.5, -1.0]), 1.0), torch.tensor([0, 0.5, 0]))
+    assert torch.equal(hard_threshold(torch.tensor([0.5, 1.5, -1.0]), 1.0), torch.tensor([0, 1.5, 0]))
 
 
 def test_td_columns_keep_their_norm():
     net = tiny(td_column_norm=2.0)
     net.wake(torch.randn(8, 6), rate=0.5)
     assert torch.allclose(net.w_td.norm(dim=0), torch.full((6,), 2.0))
-
-
-def test_top_k_keeps_at_most_k_units():
-    drive = torch.randn(50, 20)
-    code = top_k(drive, 3)
-    assert ((code > 0).sum(1) <= 3).all() and ((code > 0).sum(1) == 3).float().mean() > 0.9
-    winners = drive.topk(3, dim=1).indices
-    assert torch.equal((code > 0).nonzero()[:, 1].reshape(50, 3).sort(1).values, winners.sort(1).values)
 
 
 def test_sparse_code_and_topography():
@@ -97,6 +113,9 @@ def test_homeostasis_moves_thresholds_toward_the_target():
     net = tiny(threshold=0.0, code_active_share=0.05)
     net.wake(torch.randn(64, 6), rate=0.1, threshold_rate=0.1)
     assert (net.threshold > 0).any()  # units firing more often than 5% raise their threshold
+    quiet = tiny(threshold=100.0, code_active_share=0.05)
+    quiet.wake(torch.randn(64, 6), rate=0.1, threshold_rate=0.1)
+    assert torch.allclose(quiet.threshold, torch.full((6,), 100.0 - 0.005))  # silent units lower theirs
 
 
 def test_bad_transfer():

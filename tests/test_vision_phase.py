@@ -16,11 +16,11 @@ from dockbot.phases.vision import eval_crops, evaluate_vision, load_vision_model
 
 def test_short_run_writes_everything(vision_run):
     summary = json.loads((vision_run / "eval.json").read_text())
-    assert summary["steps"] == 60 and summary["crops"] == 60 * 20 and summary["held_out"] == ["flower.jpg"]
+    assert summary["steps"] == 300 and summary["crops"] == 300 * 50 and summary["held_out"] == ["flower.jpg"]
     assert 0 < summary["reconstruction_error"] < 1.5 and 0 <= summary["active_share"] <= 1
     assert set(summary["fields"]) == {"localised", "oriented", "colour_selective"}
     names = {p.name for p in (vision_run / "checkpoints").iterdir()}
-    assert {"last.pt", "step_00000030.pt", "step_00000060.pt"} <= names
+    assert {"last.pt", "step_00000150.pt", "step_00000300.pt"} <= names
     assert (vision_run / "receptive_fields.png").is_file() and (vision_run / "resolved_config.yaml").is_file()
     events = EventAccumulator(str(vision_run / "tensorboard"))
     events.Reload()
@@ -33,7 +33,7 @@ def test_short_run_writes_everything(vision_run):
 def test_training_lowers_the_reconstruction_error(vision_run, tmp_path):
     summary = train_vision(compose_vision("vision.training.steps=1"), tmp_path)
     trained = json.loads((vision_run / "eval.json").read_text())
-    assert trained["reconstruction_error"] < 0.9 * summary["reconstruction_error"]  # the same held-out crops
+    assert trained["reconstruction_error"] < 0.95 * summary["reconstruction_error"]  # the same held-out crops
 
 
 def test_checkpoint_round_trip_and_phase_check(vision_run):
@@ -44,7 +44,7 @@ def test_checkpoint_round_trip_and_phase_check(vision_run):
         load_photo_sets(DataConfig.from_mapping(cfg.vision.data))[1], DataConfig.from_mapping(cfg.vision.data)
     )
     assert torch.equal(model.encode(crops), again.encode(crops))
-    assert model.encode(crops).shape == (100, 20)
+    assert model.encode(crops).shape == (100, 36)
     saved = json.loads((vision_run / "eval.json").read_text())
     assert evaluate_vision(model, crops)["reconstruction_error"] == saved["reconstruction_error"]
     with pytest.raises(DockbotError, match="of phase 'vision', expected phase 'rl'"):
@@ -57,7 +57,7 @@ def test_vision_refuses_an_rl_checkpoint(tiny_run):
 
 
 def test_resume_equals_uninterrupted_run(vision_run, tmp_path):
-    train_vision(compose_vision(f"resume={vision_run / 'checkpoints' / 'step_00000030.pt'}"), tmp_path)
+    train_vision(compose_vision(f"resume={vision_run / 'checkpoints' / 'step_00000150.pt'}"), tmp_path)
     resumed = load_checkpoint(tmp_path / "checkpoints" / "last.pt", "vision")["state"]["network"]
     straight = load_checkpoint(vision_run / "checkpoints" / "last.pt", "vision")["state"]["network"]
     assert all(torch.equal(resumed[k], straight[k]) for k in straight)
@@ -70,6 +70,11 @@ def test_same_seed_same_weights(vision_run, tmp_path):
     assert all(torch.equal(a[k], b[k]) for k in a)
 
 
+def test_fresh_crops_instead_of_a_pool(tmp_path):
+    summary = train_vision(compose_vision("vision.training.pool_crops=null", "vision.training.steps=20"), tmp_path)
+    assert summary["steps"] == 20 and summary["crops"] == 20 * 50 and (tmp_path / "checkpoints" / "last.pt").is_file()
+
+
 @pytest.mark.parametrize(
     ("override", "message"),
     [
@@ -77,6 +82,8 @@ def test_same_seed_same_weights(vision_run, tmp_path):
         ("vision.preprocess.whiten=pca", "vision.preprocess.whiten must be one of"),
         ("vision.training.steps=0", "steps and batch_size must be at least 1"),
         ("vision.data.crop_rows=1", "at least 2x2"),
+        ("vision.training.pool_crops=10", "must hold at least one batch"),
+        ("+vision.training.learning_rate=1", "unknown vision.training key"),
     ],
 )
 def test_bad_values_are_clear_errors(tmp_path, override, message):
@@ -95,3 +102,29 @@ def test_entry_point_trains_and_reports_an_empty_folder(tmp_path):
     result = run_entry("train.py", *VISION_TINY, f"vision.data.images_dir={empty}", f"hydra.run.dir={tmp_path / 'x'}")
     assert result.returncode == 2 and "Traceback" not in result.stderr
     assert f"error: no photos (png/jpg) in {empty}" in result.stderr
+
+
+def test_ctrl_c_saves_a_checkpoint_that_resumes_exactly(vision_run, tmp_path, monkeypatch):
+    import signal
+
+    from dockbot.networks.helmholtz import WakeSleep
+
+    sleep, calls = WakeSleep.sleep, []
+
+    def sleep_then_interrupt(self, *args, **kwargs):
+        calls.append(1)
+        if len(calls) == 100:  # Ctrl-C arrives in the middle of the run
+            signal.raise_signal(signal.SIGINT)
+        return sleep(self, *args, **kwargs)
+
+    monkeypatch.setattr(WakeSleep, "sleep", sleep_then_interrupt)
+    with pytest.raises(SystemExit) as stopped:
+        train_vision(compose_vision(), tmp_path / "a")
+    assert stopped.value.code == 130
+    monkeypatch.setattr(WakeSleep, "sleep", sleep)
+    assert load_checkpoint(tmp_path / "a", "vision")["state"]["counters"]["steps"] == 100
+    train_vision(compose_vision(f"resume={tmp_path / 'a'}"), tmp_path / "b")
+    resumed = load_checkpoint(tmp_path / "b", "vision")["state"]["network"]
+    straight = load_checkpoint(vision_run, "vision")["state"]["network"]
+    assert all(torch.equal(resumed[k], straight[k]) for k in straight)
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler

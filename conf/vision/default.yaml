@@ -2,7 +2,7 @@
 name: default
 data:
   images_dir: null     # null: the photos bundled with scikit-image and scikit-learn; or a folder of png/jpg
-  short_side: 96       # rescale each photo so its shorter side has this many pixels (null: as is)
+  short_side: 128      # rescale each photo so its shorter side has this many pixels (null: as is)
   crop_rows: 16
   crop_cols: 24
   holdout: null        # photo file names held out for evaluation (null: the last photo listed)
@@ -17,17 +17,18 @@ preprocess:
 network:
   sheet_rows: 16
   sheet_cols: 16
-  transfer: shifted_relu
-  threshold: 0.02
-  winners: 10
-  code_active_share: 0.05
-  code_amplitude: 0.2
-  topographic_sigma: 0.0
-  sleep_noise: 0.5
-  td_column_norm: 1.0
+  transfer: hard_threshold  # u = h where h > threshold, else 0 | shifted_relu: max(0, h - threshold)
+  threshold: 0.1            # initial per-unit threshold (homeostasis moves it)
+  code_active_share: 0.04   # sleep code: each unit fires with this probability (and the homeostatic target)
+  code_amplitude: 0.2       # mean of the sleep code's exponential amplitudes (imagined images have norm ~1)
+  topographic_sigma: 0.0    # > 0: the sleep code spreads over neighbours on the sheet (topographic map)
+  sleep_noise: 3.0          # pixel noise of imagined images, relative to a unit-norm image's pixel
+  td_column_norm: 1.0       # each unit's generative weights keep this norm (null: free)
 training:
-  steps: 20000
+  steps: 36000
   batch_size: 100
-  wake_rate: 0.5
-  sleep_rate: 0.5
-  threshold_rate: 0.0
+  wake_rate: 15.0
+  sleep_rate: 8.0
+  final_rate_share: 0.05
+  threshold_rate: 0.01
+  pool_crops: 60000   # batches are drawn from this many crops, preprocessed once (null: fresh crops)

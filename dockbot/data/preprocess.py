@@ -7,9 +7,9 @@ robot's eye sees exactly what the vision phase trained on. The steps, in order, 
   survive, the paper's colour-selective units need them) or ``none``;
 - ``whiten``: ``zca`` applies a regularised ZCA whitening matrix fitted on training crops (flattens the
   1/f^2 spectrum of natural images up to a cut-off, like a retina's centre-surround filter) or ``none``;
-- ``contrast``: ``global`` divides by one scale fitted on training crops, ``crop`` by each image's own
-  norm (contrast normalisation); either way a typical preprocessed image has unit norm, so the learning
-  rates do not depend on the image size.
+- ``contrast``: ``global`` divides by one scale fitted on training crops (their mean norm), ``crop`` by
+  each image's own norm (contrast normalisation); either way a typical preprocessed image has unit
+  norm, so the learning rates do not depend on the image size.
 
 The fitted whitening matrix and scale are buffers: they travel in the vision checkpoint.
 """
@@ -86,7 +86,7 @@ class Preprocessor(nn.Module):
             self.whitening.copy_((vectors * values.rsqrt()) @ vectors.T)
         x = x @ self.whitening
         if self.cfg.contrast == "global":
-            self.scale.copy_(x.pow(2).sum(1).mean().sqrt())
+            self.scale.copy_(x.norm(dim=1).mean())
 
     def forward(self, images: torch.Tensor) -> torch.Tensor:
         """Preprocess a batch of images; the weights of the network are not involved."""

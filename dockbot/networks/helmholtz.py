@@ -19,22 +19,16 @@ from dataclasses import dataclass
 import torch
 from torch import nn
 
-TRANSFERS: tuple[str, ...] = ("shifted_relu", "top_k")
+TRANSFERS: tuple[str, ...] = ("hard_threshold", "shifted_relu")
+
+
+def hard_threshold(drive: torch.Tensor, threshold: torch.Tensor | float) -> torch.Tensor:
+    """u = drive where drive > threshold, else 0: silent below threshold, undiminished above it."""
+    return drive * (drive > threshold)
 
 
 def shifted_relu(drive: torch.Tensor, threshold: torch.Tensor | float) -> torch.Tensor:
-    """u = max(0, drive - threshold): units below their threshold are silent, so the code is sparse."""
-    return (drive - threshold).clamp_min(0.0)
-
-
-def top_k(drive: torch.Tensor, winners: int) -> torch.Tensor:
-    """Only the ``winners`` most driven units fire, each by how far it beats the strongest loser.
-
-    Lateral competition with the (k+1)-th largest drive as a moving threshold, so the code has at most
-    ``winners`` active units and changes continuously with the drive.
-    """
-    values = drive.topk(min(winners + 1, drive.shape[-1]), dim=-1).values
-    threshold = values[..., -1:] if winners < drive.shape[-1] else drive.min(-1, keepdim=True).values
+    """u = max(0, drive - threshold): like :func:`hard_threshold`, but every active unit is shrunk too."""
     return (drive - threshold).clamp_min(0.0)
 
 
@@ -94,12 +88,12 @@ class WakeSleep(nn.Module):
     Args:
         inputs: length of a preprocessed image.
         sheet: (rows, cols) of the 'what' area.
-        transfer: ``shifted_relu`` (per-unit thresholds, optionally homeostatic) or ``top_k``.
-        threshold: initial threshold of ``shifted_relu``.
-        winners: active units of ``top_k``.
+        transfer: ``hard_threshold`` or ``shifted_relu``, each with per-unit (optionally homeostatic) thresholds.
+        threshold: the units' initial threshold.
         code_active_share, code_amplitude: the sleep phase's random code (see :func:`sparse_random_code`).
         topographic_sigma: spread of the sleep code over the sheet, in units (0: not topographic).
-        sleep_noise: std of the noise added to each imagined pixel, relative to a unit-norm image's pixel.
+        sleep_noise: std of the noise added to each imagined pixel, relative to a unit-norm image's pixel;
+            it keeps W^bu close to a matched filter of W^td instead of an exact, noise-amplifying inverse.
         td_column_norm: if set, each unit's generative weights are kept at this norm.
         generator: seeds the initial weights.
     """
@@ -108,13 +102,12 @@ class WakeSleep(nn.Module):
         self,
         inputs: int,
         sheet: tuple[int, int],
-        transfer: str = "shifted_relu",
-        threshold: float = 0.0,
-        winners: int = 10,
-        code_active_share: float = 0.05,
+        transfer: str = "hard_threshold",
+        threshold: float = 0.1,
+        code_active_share: float = 0.04,
         code_amplitude: float = 0.2,
         topographic_sigma: float = 0.0,
-        sleep_noise: float = 0.0,
+        sleep_noise: float = 3.0,
         td_column_norm: float | None = 1.0,
         generator: torch.Generator | None = None,
     ) -> None:
@@ -123,13 +116,14 @@ class WakeSleep(nn.Module):
             raise ValueError(f"transfer must be one of {TRANSFERS}, got {transfer!r}")
         self.inputs, self.sheet, self.transfer = inputs, (int(sheet[0]), int(sheet[1])), transfer
         self.units = self.sheet[0] * self.sheet[1]
-        self.winners, self.code_active_share, self.code_amplitude = winners, code_active_share, code_amplitude
+        self.code_active_share, self.code_amplitude = code_active_share, code_amplitude
         self.topographic_sigma, self.sleep_noise, self.td_column_norm = topographic_sigma, sleep_noise, td_column_norm
         generator = generator or torch.Generator().manual_seed(0)
         w_td = torch.randn(inputs, self.units, generator=generator)
         w_td *= (td_column_norm or 1.0) / w_td.norm(dim=0, keepdim=True)
         self.w_td = nn.Parameter(w_td, requires_grad=False)
-        self.w_bu = nn.Parameter(w_td.T.clone(), requires_grad=False)
+        # Recognition starts blank: random W^bu components outside the span of W^td would never be unlearnt.
+        self.w_bu = nn.Parameter(torch.zeros(self.units, inputs), requires_grad=False)
         self.register_buffer("threshold", torch.full((self.units,), float(threshold)))
         kernel = topographic_kernel(self.sheet, topographic_sigma) if topographic_sigma > 0 else None
         self.register_buffer("kernel", kernel, persistent=False)
@@ -141,9 +135,9 @@ class WakeSleep(nn.Module):
 
     def code(self, drive: torch.Tensor) -> torch.Tensor:
         """The sparse transfer function g applied to a drive."""
-        if self.transfer == "top_k":
-            return top_k(drive, self.winners)
-        return shifted_relu(drive, self.threshold)
+        if self.transfer == "shifted_relu":
+            return shifted_relu(drive, self.threshold)
+        return hard_threshold(drive, self.threshold)
 
     def recognise(self, images: torch.Tensor) -> torch.Tensor:
         """Wake steps 1-2: the 'what' code u = g(W^bu I) of preprocessed images ``(B, inputs)``."""
@@ -181,7 +175,7 @@ class WakeSleep(nn.Module):
         self.w_td.add_(wake_weight_change(images, reconstruction, code), alpha=rate)
         if self.td_column_norm is not None:
             self.w_td.mul_(self.td_column_norm / self.w_td.norm(dim=0, keepdim=True).clamp_min(1e-12))
-        if threshold_rate > 0 and self.transfer == "shifted_relu":
+        if threshold_rate > 0:
             target = self.code_active_share if target_active is None else target_active
             self.threshold.add_(threshold_change(code, target), alpha=threshold_rate)
         error = (images - reconstruction).pow(2).sum() / images.pow(2).sum().clamp_min(1e-12)

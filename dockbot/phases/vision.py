@@ -9,7 +9,9 @@ resolved config, and ends with an evaluation on crops of the held-out photos.
 from __future__ import annotations
 
 import json
+import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -30,6 +32,7 @@ from dockbot.phases.common import Interrupt, log_hparams, prepare_run_dir, resum
 from dockbot.receptive_fields import active_share, field_shares, kurtosis
 
 PHASE = "vision"
+POOL_SEED_OFFSET = 7919  # the crop pool's generator is seeded apart from the training generator
 
 
 @dataclass(frozen=True)
@@ -38,13 +41,12 @@ class NetworkConfig:
 
     sheet_rows: int = 16
     sheet_cols: int = 16
-    transfer: str = "shifted_relu"
-    threshold: float = 0.0
-    winners: int = 10
-    code_active_share: float = 0.05
+    transfer: str = "hard_threshold"
+    threshold: float = 0.1
+    code_active_share: float = 0.04
     code_amplitude: float = 0.2
     topographic_sigma: float = 0.0
-    sleep_noise: float = 0.0
+    sleep_noise: float = 3.0
     td_column_norm: float | None = 1.0
 
     @classmethod
@@ -53,8 +55,8 @@ class NetworkConfig:
         net = build_section(cls, values, "vision.network")
         if net.transfer not in TRANSFERS:
             raise DockbotError(f"vision.network.transfer must be one of {list(TRANSFERS)}, got {net.transfer!r}")
-        if min(net.sheet_rows, net.sheet_cols) < 1 or net.winners < 1:
-            raise DockbotError("vision.network.sheet_rows, sheet_cols and winners must be at least 1")
+        if min(net.sheet_rows, net.sheet_cols) < 1:
+            raise DockbotError("vision.network.sheet_rows and sheet_cols must be at least 1")
         if not 0 < net.code_active_share <= 1 or net.code_amplitude <= 0:
             raise DockbotError("vision.network.code_active_share must be in (0, 1] and code_amplitude positive")
         if net.topographic_sigma < 0 or net.sleep_noise < 0 or (net.td_column_norm or 1) <= 0:
@@ -65,7 +67,7 @@ class NetworkConfig:
         """The network for preprocessed images of length ``inputs``, with weights drawn from ``generator``."""
         return WakeSleep(
             inputs, (self.sheet_rows, self.sheet_cols), transfer=self.transfer, threshold=self.threshold,
-            winners=self.winners, code_active_share=self.code_active_share, code_amplitude=self.code_amplitude,
+            code_active_share=self.code_active_share, code_amplitude=self.code_amplitude,
             topographic_sigma=self.topographic_sigma, sleep_noise=self.sleep_noise,
             td_column_norm=self.td_column_norm, generator=generator,
         )  # fmt: skip
@@ -75,11 +77,18 @@ class NetworkConfig:
 class TrainingConfig:
     """``vision.training``: budget, batch and the rates of the two local rules (and of homeostasis)."""
 
-    steps: int = 20000  # one step = one wake phase and one sleep phase, each on a batch
+    steps: int = 36000  # one step = one wake phase and one sleep phase, each on a batch
     batch_size: int = 100
-    wake_rate: float = 0.5
-    sleep_rate: float = 0.5
-    threshold_rate: float = 0.0  # homeostasis of shifted_relu thresholds toward code_active_share (0: off)
+    wake_rate: float = 15.0
+    sleep_rate: float = 8.0
+    final_rate_share: float = 0.05  # both rates fall on a cosine to this share of themselves by the last step
+    threshold_rate: float = 0.01  # homeostasis of the thresholds toward code_active_share (0: off)
+    pool_crops: int | None = 60000  # batches come from this many crops, preprocessed once (null: fresh crops)
+
+    def rate_share(self, step: int) -> float:
+        """The share of the initial rates used at ``step`` (cosine annealing, 1 at the first step)."""
+        progress = step / max(self.steps - 1, 1)
+        return self.final_rate_share + (1 - self.final_rate_share) * 0.5 * (1 + math.cos(math.pi * progress))
 
     @classmethod
     def from_mapping(cls, values: Any) -> TrainingConfig:
@@ -89,6 +98,10 @@ class TrainingConfig:
             raise DockbotError("vision.training.steps and batch_size must be at least 1")
         if training.wake_rate <= 0 or training.sleep_rate <= 0 or training.threshold_rate < 0:
             raise DockbotError("vision.training rates must be positive (threshold_rate: >= 0)")
+        if training.pool_crops is not None and training.pool_crops < training.batch_size:
+            raise DockbotError(f"vision.training.pool_crops ({training.pool_crops}) must hold at least one batch")
+        if not 0 < training.final_rate_share <= 1:
+            raise DockbotError(f"vision.training.final_rate_share must be in (0, 1], got {training.final_rate_share}")
         return training
 
 
@@ -197,6 +210,7 @@ def train_vision(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
     else:
         preprocessor.fit(train_set.crops(configs.preprocess.fit_crops, generator))
     start_steps = counters["steps"]
+    draw = _batch_source(train_set, preprocessor, training, seed=whole_number(cfg, "seed", 0))
     validation = preprocessor(eval_crops(held_out, configs.data)[:500])
     checkpoints = run_dir / "checkpoints"
 
@@ -216,9 +230,10 @@ def train_vision(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
             if interrupt.requested:  # Ctrl-C: keep what was learnt, between two whole steps
                 checkpoint(LAST)
                 interrupt.stop(checkpoints, f"step {counters['steps']}")
-            images = preprocessor(train_set.crops(training.batch_size, generator))
-            wake = network.wake(images, training.wake_rate, training.threshold_rate)
-            sleep = network.sleep(training.batch_size, training.sleep_rate, generator)
+            images = draw(generator)
+            share = training.rate_share(counters["steps"])
+            wake = network.wake(images, training.wake_rate * share, training.threshold_rate)
+            sleep = network.sleep(training.batch_size, training.sleep_rate * share, generator)
             counters["steps"] += 1
             counters["crops"] += training.batch_size
             for key, value in (("wake", wake.error), ("sleep", sleep.error), ("active", wake.active_share)):
@@ -256,6 +271,24 @@ def train_vision(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
     print(f"vision: trained {counters['steps']} steps ({counters['crops']} crops) in {train_seconds:.1f} s")
     print("eval:", json.dumps(summary))
     return summary
+
+
+def _batch_source(
+    train_set: PhotoSet, preprocessor: Preprocessor, training: TrainingConfig, seed: int
+) -> Callable[[torch.Generator], torch.Tensor]:
+    """A function that draws one preprocessed training batch with the training generator.
+
+    With a pool, the crops are drawn once from their own seeded generator (so a resumed run rebuilds the
+    same pool) and preprocessed once; each batch then picks pool rows, which halves the cost of a step.
+    """
+    if training.pool_crops is None:
+        return lambda generator: preprocessor(train_set.crops(training.batch_size, generator))
+    pool_generator = torch.Generator().manual_seed(seed + POOL_SEED_OFFSET)
+    with torch.no_grad():
+        chunks = [preprocessor(train_set.crops(n, pool_generator))
+                  for n in [5000] * (training.pool_crops // 5000) + [training.pool_crops % 5000] if n]  # fmt: skip
+    pool = torch.cat(chunks)
+    return lambda generator: pool[torch.randint(len(pool), (training.batch_size,), generator=generator)]
 
 
 def _log_window(writer: SummaryWriter, window: dict, network: WakeSleep, validation: torch.Tensor, step: int) -> None:
