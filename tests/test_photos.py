@@ -81,5 +81,8 @@ def test_config_errors(tmp_path):
         load_photo_sets(DataConfig(images_dir=str(tmp_path)))
     with pytest.raises(DockbotError, match="not among the photos"):
         load_photo_sets(DataConfig(holdout=["nope.png"]))
+    assert DataConfig.from_mapping({"holdout": "a.jpg"}).holdout == ["a.jpg"]
+    with pytest.raises(DockbotError, match="vision.data.holdout must be of type list"):
+        DataConfig.from_mapping({"holdout": 3})
     with pytest.raises(DockbotError, match="unknown vision.data key"):
         DataConfig.from_mapping({"imagesdir": "x"})

@@ -48,8 +48,11 @@ class DataConfig:
     def from_mapping(cls, values: Any) -> DataConfig:
         """Build from ``vision.data``, checking the sizes."""
         values = dict(values)
-        if values.get("holdout") is not None:
-            values["holdout"] = [str(name) for name in values["holdout"]]
+        holdout = values.get("holdout")
+        if isinstance(holdout, str):  # holdout=flower.jpg on the command line means one name
+            values["holdout"] = [holdout]
+        elif holdout is not None and not isinstance(holdout, int | float | bool):
+            values["holdout"] = [str(name) for name in holdout]
         data = build_section(cls, values, "vision.data")
         if data.crop_rows < 2 or data.crop_cols < 2:
             raise DockbotError(f"vision.data crops must be at least 2x2 pixels, got {data.crop_rows}x{data.crop_cols}")
