@@ -47,8 +47,11 @@ def save_checkpoint(path: str | Path, phase: str, config: dict, state: dict[str,
     return path
 
 
-def load_checkpoint(path: str | Path, phase: str) -> dict[str, Any]:
-    """Load and check a checkpoint of ``phase``; a missing, corrupt or foreign file is a DockbotError."""
+def load_checkpoint(path: str | Path, phase: str | None) -> dict[str, Any]:
+    """Load and check a checkpoint of ``phase`` (``None``: any phase).
+
+    A missing, corrupt or foreign file is a DockbotError.
+    """
     path = Path(path)
     if path.is_dir():
         path = path / "checkpoints" / LAST if (path / "checkpoints").is_dir() else path / LAST
@@ -62,7 +65,7 @@ def load_checkpoint(path: str | Path, phase: str) -> dict[str, Any]:
         raise DockbotError(f"{path} is not a dockbot checkpoint")
     if payload.get("version") != VERSION:
         raise DockbotError(f"checkpoint {path} has format version {payload.get('version')}, expected {VERSION}")
-    if payload.get("phase") != phase:
+    if phase is not None and payload.get("phase") != phase:
         raise DockbotError(f"checkpoint {path} is of phase {payload.get('phase')!r}, expected phase {phase!r}")
     missing = {"config", "state"} - set(payload)
     if missing:

@@ -17,7 +17,10 @@ T = TypeVar("T")
 
 def build_section(cls: type[T], values: Any, section: str) -> T:
     """``cls(**values)`` after checking every key is a field and every value has the field's type."""
-    data = dict(values)
+    try:
+        data = dict(values)
+    except (TypeError, ValueError):
+        raise DockbotError(f"{section} must be a mapping of keys to values, got {values!r}") from None
     known = {f.name for f in fields(cls)}
     unknown = sorted(set(data) - known)
     if unknown:

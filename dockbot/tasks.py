@@ -16,6 +16,7 @@ import torch
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig
 
+from dockbot.checkpoint import load_checkpoint
 from dockbot.config import whole_number
 from dockbot.errors import DockbotError
 
@@ -51,16 +52,18 @@ def set_threads(cfg: DictConfig) -> None:
 def train(cfg: DictConfig) -> float:
     """``python train.py``: run the selected phase; return its metric (rl: success rate, vision: error)."""
     set_threads(cfg)
-    if cfg.phase.name == "rl":
+    # A resumed run is of the checkpoint's phase, whatever phase the composed config defaults to.
+    phase = load_checkpoint(cfg.resume, None)["phase"] if cfg.get("resume") else cfg.phase.name
+    if phase == "rl":
         from dockbot.phases.rl import train_rl
 
         summary: dict[str, Any] = train_rl(cfg, run_dir())
         return float(summary["success_rate"])
-    if cfg.phase.name == "vision":
+    if phase == "vision":
         from dockbot.phases.vision import train_vision
 
         return float(train_vision(cfg, run_dir())["reconstruction_error"])
-    raise DockbotError(f"phase {cfg.phase.name!r} is not available; choose phase=rl or phase=vision")
+    raise DockbotError(f"phase {phase!r} is not available; choose phase=rl or phase=vision")
 
 
 @clear_errors

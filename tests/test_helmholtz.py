@@ -24,11 +24,13 @@ def tiny(**kwargs) -> WakeSleep:
 
 def test_shapes_and_inference_leaves_weights_alone():
     net = WakeSleep(30, (4, 5), threshold=0.01, generator=torch.Generator().manual_seed(0))
+    net.w_bu.copy_(torch.randn(20, 30))
     before = {k: v.clone() for k, v in net.state_dict().items()}
     images = torch.randn(7, 30)
     assert net.recognise(images).shape == (7, 20) and net.reconstruct(images).shape == (7, 30)
+    assert net.recognise(images).any()  # real codes, not all silent
     assert net.w_bu.shape == (20, 30) and net.w_td.shape == (30, 20)
-    assert net.sample_code(3, torch.Generator()).shape == (3, 20)
+    assert net.imagine(net.sample_code(3, torch.Generator()), torch.Generator()).shape == (3, 30)
     assert all(torch.equal(before[k], v) for k, v in net.state_dict().items())
     assert not any(p.requires_grad for p in net.parameters())  # only local rules change them
 
@@ -59,8 +61,9 @@ def test_sleep_changes_only_bu_by_its_formula():
     image = code @ w_td.T
     reconstruction = shifted_relu(image @ w_bu.T, 0.1)
     expected = w_bu + 0.2 * (code - reconstruction).T @ image / 5
+    threshold = net.threshold.clone()
     net.sleep(5, rate=0.2, generator=torch.Generator().manual_seed(9))
-    assert torch.equal(net.w_td, w_td)
+    assert torch.equal(net.w_td, w_td) and torch.equal(net.threshold, threshold)
     assert torch.allclose(net.w_bu, expected, atol=1e-6)
 
 
@@ -116,6 +119,9 @@ def test_homeostasis_moves_thresholds_toward_the_target():
     quiet = tiny(threshold=100.0, code_active_share=0.05)
     quiet.wake(torch.randn(64, 6), rate=0.1, threshold_rate=0.1)
     assert torch.allclose(quiet.threshold, torch.full((6,), 100.0 - 0.005))  # silent units lower theirs
+    floor = tiny(threshold=0.0, code_active_share=1.0)
+    floor.wake(torch.zeros(4, 6), rate=0.1, threshold_rate=1.0)
+    assert (floor.threshold == 0).all()  # never below zero, so a negative drive never counts as activity
 
 
 def test_bad_transfer():

@@ -21,7 +21,7 @@ def test_bundled_photos_load_without_network(monkeypatch):
     assert len(train) + len(held) == len(bundled_photo_paths()) == 6
     assert held.names == ["flower.jpg"] and "flower.jpg" not in train.names
     for photo in train.photos + held.photos:
-        assert photo.shape[0] == 3 and min(photo.shape[1:]) == 96 and photo.min() >= 0 and photo.max() <= 1
+        assert photo.shape[0] == 3 and min(photo.shape[1:]) == 128 and photo.min() >= 0 and photo.max() <= 1
 
 
 def test_crops_are_slices_of_the_photos():
@@ -56,6 +56,26 @@ def test_own_folder_and_holdout(tmp_path):
     rgb = load_photo(tmp_path / "b.png")
     bgr = cv2.imread(str(tmp_path / "b.png"))
     assert torch.allclose(rgb[0], torch.from_numpy(bgr[:, :, 2] / 255.0).float())  # channel 0 is red
+
+
+def test_grey_and_alpha_photos(tmp_path):
+    grey = np.random.default_rng(1).integers(0, 255, (30, 40), dtype=np.uint8)
+    cv2.imwrite(str(tmp_path / "grey.png"), grey)
+    photo = load_photo(tmp_path / "grey.png")
+    assert photo.shape == (3, 30, 40) and torch.equal(photo[0], photo[2])
+    rgba = np.dstack([np.full((30, 40, 3), 200, np.uint8), np.zeros((30, 40), np.uint8)])
+    cv2.imwrite(str(tmp_path / "alpha.png"), rgba)
+    assert torch.allclose(load_photo(tmp_path / "alpha.png"), torch.full((3, 30, 40), 200 / 255))
+
+
+def test_truncated_jpeg(tmp_path):
+    cv2.imwrite(str(tmp_path / "whole.jpg"), np.random.default_rng(0).integers(0, 255, (40, 60, 3), dtype=np.uint8))
+    data = (tmp_path / "whole.jpg").read_bytes()
+    assert load_photo(tmp_path / "whole.jpg").shape == (3, 40, 60)
+    for name, kept in (("cut.jpg", len(data) - 2), ("half.jpg", len(data) // 2)):  # cv2.imread half-decodes these
+        (tmp_path / name).write_bytes(data[:kept])
+        with pytest.raises(DockbotError, match=f"cannot read .*{name} as an image"):
+            load_photo(tmp_path / name)
 
 
 @pytest.mark.parametrize(

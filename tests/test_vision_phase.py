@@ -58,9 +58,23 @@ def test_vision_refuses_an_rl_checkpoint(tiny_run):
 
 def test_resume_equals_uninterrupted_run(vision_run, tmp_path):
     train_vision(compose_vision(f"resume={vision_run / 'checkpoints' / 'step_00000150.pt'}"), tmp_path)
-    resumed = load_checkpoint(tmp_path / "checkpoints" / "last.pt", "vision")["state"]["network"]
-    straight = load_checkpoint(vision_run / "checkpoints" / "last.pt", "vision")["state"]["network"]
-    assert all(torch.equal(resumed[k], straight[k]) for k in straight)
+    resumed = load_checkpoint(tmp_path / "checkpoints" / "last.pt", "vision")["state"]
+    straight = load_checkpoint(vision_run / "checkpoints" / "last.pt", "vision")["state"]
+    for part in ("network", "preprocessor"):
+        assert all(torch.equal(resumed[part][k], straight[part][k]) for k in straight[part])
+    assert resumed["counters"] == straight["counters"] and torch.equal(resumed["generator"], straight["generator"])
+
+
+def test_resume_refuses_other_photos(vision_run, tmp_path, monkeypatch):
+    import dockbot.phases.vision as vision
+
+    def fewer_photos(data):
+        train, held = load_photo_sets(data)
+        return type(train)(train.photos[1:], train.names[1:], train.crop_rows, train.crop_cols), held
+
+    monkeypatch.setattr(vision, "load_photo_sets", fewer_photos)
+    with pytest.raises(DockbotError, match="the photos differ"):
+        train_vision(compose_vision(f"resume={vision_run}"), tmp_path)
 
 
 def test_same_seed_same_weights(vision_run, tmp_path):
@@ -97,6 +111,11 @@ def test_entry_point_trains_and_reports_an_empty_folder(tmp_path):
     result = run_entry("train.py", *VISION_TINY, f"hydra.run.dir={run}")
     assert result.returncode == 0, result.stderr
     assert (run / "checkpoints" / "last.pt").is_file() and (run / ".hydra" / "config.yaml").is_file()
+    # resume= alone continues a vision run (the phase comes from the checkpoint, not the default phase=rl)
+    middle = run / "checkpoints" / "step_00000150.pt"
+    result = run_entry("train.py", f"resume={middle}", f"hydra.run.dir={tmp_path / 'r'}")
+    assert result.returncode == 0, result.stderr
+    assert load_checkpoint(tmp_path / "r", "vision")["state"]["counters"]["steps"] == 300
     empty = tmp_path / "empty"
     empty.mkdir()
     result = run_entry("train.py", *VISION_TINY, f"vision.data.images_dir={empty}", f"hydra.run.dir={tmp_path / 'x'}")

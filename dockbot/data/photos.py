@@ -37,7 +37,7 @@ class DataConfig:
     """``vision.data``: where the photos come from, how they are scaled, cropped and split."""
 
     images_dir: str | None = None  # null: the bundled photos
-    short_side: int | None = 96  # rescale each photo so its shorter side has this many pixels (null: as is)
+    short_side: int | None = 128  # rescale each photo so its shorter side has this many pixels (null: as is)
     crop_rows: int = 16
     crop_cols: int = 24
     holdout: list | None = None  # file names held out of training for evaluation (null: the last photo listed)
@@ -91,9 +91,12 @@ def folder_photo_paths(folder: str | Path) -> list[Path]:
 def load_photo(path: str | Path, short_side: int | None = None) -> torch.Tensor:
     """One photo as float RGB in [0, 1], ``(3, H, W)``, rescaled so its shorter side is ``short_side``."""
     path = Path(path)
-    image = cv2.imread(str(path), cv2.IMREAD_COLOR)  # grey photos come back as three equal channels
+    # Decoding from memory refuses a cut-off JPEG, which cv2.imread would return as a partly grey picture.
+    # Grey photos come back as three equal channels, 16-bit ones as 8-bit; an alpha channel is ignored.
+    data = np.fromfile(path, dtype=np.uint8)
+    image = cv2.imdecode(data, cv2.IMREAD_COLOR) if data.size else None
     if image is None:
-        raise DockbotError(f"cannot read {path} as an image")
+        raise DockbotError(f"cannot read {path} as an image (not an image, or a truncated or corrupt file)")
     if short_side is not None:
         scale = short_side / min(image.shape[:2])
         size = (max(round(image.shape[1] * scale), 1), max(round(image.shape[0] * scale), 1))
@@ -148,7 +151,7 @@ def load_photo_sets(data: DataConfig) -> tuple[PhotoSet, PhotoSet]:
         raise DockbotError(f"vision.data.holdout names {unknown}, which are not among the photos {names}")
     if not held:
         raise DockbotError("vision.data needs at least one held-out photo (and so at least two photos)")
-    if len(held) >= len(names):
+    if len(set(held)) >= len(names):
         raise DockbotError(f"vision.data.holdout holds out every photo {names}; keep at least one for training")
 
     def photo_set(chosen: list[str]) -> PhotoSet:

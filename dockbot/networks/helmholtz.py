@@ -177,7 +177,7 @@ class WakeSleep(nn.Module):
             self.w_td.mul_(self.td_column_norm / self.w_td.norm(dim=0, keepdim=True).clamp_min(1e-12))
         if threshold_rate > 0:
             target = self.code_active_share if target_active is None else target_active
-            self.threshold.add_(threshold_change(code, target), alpha=threshold_rate)
+            self.threshold.add_(threshold_change(code, target), alpha=threshold_rate).clamp_(min=0.0)
         error = (images - reconstruction).pow(2).sum() / images.pow(2).sum().clamp_min(1e-12)
         return WakeSleepStats(float(error), float((code > 0).float().mean()))
 

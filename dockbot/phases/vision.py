@@ -172,16 +172,20 @@ def evaluate_vision(model: VisionModel, crops: torch.Tensor) -> dict[str, Any]:
     """Reconstruction, sparseness and receptive-field shares on RGB crops ``(B, 3, rows, cols)``."""
     x = model.preprocessor(crops)
     code = model.network.recognise(x)
-    residual = x - model.network.generate(code)
     return {
         "eval_crops": len(crops),
-        "reconstruction_error": round(float(residual.pow(2).sum() / (x - x.mean(0)).pow(2).sum()), 4),
+        "reconstruction_error": round(relative_error(x, model.network.generate(code)), 4),
         "active_share": round(active_share(code), 4),
-        "kurtosis": round(kurtosis(code), 2),
+        "kurtosis": None if math.isnan(k := kurtosis(code)) else round(k, 2),  # NaN: every unit silent
         "silent_units": int((code.amax(0) <= 0).sum()),
         "fields": field_shares(model.receptive_fields()).as_dict(),
         "image_fields": field_shares(model.preprocessor.receptive_fields(model.network.w_bu)).as_dict(),
     }
+
+
+def relative_error(images: torch.Tensor, reconstruction: torch.Tensor) -> float:
+    """Summed squared reconstruction error over the images' summed variance (about their mean)."""
+    return float((images - reconstruction).pow(2).sum() / (images - images.mean(0)).pow(2).sum().clamp_min(1e-12))
 
 
 def eval_crops(held_out: PhotoSet, data: DataConfig) -> torch.Tensor:
@@ -202,6 +206,10 @@ def train_vision(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
     preprocessor, network, generator = _build(configs, whole_number(cfg, "seed", 0))
     model = VisionModel(preprocessor, network, config)
     counters = {"steps": 0, "crops": 0}
+    photos = _photo_record(train_set, held_out)
+    if resumed and resumed.get("photos") != photos:
+        raise DockbotError(f"the photos differ from those the checkpoint was trained on ({resumed.get('photos')}); "
+                           "a resumed run must see the same photos")  # fmt: skip
     if resumed:
         preprocessor.load_state_dict(resumed["preprocessor"])
         network.load_state_dict(resumed["network"])
@@ -216,7 +224,7 @@ def train_vision(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
 
     def checkpoint(name: str) -> None:
         state = {"preprocessor": preprocessor.state_dict(), "network": network.state_dict(),
-                 "generator": generator.get_state(), "counters": dict(counters)}  # fmt: skip
+                 "generator": generator.get_state(), "counters": dict(counters), "photos": photos}  # fmt: skip
         save_checkpoint(checkpoints / name, PHASE, config, state)
 
     writer = SummaryWriter(str(run_dir / "tensorboard"))
@@ -273,6 +281,12 @@ def train_vision(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
     return summary
 
 
+def _photo_record(train_set: PhotoSet, held_out: PhotoSet) -> dict[str, list]:
+    """Names and sizes of the photos, so a resumed run can check it crops from the same ones."""
+    return {name: [[n, list(p.shape)] for n, p in zip(s.names, s.photos, strict=True)]
+            for name, s in (("train", train_set), ("held_out", held_out))}  # fmt: skip
+
+
 def _batch_source(
     train_set: PhotoSet, preprocessor: Preprocessor, training: TrainingConfig, seed: int
 ) -> Callable[[torch.Generator], torch.Tensor]:
@@ -298,8 +312,7 @@ def _log_window(writer: SummaryWriter, window: dict, network: WakeSleep, validat
     writer.add_scalar("vision/active_share", window["active"] / steps, step)
     with torch.no_grad():
         code = network.recognise(validation)
-        error = (validation - network.generate(code)).pow(2).sum() / validation.pow(2).sum()
-    writer.add_scalar("vision/heldout_error", float(error), step)
+    writer.add_scalar("vision/heldout_error", relative_error(validation, network.generate(code)), step)
     writer.add_scalar("vision/heldout_kurtosis", kurtosis(code), step)
 
 
@@ -313,7 +326,7 @@ def _log_summary(writer: SummaryWriter, config: dict, summary: dict[str, Any]) -
     metrics = {
         "eval/reconstruction_error": summary["reconstruction_error"],
         "eval/active_share": summary["active_share"],
-        "eval/kurtosis": summary["kurtosis"],
+        "eval/kurtosis": summary["kurtosis"] if summary["kurtosis"] is not None else math.nan,
         **{f"eval/{key}": value for key, value in summary["fields"].items()},
     }
     for key, value in metrics.items():
