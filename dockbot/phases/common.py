@@ -12,6 +12,7 @@ from omegaconf import DictConfig, OmegaConf
 from torch.utils.tensorboard import SummaryWriter
 
 from dockbot.checkpoint import LAST, load_checkpoint
+from dockbot.config import whole_number
 
 
 def resume_config(cfg: DictConfig, phase: str, counter: str) -> tuple[DictConfig, dict[str, Any] | None]:
@@ -35,6 +36,26 @@ def prepare_run_dir(cfg: DictConfig, run_dir: Path) -> dict[str, Any]:
     run_dir.mkdir(parents=True, exist_ok=True)
     OmegaConf.save(cfg, run_dir / "resolved_config.yaml")
     return OmegaConf.to_container(cfg, resolve=True)
+
+
+class Schedule:
+    """Periodic events of a training loop (log, figure, checkpoint) at multiples of their intervals.
+
+    Intervals are read from the phase config as ``<event>_every_<unit>`` whole numbers. The first events
+    fall on the next multiple after ``counter``, so a resumed run logs and checkpoints where the
+    original would have.
+    """
+
+    def __init__(self, phase: Any, unit: str, counter: int) -> None:
+        self._every = {e: whole_number(phase, f"{e}_every_{unit}", 1) for e in ("log", "figure", "checkpoint")}
+        self._next = {event: (counter // n + 1) * n for event, n in self._every.items()}
+
+    def due(self, event: str, counter: int) -> bool:
+        """Whether ``event`` is due at ``counter``; if so, its next one is one interval later."""
+        if counter < self._next[event]:
+            return False
+        self._next[event] += self._every[event]
+        return True
 
 
 class Interrupt:

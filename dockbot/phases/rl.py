@@ -28,7 +28,7 @@ from dockbot.evaluation import Episodes, Policy, fixed_starts, run_episodes
 from dockbot.figures import save_grey_png, save_top_view, weight_figure
 from dockbot.networks.actor_critic import ActorCritic
 from dockbot.perception import PerceptConfig, PerceptEncoder
-from dockbot.phases.common import Interrupt, log_hparams, prepare_run_dir, resume_config
+from dockbot.phases.common import Interrupt, Schedule, log_hparams, prepare_run_dir, resume_config
 from dockbot.phases.rl_learner import ActorCriticLearner, LearnerConfig
 from dockbot.world.docking import OUTCOME_NAMES, Outcome, WorldConfig
 
@@ -147,8 +147,6 @@ def train_rl(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
     start_counters = resumed["counters"] if resumed else {"env_steps": 0, "trials": 0, "updates": 0}
     world, percept, learner_cfg, budget = build_configs(cfg)
     phase = cfg.phase
-    intervals = [whole_number(phase, key, 1) for key in
-                 ("log_every_env_steps", "figure_every_env_steps", "checkpoint_every_env_steps")]  # fmt: skip
     eval_episodes, top_views = whole_number(phase.eval, "episodes", 1), whole_number(phase.eval, "top_views", 0)
     eval_seed = whole_number(phase.eval, "seed", 0)
     config = prepare_run_dir(cfg, run_dir)
@@ -165,7 +163,7 @@ def train_rl(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
     writer = SummaryWriter(str(run_dir / "tensorboard"))
     window, started = _Window(), time.perf_counter()
     # The next multiple of each interval, so a resumed run logs and checkpoints where the original would.
-    next_log, next_figure, next_checkpoint = ((counters["env_steps"] // n + 1) * n for n in intervals)
+    schedule = Schedule(phase, "env_steps", counters["env_steps"])
     total = budget.env_steps if budget.env_steps else budget.trials
     bar = tqdm(total=total, initial=counters["env_steps" if budget.env_steps else "trials"], desc="rl",
                unit="step" if budget.env_steps else "trial", dynamic_ncols=True, mininterval=0.5)  # fmt: skip
@@ -181,17 +179,15 @@ def train_rl(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
             counters["updates"] += 1
             window.add(report.outcome, report.length, report.abs_delta)
             bar.update(learner_cfg.num_robots if budget.env_steps else int(report.outcome.numel()))
-            if counters["env_steps"] >= next_log:
+            if schedule.due("log", counters["env_steps"]):
                 window.write(writer, counters["env_steps"])
                 bar.set_postfix(success=f"{window.success_rate():.2f}", trials=counters["trials"], refresh=False)
-                window, next_log = _Window(), next_log + intervals[0]
-            if counters["env_steps"] >= next_figure:
+                window = _Window()
+            if schedule.due("figure", counters["env_steps"]):
                 _log_weights(writer, learner, counters["env_steps"])
-                next_figure += intervals[1]
-            if counters["env_steps"] >= next_checkpoint:
+            if schedule.due("checkpoint", counters["env_steps"]):
                 checkpoint(f"step_{counters['env_steps']:010d}.pt")
                 checkpoint(LAST)
-                next_checkpoint += intervals[2]
         interrupt.restore()  # from here on Ctrl-C stops at once: nothing left to lose
         bar.close()
         train_seconds = time.perf_counter() - started

@@ -28,7 +28,7 @@ from dockbot.data.preprocess import PreprocessConfig, Preprocessor
 from dockbot.errors import DockbotError
 from dockbot.figures import receptive_field_figure, save_rgb_png
 from dockbot.networks.helmholtz import TRANSFERS, WakeSleep
-from dockbot.phases.common import Interrupt, log_hparams, prepare_run_dir, resume_config
+from dockbot.phases.common import Interrupt, Schedule, log_hparams, prepare_run_dir, resume_config
 from dockbot.receptive_fields import active_share, field_shares, kurtosis
 
 PHASE = "vision"
@@ -198,12 +198,11 @@ def train_vision(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
     run_dir = Path(run_dir)
     cfg, resumed = resume_config(cfg, PHASE, "steps")
     configs = VisionConfigs.from_config(cfg)
-    phase, training = cfg.phase, configs.training
-    intervals = [whole_number(phase, key, 1) for key in ("log_every_steps", "figure_every_steps",
-                                                          "checkpoint_every_steps")]  # fmt: skip
+    training = configs.training
     train_set, held_out = load_photo_sets(configs.data)
     config = prepare_run_dir(cfg, run_dir)
-    preprocessor, network, generator = _build(configs, whole_number(cfg, "seed", 0))
+    seed = whole_number(cfg, "seed", 0)
+    preprocessor, network, generator = _build(configs, seed)
     model = VisionModel(preprocessor, network, config)
     counters = {"steps": 0, "crops": 0}
     photos = _photo_record(train_set, held_out)
@@ -218,7 +217,7 @@ def train_vision(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
     else:
         preprocessor.fit(train_set.crops(configs.preprocess.fit_crops, generator))
     start_steps = counters["steps"]
-    draw = _batch_source(train_set, preprocessor, training, seed=whole_number(cfg, "seed", 0))
+    draw = _batch_source(train_set, preprocessor, training, seed=seed)
     validation = preprocessor(eval_crops(held_out, configs.data)[:500])
     checkpoints = run_dir / "checkpoints"
 
@@ -228,7 +227,7 @@ def train_vision(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
         save_checkpoint(checkpoints / name, PHASE, config, state)
 
     writer = SummaryWriter(str(run_dir / "tensorboard"))
-    next_log, next_figure, next_checkpoint = ((counters["steps"] // n + 1) * n for n in intervals)
+    schedule = Schedule(cfg.phase, "steps", counters["steps"])
     window = {"wake": 0.0, "sleep": 0.0, "active": 0.0, "steps": 0}
     bar = tqdm(total=training.steps, initial=counters["steps"], desc="vision", unit="step", dynamic_ncols=True,
                mininterval=0.5)  # fmt: skip
@@ -248,18 +247,15 @@ def train_vision(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
                 window[key] += value
             window["steps"] += 1
             bar.update()
-            if counters["steps"] >= next_log:
+            if schedule.due("log", counters["steps"]):
                 _log_window(writer, window, network, validation, counters["steps"])
                 bar.set_postfix(wake=f"{window['wake'] / window['steps']:.3f}", refresh=False)
                 window = dict.fromkeys(window, 0.0)
-                next_log += intervals[0]
-            if counters["steps"] >= next_figure:
+            if schedule.due("figure", counters["steps"]):
                 _log_fields(writer, model, counters["steps"])
-                next_figure += intervals[1]
-            if counters["steps"] >= next_checkpoint:
+            if schedule.due("checkpoint", counters["steps"]):
                 checkpoint(f"step_{counters['steps']:08d}.pt")
                 checkpoint(LAST)
-                next_checkpoint += intervals[2]
         interrupt.restore()  # from here on Ctrl-C stops at once: nothing left to lose
         bar.close()
         train_seconds = time.perf_counter() - started
