@@ -1,9 +1,10 @@
-# python train.py [phase=rl|vision] [rl=default|paper] [vision=default] [world=paper] [key=value ...]
+# python train.py [phase=rl|vision|where] [rl=default|paper] [vision=default] [where=default] [world=paper] [key=value ...]
 defaults:
   - phase: rl
   - world: paper
   - rl: default
   - vision: default
+  - where: default
   - _self_
 
 seed: 0
@@ -11,6 +12,9 @@ seed: 0
 torch_threads: null
 # a checkpoint file or run folder to continue from (its config is used, so it ends where it would have).
 resume: null
+# phase where: the vision checkpoint (file or run folder) to start from; null: the newest vision run under runs_root.
+vision_checkpoint: null
+runs_root: outputs
 
 hydra:
   run:

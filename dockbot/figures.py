@@ -1,4 +1,4 @@
-"""Pictures a person looks at: receptive fields (Fig. 4a), weights (Fig. 6), docking paths (Fig. 7).
+"""Pictures a person looks at: receptive fields (Figs. 4a-c), relaxation (Fig. 5), weights (Fig. 6), paths (Fig. 7).
 
 Images are numpy arrays (float grey in [0, 1] for weights, uint8 RGB for receptive fields, uint8 BGR for
 top views) so the same picture goes to TensorBoard and to a PNG.
@@ -56,6 +56,63 @@ def receptive_field_figure(fields: torch.Tensor, sheet: tuple[int, int], gap: in
             x = left + p * (cols + gap)
             canvas[top : top + rows, x : x + cols] = panel
     return (255 * np.clip(canvas, 0.0, 1.0)).round().astype(np.uint8)
+
+
+def relaxation_figure(images: torch.Tensor, what: torch.Tensor, sheet: tuple[int, int], first: torch.Tensor,
+                      last: torch.Tensor, height: int = 64, gap: int = 4) -> np.ndarray:  # fmt: skip
+    """Fig. 5: one row per image: the camera image, u on the what sheet, p after the first and the last step.
+
+    ``images`` ``(N, 3, rows, cols)`` in [0, 1], ``what`` ``(N, units)``, ``first``/``last`` ``(N, rows, cols)``.
+    u is scaled to each row's largest activity; p is shown on an absolute scale (black 0, white >= 1), so a
+    weak where activity looks dark. Returns uint8 RGB.
+    """
+    rows = []
+    for n in range(len(images)):
+        code = what[n].reshape(sheet).double()
+        panels = [images[n].permute(1, 2, 0).double(), code / code.max().clamp_min(1e-12), first[n].double(),
+                  last[n].double()]  # fmt: skip
+        row = []
+        for panel in panels:
+            panel = panel.clamp(0, 1).numpy()
+            panel = np.repeat(panel[:, :, None], 3, 2) if panel.ndim == 2 else panel
+            width = max(round(panel.shape[1] * height / panel.shape[0]), 1)
+            row += [cv2.resize(panel, (width, height), interpolation=cv2.INTER_NEAREST), np.full((height, gap, 3), 0.6)]
+        rows += [np.concatenate(row[:-1], 1), np.full((gap, sum(p.shape[1] for p in row[:-1]), 3), 0.6)]
+    return (255 * np.concatenate(rows[:-1], 0)).round().astype(np.uint8)
+
+
+def lateral_field_figure(
+    what_to_where: torch.Tensor,
+    where_to_where: torch.Tensor,
+    sheet: tuple[int, int],
+    where_shape: tuple[int, int],
+    grid: tuple[int, int] = (3, 4),
+    gap: int = 2,
+) -> np.ndarray:
+    """Figs. 4b/c: receptive fields of a grid of where units spread over the where area.
+
+    Left block (b): each unit's weights from the what sheet; right block (c): its weights from the where
+    area (self-connection zero). Each field is scaled to its own largest |weight|: zero mid grey, positive
+    bright, negative dark. The blocks are ``(where units, what units)`` and ``(where units, where units)``.
+    Returns uint8 RGB.
+    """
+    rows, cols = where_shape
+    picks = [(round((i + 0.5) * rows / grid[0] - 0.5), round((j + 0.5) * cols / grid[1] - 0.5))
+             for i in range(grid[0]) for j in range(grid[1])]  # fmt: skip
+
+    def block(weights: torch.Tensor, shape: tuple[int, int]) -> np.ndarray:
+        canvas = np.ones((grid[0] * (shape[0] + gap) + gap, grid[1] * (shape[1] + gap) + gap))
+        for k, (r, c) in enumerate(picks):
+            field = weights[r * cols + c].detach().double().reshape(shape).numpy()
+            top, left = gap + (k // grid[1]) * (shape[0] + gap), gap + (k % grid[1]) * (shape[1] + gap)
+            canvas[top : top + shape[0], left : left + shape[1]] = 0.5 + 0.5 * field / (np.abs(field).max() or 1.0)
+        return canvas
+
+    b, c = block(what_to_where, sheet), block(where_to_where, where_shape)
+    height = max(b.shape[0], c.shape[0])
+    b, c = (np.pad(x, ((0, height - x.shape[0]), (0, 0)), constant_values=1.0) for x in (b, c))
+    grey = np.concatenate([b, np.full((height, 3 * gap), 0.25), c], 1)
+    return (255 * np.repeat(grey[:, :, None], 3, 2)).round().astype(np.uint8)
 
 
 def save_rgb_png(path: str | Path, image: np.ndarray, zoom: int = 3) -> Path:

@@ -3,7 +3,8 @@
 - the where code p: a Gaussian on the 24x16 where area at the perceived target, in image layout
   (row 0 is the far edge of the visual field, the last row the gripper tips; pixel centres at +0.5);
 - the heading code Phi: a population of Gaussian tuning curves over the robot's heading phi;
-- the perceptual state f = p (x) Phi, flattened heading-major: ``f[k * H * W + row * W + col]``.
+- the perceptual state f = p (x) Phi, flattened heading-major: ``f[k * H * W + row * W + col]``;
+- the read-out of a where code: the sub-pixel position and strength of its peak.
 """
 
 from __future__ import annotations
@@ -57,16 +58,63 @@ def gaussian(distance: torch.Tensor, sigma: float) -> torch.Tensor:
     return torch.where(value < TAIL_CUTOFF, 0.0, value)
 
 
+def gaussian_at(col: torch.Tensor, row: torch.Tensor, width: int, height: int, sigma: float) -> torch.Tensor:
+    """A unit-peak Gaussian on the ``height x width`` where area centred at image position (col, row).
+
+    Positions are in pixels from the top-left corner (a pixel's centre is at +0.5). Returns ``(B, height, width)``.
+    """
+    cols = torch.arange(width, dtype=col.dtype, device=col.device) + 0.5
+    rows = torch.arange(height, dtype=row.dtype, device=row.device) + 0.5
+    col_profile = gaussian(cols - col[:, None], sigma)
+    row_profile = gaussian(rows - row[:, None], sigma)
+    return row_profile[:, :, None] * col_profile[:, None, :]
+
+
 def where_code(fwd: torch.Tensor, lat: torch.Tensor, width: int, height: int, sigma: float) -> torch.Tensor:
     """A unit-peak Gaussian on the ``height x width`` where area at column ``lat + width/2``, ``fwd`` rows up.
 
     Returns shape ``(B, height, width)``.
     """
-    cols = torch.arange(width, dtype=fwd.dtype, device=fwd.device) + 0.5
-    rows = torch.arange(height, dtype=fwd.dtype, device=fwd.device) + 0.5
-    col_profile = gaussian(cols - (lat[:, None] + width / 2), sigma)
-    row_profile = gaussian(rows - (height - fwd[:, None]), sigma)
-    return row_profile[:, :, None] * col_profile[:, None, :]
+    return gaussian_at(lat + width / 2, height - fwd, width, height, sigma)
+
+
+def decode_where(where: torch.Tensor, window: int = 2) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+    """Sub-pixel peak of where codes ``(B, H, W)``: ``(col, row, strength)``, each ``(B,)``.
+
+    Around the strongest unit, the logarithm of the activity is fitted (least squares, weighted by the
+    activity) by an isotropic paraboloid, which is exact for a Gaussian bump of any width and needs no
+    neighbour on the far side, so a bump cut off by the border is still placed right. Units below 5% of
+    the peak are left out. Where the fit is not a peak (too few units, no curvature), the read-out falls
+    back to the activity-weighted centroid of the window. ``strength`` is the peak activity.
+    """
+    batch, height, width = where.shape
+    flat = where.reshape(batch, -1)
+    strength, index = flat.max(1)
+    peak_row, peak_col = index // width, index % width
+    offsets = torch.arange(-window, window + 1)
+    rows = (peak_row[:, None] + offsets).clamp(0, height - 1)  # a clamped index repeats: weight it out below
+    cols = (peak_col[:, None] + offsets).clamp(0, width - 1)
+    inside = ((peak_row[:, None] + offsets) == rows)[:, :, None] & ((peak_col[:, None] + offsets) == cols)[:, None, :]
+    patch = where[torch.arange(batch)[:, None, None], rows[:, :, None], cols[:, None, :]].double()
+    y = (rows.double() + 0.5)[:, :, None].expand_as(patch)
+    x = (cols.double() + 0.5)[:, None, :].expand_as(patch)
+    weight = torch.where(inside & (patch > 0.05 * strength.double()[:, None, None].clamp_min(1e-12)), patch, 0.0)
+    # ln p = c + bx*x + by*y + a*(x^2 + y^2); a peak has a < 0 and its centre is at (-bx, -by) / (2a).
+    design = torch.stack([torch.ones_like(x), x, y, x**2 + y**2], -1).reshape(batch, -1, 4)
+    target = torch.log(patch.clamp_min(1e-12)).reshape(batch, -1)
+    w = weight.reshape(batch, -1)
+    normal = design.transpose(1, 2) @ (w[:, :, None] * design) + 1e-9 * torch.eye(4, dtype=torch.float64)
+    coef = torch.linalg.solve(normal, (design.transpose(1, 2) @ (w * target)[:, :, None]))[:, :, 0]
+    curvature = coef[:, 3]
+    fitted_col, fitted_row = -coef[:, 1] / (2 * curvature), -coef[:, 2] / (2 * curvature)
+    total = w.sum(1).clamp_min(1e-12)
+    centroid_col, centroid_row = (w * x.reshape(batch, -1)).sum(1) / total, (w * y.reshape(batch, -1)).sum(1) / total
+    usable = ((w > 0).sum(1) >= 4) & (curvature < -1e-6)
+    near = ((fitted_col - centroid_col).abs() <= window) & ((fitted_row - centroid_row).abs() <= window)
+    use_fit = usable & near
+    col = torch.where(use_fit, fitted_col, centroid_col).clamp(0, width)
+    row = torch.where(use_fit, fitted_row, centroid_row).clamp(0, height)
+    return col.to(where.dtype), row.to(where.dtype), strength
 
 
 def heading_code(phi: torch.Tensor, centres: torch.Tensor, sigma_deg: float) -> torch.Tensor:

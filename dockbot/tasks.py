@@ -6,6 +6,7 @@ and exit status 2, and returns the job's metric so a Hydra sweeper can optimise 
 
 from __future__ import annotations
 
+import math
 import sys
 from collections.abc import Callable
 from functools import wraps
@@ -50,7 +51,7 @@ def set_threads(cfg: DictConfig) -> None:
 
 @clear_errors
 def train(cfg: DictConfig) -> float:
-    """``python train.py``: run the selected phase; return its metric (rl: success rate, vision: error)."""
+    """``python train.py``: run the selected phase; return its metric (rl: success rate, vision/where: error)."""
     set_threads(cfg)
     # A resumed run is of the checkpoint's phase, whatever phase the composed config defaults to.
     phase = load_checkpoint(cfg.resume, None)["phase"] if cfg.get("resume") else cfg.phase.name
@@ -63,7 +64,11 @@ def train(cfg: DictConfig) -> float:
         from dockbot.phases.vision import train_vision
 
         return float(train_vision(cfg, run_dir())["reconstruction_error"])
-    raise DockbotError(f"phase {phase!r} is not available; choose phase=rl or phase=vision")
+    if phase == "where":
+        from dockbot.phases.where import train_where
+
+        return float(train_where(cfg, run_dir())["median_px_last"] or math.nan)
+    raise DockbotError(f"phase {phase!r} is not available; choose phase=rl, phase=vision or phase=where")
 
 
 @clear_errors

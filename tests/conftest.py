@@ -38,6 +38,17 @@ VISION_TINY = [
     "phase.checkpoint_every_steps=150",
 ]
 
+WHERE_TINY = [
+    "phase=where",
+    "where.training.steps=200",
+    "where.training.batch_size=50",
+    "where.training.validation_crops=100",
+    "where.readout.calibration_crops=200",
+    "phase.log_every_steps=50",
+    "phase.figure_every_steps=100",
+    "phase.checkpoint_every_steps=100",
+]
+
 
 def compose_train(*overrides: str, tiny: tuple[str, ...] | list[str] = TINY) -> DictConfig:
     """The train config as ``python train.py`` would compose it, with ``tiny`` budgets and ``overrides``."""
@@ -48,6 +59,37 @@ def compose_train(*overrides: str, tiny: tuple[str, ...] | list[str] = TINY) -> 
 def compose_vision(*overrides: str) -> DictConfig:
     """The train config of a tiny phase vision run, with ``overrides``."""
     return compose_train(*overrides, tiny=VISION_TINY)
+
+
+ORANGE_PIXEL_VISION = [
+    "vision.preprocess.center=none",
+    "vision.preprocess.whiten=none",
+    "vision.preprocess.contrast=none",
+    "vision.network.sheet_rows=16",
+    "vision.network.sheet_cols=24",
+    "vision.network.threshold=0.05",
+]
+
+
+def orange_pixel_vision():
+    """A hand-made what area: one unit per pixel that fires on orange (red minus blue), no preprocessing.
+
+    Its code carries the orange's location plainly, so the where phase can be tested on its own.
+    """
+    from omegaconf import OmegaConf
+
+    from dockbot.phases.vision import VisionConfigs, VisionModel, _build
+
+    config = OmegaConf.to_container(compose_vision(*ORANGE_PIXEL_VISION), resolve=True)
+    preprocessor, network, _ = _build(VisionConfigs.from_config(config), 0)
+    pixels = torch.eye(16 * 24)
+    network.w_bu.copy_(torch.cat([pixels, torch.zeros_like(pixels), -pixels], 1))  # channel-major input
+    return VisionModel(preprocessor, network, config)
+
+
+def compose_where(vision_run: Path, *overrides: str) -> DictConfig:
+    """The train config of a tiny phase where run on the tiny vision run, with ``overrides``."""
+    return compose_train(f"vision_checkpoint={vision_run}", *overrides, tiny=WHERE_TINY)
 
 
 def run_entry(script: str, *args: str) -> subprocess.CompletedProcess:
@@ -83,4 +125,26 @@ def vision_run(tmp_path_factory) -> Path:
 
     run_dir = tmp_path_factory.mktemp("vision_run")
     train_vision(compose_vision(), run_dir)
+    return run_dir
+
+
+@pytest.fixture(scope="session")
+def pixel_vision_run(tmp_path_factory) -> Path:
+    """A vision run folder whose checkpoint holds :func:`orange_pixel_vision`."""
+    from dockbot.checkpoint import save_checkpoint
+
+    model = orange_pixel_vision()
+    run_dir = tmp_path_factory.mktemp("pixel_vision_run")
+    state = {"preprocessor": model.preprocessor.state_dict(), "network": model.network.state_dict()}
+    save_checkpoint(run_dir / "checkpoints" / "last.pt", "vision", model.config, state)
+    return run_dir
+
+
+@pytest.fixture(scope="session")
+def where_run(tmp_path_factory, pixel_vision_run) -> Path:
+    """A finished tiny where run folder, trained on the hand-made what area."""
+    from dockbot.phases.where import train_where
+
+    run_dir = tmp_path_factory.mktemp("where_run")
+    train_where(compose_where(pixel_vision_run), run_dir)
     return run_dir

@@ -156,15 +156,20 @@ def _build(configs: VisionConfigs, seed: int) -> tuple[Preprocessor, WakeSleep, 
 
 
 def load_vision_model(path: str | Path) -> VisionModel:
-    """Rebuild the trained eye from a vision checkpoint and its config alone."""
+    """Rebuild the trained eye up to the what area from a vision checkpoint and its config alone."""
     payload = load_checkpoint(path, PHASE)
-    preprocessor, network, _ = _build(VisionConfigs.from_config(payload["config"]), 0)
+    return vision_model_from_state(payload["config"], payload["state"], payload["path"])
+
+
+def vision_model_from_state(config: dict, state: dict, source: str) -> VisionModel:
+    """Rebuild a :class:`VisionModel` from a resolved vision config and its saved weights (from ``source``)."""
+    preprocessor, network, _ = _build(VisionConfigs.from_config(config), 0)
     try:
-        preprocessor.load_state_dict(payload["state"]["preprocessor"])
-        network.load_state_dict(payload["state"]["network"])
+        preprocessor.load_state_dict(state["preprocessor"])
+        network.load_state_dict(state["network"])
     except (KeyError, RuntimeError) as error:
-        raise DockbotError(f"checkpoint {payload['path']} does not match its config: {error}") from None
-    return VisionModel(preprocessor, network, payload["config"])
+        raise DockbotError(f"checkpoint {source} does not match its config: {error}") from None
+    return VisionModel(preprocessor, network, config)
 
 
 @torch.no_grad()

@@ -1,0 +1,12 @@
+# python -m dockbot.locate checkpoint=PATH source=FOLDER|GLOB|IMAGE|VIDEO
+checkpoint: null   # a where checkpoint file or run folder; null: the newest where run under runs_root
+source: ???        # a folder of images, a glob pattern (quote it), one image, or a video file
+batch_size: 256    # images run through the eye at once
+torch_threads: null
+runs_root: outputs
+
+hydra:
+  run:
+    dir: outputs/locate/${now:%Y-%m-%d_%H-%M-%S}
+  job:
+    chdir: false

@@ -1,0 +1,5 @@
+# Phase where: the what-where associator learns to find the orange (Section 2.2). The preset is the where group.
+name: where
+log_every_steps: 100         # TensorBoard scalars: association error, validation localisation error
+figure_every_steps: 1000     # TensorBoard images: Fig. 5 (relaxation) and Figs. 4b/c (lateral fields)
+checkpoint_every_steps: 1000

@@ -1,0 +1,30 @@
+# dockbot's default where preset (see README, "Where results").
+name: default
+orange:                      # the simulated orange; each [low, high] is drawn uniformly per image
+  radius: [1.4, 2.6]         # px of the 24x16 input
+  hue_deg: [18.0, 36.0]      # HSV hue: 0 red, 30 orange, 60 yellow
+  saturation: [0.75, 1.0]
+  value: [0.65, 1.0]         # brightness of the lit side
+  highlight: [0.0, 0.6]      # specular spot (0: matte)
+  light_deg: [0.0, 360.0]    # direction of the light in the image plane
+  shading: 0.5               # how much darker the side away from the light is (0: flat disc)
+  absent_share: 0.2          # share of training images without an orange (target: all-zero where code)
+network:
+  blocks: [what_to_where, where_to_where]  # also possible: where_to_what, what_to_what
+  transfer: relu             # relu | linear
+  where_sigma: 1.0           # px: width of the Gaussian target p^L
+  relax_steps: 10            # relaxation at performance time: u clamped, p from zero
+  init_scale: 0.01           # small random initial weights (a freely relaxing area needs them to learn)
+readout:
+  window: 2                  # fit the peak on the 5x5 units around the strongest one
+  threshold: null            # strength below which there is no orange (null: chosen on training crops)
+  calibration_crops: 2000
+training:
+  steps: 3000
+  batch_size: 100
+  rate: 1.0
+  final_rate_share: 0.05     # cosine annealing of the rate to this share
+  relax_steps: 2             # relaxation before the weight update ("a couple of steps")
+  start: target              # target: relax from A_orig = (u, p^L), the paper | what: from (u, 0)
+  normalise_rate: false      # true: divide the rate by the batch's mean squared norm of A_attrac
+  validation_crops: 500

@@ -1,0 +1,70 @@
+"""Images and video frames from the user's files: a folder, a glob pattern, one image or a video.
+
+Every frame comes out as RGB uint8 ``(H, W, 3)`` with a name (the file name, or for a video the frame
+index counted from 0). A source that yields nothing or cannot be read is one :class:`DockbotError`.
+"""
+
+from __future__ import annotations
+
+import glob
+from collections.abc import Iterator
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+from dockbot.data.photos import IMAGE_SUFFIXES
+from dockbot.errors import DockbotError
+
+IMAGE_FILE_SUFFIXES = (*IMAGE_SUFFIXES, ".bmp", ".tif", ".tiff", ".webp")
+
+
+def read_image(path: str | Path) -> np.ndarray:
+    """One image file as RGB uint8 ``(H, W, 3)``; an unreadable file is a DockbotError naming it."""
+    data = np.fromfile(path, dtype=np.uint8)
+    image = cv2.imdecode(data, cv2.IMREAD_COLOR) if data.size else None
+    if image is None:
+        raise DockbotError(f"cannot read {path} as an image (not an image, or a truncated or corrupt file)")
+    return np.ascontiguousarray(image[:, :, ::-1])
+
+
+def image_paths(source: str) -> list[Path] | None:
+    """The image files ``source`` names (a folder, a glob pattern or one image), or None for a video."""
+    path = Path(source).expanduser()
+    if path.is_dir():
+        paths = sorted(p for p in path.iterdir() if p.is_file() and p.suffix.lower() in IMAGE_FILE_SUFFIXES)
+        if not paths:
+            raise DockbotError(f"no images ({', '.join(IMAGE_FILE_SUFFIXES)}) in the folder {path}")
+        return paths
+    if path.is_file():
+        return [path] if path.suffix.lower() in IMAGE_FILE_SUFFIXES else None
+    if any(char in source for char in "*?["):
+        paths = sorted(Path(p) for p in glob.glob(str(path), recursive=True) if Path(p).is_file())
+        if not paths:
+            raise DockbotError(f"no files match the pattern {source}")
+        return paths
+    raise DockbotError(f"source not found: {source} (give a folder, a glob pattern, an image or a video file)")
+
+
+def frames(source: str) -> Iterator[tuple[str, np.ndarray]]:
+    """``(name, RGB uint8 image)`` for every image or video frame of ``source``, in order."""
+    paths = image_paths(source)
+    if paths is not None:
+        for path in paths:
+            yield path.name, read_image(path)
+        return
+    capture = cv2.VideoCapture(str(Path(source).expanduser()))
+    try:
+        if not capture.isOpened():
+            raise DockbotError(f"cannot open {source} as a video (and it is not an image file)")
+        index = 0
+        while True:
+            ok, frame = capture.read()
+            if not ok:
+                break
+            yield str(index), np.ascontiguousarray(frame[:, :, ::-1])
+            index += 1
+        if index == 0:
+            raise DockbotError(f"the video {source} has no frames that can be read")
+    finally:
+        capture.release()

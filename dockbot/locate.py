@@ -1,0 +1,78 @@
+"""Find the orange in your own images: ``python -m dockbot.locate checkpoint=PATH source=FOLDER|GLOB|VIDEO``.
+
+Runs the eye of a where checkpoint (what -> where -> relaxation -> read-out) on every image or video
+frame, resized to the network's input, and writes ``locations.csv`` in the run folder, one row per image:
+``name, found, col, row, strength``. ``col`` and ``row`` are pixels of the network's input (24x16 by
+default) from the image's top-left corner (a pixel's centre at +0.5); they are empty when no orange is found.
+"""
+
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+from typing import Any
+
+import hydra
+import torch
+from omegaconf import DictConfig
+
+from dockbot.checkpoint import newest_checkpoint
+from dockbot.config import whole_number
+from dockbot.data.frames import frames
+from dockbot.eye import PHASE, Eye, load_eye
+from dockbot.tasks import clear_errors, run_dir, set_threads
+
+COLUMNS = ("name", "found", "col", "row", "strength")
+
+
+def locate_source(eye: Eye, source: str, csv_path: Path, batch_size: int = 256) -> dict[str, Any]:
+    """Write the eye's sighting of every image of ``source`` to ``csv_path``; return counts."""
+    csv_path.parent.mkdir(parents=True, exist_ok=True)
+    counts = {"images": 0, "found": 0}
+    with open(csv_path, "w", newline="") as handle:
+        writer = csv.writer(handle)
+        writer.writerow(COLUMNS)
+        names: list[str] = []
+        batch: list[torch.Tensor] = []
+
+        def flush() -> None:
+            sighting = eye.see(torch.stack(batch))
+            for i, name in enumerate(names):
+                found = bool(sighting.found[i])
+                place = [f"{float(sighting.col[i]):.3f}", f"{float(sighting.row[i]):.3f}"] if found else ["", ""]
+                writer.writerow([name, int(found), *place, f"{float(sighting.strength[i]):.4f}"])
+                counts["found"] += found
+            counts["images"] += len(names)
+            names.clear()
+            batch.clear()
+
+        for name, rgb in frames(source):
+            names.append(name)
+            batch.append(eye.resize(rgb))
+            if len(batch) == batch_size:
+                flush()
+        if batch:
+            flush()
+    return counts
+
+
+@clear_errors
+def locate(cfg: DictConfig) -> float:
+    """The task behind ``python -m dockbot.locate``; returns the share of images with an orange found."""
+    set_threads(cfg)
+    path = cfg.checkpoint or newest_checkpoint(cfg.get("runs_root") or "outputs", PHASE)
+    eye = load_eye(path)
+    out = run_dir() / "locations.csv"
+    counts = locate_source(eye, str(cfg.source), out, whole_number(cfg, "batch_size", 1))
+    print(f"locate: {counts['found']} of {counts['images']} images with an orange; wrote {out}")
+    return counts["found"] / max(counts["images"], 1)
+
+
+@hydra.main(version_base="1.3", config_path="../conf", config_name="locate")
+def main(cfg: DictConfig) -> float:
+    """Compose the config and hand it to :func:`locate`."""
+    return locate(cfg)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,358 @@
+"""Phase where (Section 2.2): lateral weights W^lat learn to complete the orange's location on the where area.
+
+``train_where(cfg, run_dir)`` is the whole program behind ``python train.py phase=where``: it loads a
+trained vision checkpoint, composites simulated oranges onto crops of the training photos, trains the
+associator with the attractor rule to the step budget with a progress bar, logs to TensorBoard
+(errors, figures 4b/c and 5), chooses the "no orange" threshold on training crops, writes checkpoints
+that carry the vision weights, and ends with an evaluation on crops of the held-out photos.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import torch
+from omegaconf import DictConfig, OmegaConf
+from torch.utils.tensorboard import SummaryWriter
+from tqdm import tqdm
+
+from dockbot.checkpoint import LAST, load_checkpoint, newest_checkpoint, save_checkpoint
+from dockbot.config import build_section, whole_number
+from dockbot.data.orange import OrangeCompositor, OrangeConfig, Oranges
+from dockbot.data.photos import DataConfig, PhotoSet, load_photo_sets
+from dockbot.errors import DockbotError
+from dockbot.eye import PHASE, Eye
+from dockbot.figures import lateral_field_figure, relaxation_figure, save_rgb_png
+from dockbot.networks.associator import BLOCKS, WHERE_TRANSFERS, Associator
+from dockbot.perception import gaussian_at
+from dockbot.phases.common import Interrupt, Schedule, log_hparams, prepare_run_dir, resume_config
+from dockbot.phases.vision import VisionModel, vision_model_from_state
+
+STARTS = ("target", "what")
+CALIBRATION_SEED_OFFSET = 104729  # the threshold's calibration crops are drawn apart from training
+
+
+@dataclass(frozen=True)
+class WhereNetworkConfig:
+    """``where.network``: the associator's blocks and transfer, the target's width, performance relaxation."""
+
+    blocks: list = ("what_to_where", "where_to_where")
+    transfer: str = "relu"
+    where_sigma: float = 1.0  # width (px) of the Gaussian target p^L on the where area
+    relax_steps: int = 10  # relaxation steps at performance time (u clamped, p from zero)
+    init_scale: float = 0.01  # initial random weights (see Associator)
+
+    @classmethod
+    def from_mapping(cls, values: Any) -> WhereNetworkConfig:
+        """Build from ``where.network``, checking the values."""
+        values = dict(values)
+        if "blocks" in values and not isinstance(values["blocks"], str | int | float | type(None)):
+            values["blocks"] = [str(b) for b in values["blocks"]]
+        net = build_section(cls, values, "where.network")
+        unknown = sorted(set(net.blocks) - set(BLOCKS))
+        if unknown or not net.blocks or not any(b.endswith("_to_where") for b in net.blocks):
+            raise DockbotError(f"where.network.blocks must name blocks of {list(BLOCKS)}, at least one into the "
+                               f"where area; got {list(net.blocks)}")  # fmt: skip
+        if net.transfer not in WHERE_TRANSFERS:
+            raise DockbotError(f"where.network.transfer must be one of {list(WHERE_TRANSFERS)}, got {net.transfer!r}")
+        if net.where_sigma <= 0 or net.relax_steps < 1 or net.init_scale < 0:
+            raise DockbotError("where.network.where_sigma must be > 0, relax_steps >= 1 and init_scale >= 0")
+        return net
+
+    def build(self, vision: VisionModel, generator: torch.Generator | None = None) -> Associator:
+        """An untrained associator over the vision model's what sheet and a where area of its input size."""
+        _, rows, cols = vision.preprocessor.shape
+        return Associator(vision.network.units, (rows, cols), blocks=tuple(self.blocks), transfer=self.transfer,
+                          init_scale=self.init_scale, generator=generator)  # fmt: skip
+
+
+@dataclass(frozen=True)
+class ReadoutConfig:
+    """``where.readout``: the sub-pixel read-out and the "no orange in view" decision."""
+
+    window: int = 2  # the peak is fitted on the (2 window + 1)^2 units around the strongest one
+    threshold: float | None = None  # strength below which there is no orange (null: chosen on training crops)
+    calibration_crops: int = 2000  # training crops (half without an orange) that choose the threshold
+
+    @classmethod
+    def from_mapping(cls, values: Any) -> ReadoutConfig:
+        """Build from ``where.readout``, checking the values."""
+        readout = build_section(cls, values, "where.readout")
+        if readout.window < 1 or readout.calibration_crops < 2:
+            raise DockbotError("where.readout.window must be >= 1 and calibration_crops >= 2")
+        return readout
+
+
+@dataclass(frozen=True)
+class WhereTrainingConfig:
+    """``where.training``: budget, batch, the attractor rule's rate and its relaxation."""
+
+    steps: int = 3000
+    batch_size: int = 100
+    rate: float = 1.0
+    final_rate_share: float = 0.05  # the rate falls on a cosine to this share of itself by the last step
+    relax_steps: int = 2  # "relaxate activations using W^lat for a couple of steps"
+    start: str = "target"  # target: relax from A_orig = (u, p^L) (the paper) | what: from (u, 0)
+    normalise_rate: bool = False  # divide the rate by the mean squared norm of A_attrac
+    validation_crops: int = 500  # held-out crops with an orange for the logged localisation error
+
+    @classmethod
+    def from_mapping(cls, values: Any) -> WhereTrainingConfig:
+        """Build from ``where.training``, checking the values."""
+        training = build_section(cls, values, "where.training")
+        if min(training.steps, training.batch_size, training.relax_steps, training.validation_crops) < 1:
+            raise DockbotError("where.training steps, batch_size, relax_steps and validation_crops must be >= 1")
+        if training.rate <= 0 or not 0 < training.final_rate_share <= 1:
+            raise DockbotError("where.training.rate must be > 0 and final_rate_share in (0, 1]")
+        if training.start not in STARTS:
+            raise DockbotError(f"where.training.start must be one of {list(STARTS)}, got {training.start!r}")
+        return training
+
+    def rate_at(self, step: int) -> float:
+        """The attractor rule's rate at ``step`` (cosine annealing from ``rate``)."""
+        progress = step / max(self.steps - 1, 1)
+        share = self.final_rate_share + (1 - self.final_rate_share) * 0.5 * (1 + math.cos(math.pi * progress))
+        return self.rate * share
+
+
+@dataclass(frozen=True)
+class WhereConfigs:
+    """The typed sections of a resolved where config."""
+
+    orange: OrangeConfig
+    network: WhereNetworkConfig
+    readout: ReadoutConfig
+    training: WhereTrainingConfig
+
+    @classmethod
+    def from_config(cls, cfg: DictConfig | dict) -> WhereConfigs:
+        """Build from a resolved config's ``where`` group."""
+        cfg = OmegaConf.create(cfg) if isinstance(cfg, dict) else cfg
+        known = {"name", "orange", "network", "readout", "training"}
+        unknown = sorted(set(cfg.where) - known)
+        if unknown:
+            raise DockbotError(f"unknown where section(s) {unknown}; known: {sorted(known)}")
+        return cls(
+            OrangeConfig.from_mapping(cfg.where.orange),
+            WhereNetworkConfig.from_mapping(cfg.where.network),
+            ReadoutConfig.from_mapping(cfg.where.readout),
+            WhereTrainingConfig.from_mapping(cfg.where.training),
+        )
+
+
+def targets(oranges: Oranges, shape: tuple[int, int], sigma: float) -> torch.Tensor:
+    """p^L: a unit-peak Gaussian at each present orange's centre, all zero where there is none."""
+    rows, cols = shape
+    return gaussian_at(oranges.col, oranges.row, cols, rows, sigma) * oranges.present[:, None, None]
+
+
+def localisation_errors(eye: Eye, images: torch.Tensor, oranges: Oranges) -> dict[str, torch.Tensor]:
+    """Distance (px) between the read-out and the true centre after the first and the last relaxation step."""
+    _, trajectory = eye.relax(images)
+    errors = {}
+    for name, where in (("first", trajectory[0]), ("last", trajectory[-1])):
+        sighting = eye.read(where)
+        errors[name] = torch.hypot(sighting.col - oranges.col, sighting.row - oranges.row)
+    return errors
+
+
+def choose_threshold(strength: torch.Tensor, present: torch.Tensor) -> float:
+    """The strength threshold that minimises the mean of the missed and the false-orange rates."""
+    values = strength.double().sort().values
+    candidates = torch.cat([values[:1] - 1e-6, (values[1:] + values[:-1]) / 2, values[-1:] + 1e-6])
+    found = strength.double()[None, :] >= candidates[:, None]
+    missed = (~found & present[None, :]).sum(1) / present.sum().clamp_min(1)
+    false = (found & ~present[None, :]).sum(1) / (~present).sum().clamp_min(1)
+    return float(candidates[torch.argmin(missed + false)])
+
+
+def resolve_vision(cfg: DictConfig) -> Path:
+    """The vision checkpoint to start from: ``vision_checkpoint``, or the newest vision run under ``runs_root``."""
+    if cfg.get("vision_checkpoint"):
+        return Path(cfg.vision_checkpoint)
+    return newest_checkpoint(cfg.get("runs_root") or "outputs", "vision")
+
+
+def train_where(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
+    """Train phase where into ``run_dir`` (resuming from ``cfg.resume`` if set); return the eval summary."""
+    run_dir = Path(run_dir)
+    cfg, resumed = resume_config(cfg, PHASE, "steps")
+    configs = WhereConfigs.from_config(cfg)
+    training, readout = configs.training, configs.readout
+    if resumed:
+        vision_record = resumed["vision"]
+    else:
+        source = load_checkpoint(resolve_vision(cfg), "vision")
+        vision_record = {"path": source["path"], "config": source["config"],
+                         "state": {k: source["state"][k] for k in ("preprocessor", "network")}}  # fmt: skip
+    vision = vision_model_from_state(vision_record["config"], vision_record["state"], vision_record["path"])
+    train_set, held_out = load_photo_sets(DataConfig.from_mapping(vision_record["config"]["vision"]["data"]))
+    config = prepare_run_dir(cfg, run_dir)
+    seed = whole_number(cfg, "seed", 0)
+    generator = torch.Generator().manual_seed(seed)
+    associator = configs.network.build(vision, generator)
+    compositor = OrangeCompositor(configs.orange)
+    counters = {"steps": 0, "images": 0}
+    threshold = readout.threshold if readout.threshold is not None else math.inf
+    if resumed:
+        associator.load_state_dict(resumed["associator"])
+        generator.set_state(resumed["generator"])
+        counters, threshold = dict(resumed["counters"]), float(resumed["threshold"])
+    eye = Eye(vision, associator, configs.network.relax_steps, readout.window, threshold)
+    shape = associator.where_shape
+    validation = _validation_set(held_out, compositor, training.validation_crops, seed)
+    checkpoints = run_dir / "checkpoints"
+
+    def checkpoint(name: str) -> None:
+        state = {"associator": associator.state_dict(), "vision": vision_record, "threshold": eye.threshold,
+                 "generator": generator.get_state(), "counters": dict(counters)}  # fmt: skip
+        save_checkpoint(checkpoints / name, PHASE, config, state)
+
+    writer = SummaryWriter(str(run_dir / "tensorboard"))
+    schedule = Schedule(cfg.phase, "steps", counters["steps"])
+    window = {"where": 0.0, "joint": 0.0, "steps": 0}
+    bar = tqdm(total=training.steps, initial=counters["steps"], desc="where", unit="step", dynamic_ncols=True,
+               mininterval=0.5)  # fmt: skip
+    interrupt, started, start_steps = Interrupt(), time.perf_counter(), counters["steps"]
+    try:
+        while counters["steps"] < training.steps:
+            if interrupt.requested:  # Ctrl-C: keep what was learnt, between two whole steps
+                checkpoint(LAST)
+                interrupt.stop(checkpoints, f"step {counters['steps']}")
+            images, oranges = compositor(train_set.crops(training.batch_size, generator), generator)
+            target = targets(oranges, shape, configs.network.where_sigma)
+            stats = associator.learn(
+                vision.encode(images),
+                target,
+                training.relax_steps,
+                training.rate_at(counters["steps"]),
+                training.start,
+                training.normalise_rate,
+            )
+            if not math.isfinite(stats.error):
+                raise DockbotError(f"where training diverged at step {counters['steps']}; lower where.training.rate "
+                                   f"(now {training.rate})")  # fmt: skip
+            counters["steps"] += 1
+            counters["images"] += training.batch_size
+            window["where"] += stats.where_error
+            window["joint"] += stats.error
+            window["steps"] += 1
+            bar.update()
+            if schedule.due("log", counters["steps"]):
+                errors = _log_window(writer, window, eye, validation, counters["steps"])
+                bar.set_postfix(median_px=f"{errors['last'].median():.2f}", refresh=False)
+                window = dict.fromkeys(window, 0.0)
+            if schedule.due("figure", counters["steps"]):
+                _log_figures(writer, eye, validation, counters["steps"])
+            if schedule.due("checkpoint", counters["steps"]):
+                checkpoint(f"step_{counters['steps']:08d}.pt")
+                checkpoint(LAST)
+        interrupt.restore()  # from here on Ctrl-C stops at once: nothing left to lose
+        bar.close()
+        train_seconds = time.perf_counter() - started
+        if readout.threshold is None:
+            eye.threshold = _calibrate(eye, train_set, compositor, readout.calibration_crops, seed)
+        checkpoint(LAST)
+        figures = _log_figures(writer, eye, validation, counters["steps"])
+        save_rgb_png(run_dir / "relaxation.png", figures["relaxation"], zoom=2)
+        save_rgb_png(run_dir / "where_fields.png", figures["fields"], zoom=3)
+        summary = {**evaluate_eye(eye, held_out, compositor, configs.network.where_sigma, training, seed),
+                   "threshold": round(eye.threshold, 5), "held_out": held_out.names,
+                   "vision_checkpoint": vision_record["path"], "train_seconds": round(train_seconds, 2), **counters,
+                   "images_per_second": round((counters["steps"] - start_steps) * training.batch_size
+                                              / max(train_seconds, 1e-9), 1)}  # fmt: skip
+        _log_summary(writer, config, summary)
+        (run_dir / "eval.json").write_text(json.dumps(summary, indent=2) + "\n")
+    finally:
+        interrupt.restore()
+        bar.close()
+        writer.close()
+    print(f"where: trained {counters['steps']} steps ({counters['images']} images) in {train_seconds:.1f} s")
+    print("eval:", json.dumps(summary))
+    return summary
+
+
+def evaluate_eye(eye: Eye, photos: PhotoSet, compositor: OrangeCompositor, sigma: float,
+                 training: WhereTrainingConfig, seed: int, count: int = 2000) -> dict[str, Any]:  # fmt: skip
+    """Localisation error (median, 95th percentile; first and last step), decision rates and the errors.
+
+    On ``count`` seeded crops of ``photos``, half with an orange, half without. Localisation errors are over
+    the crops with an orange that the eye found. ``association_error`` is the training rule's error (where
+    area relaxed from A_orig as in ``training``); ``completion_error`` compares the performance relaxation
+    (p from zero) with p^L.
+    """
+    generator = torch.Generator().manual_seed(seed + 1)
+    images, oranges = compositor(photos.crops(count, generator), generator, absent_share=0.5)
+    errors = localisation_errors(eye, images, oranges)
+    sighting = eye.see(images)
+    present, found = oranges.present, sighting.found
+    hits = present & found
+    summary: dict[str, Any] = {"eval_images": count}
+    for step in ("first", "last"):
+        chosen = errors[step][hits] if hits.any() else errors[step][present]
+        summary[f"median_px_{step}"] = round(float(chosen.median()), 3) if len(chosen) else None
+        summary[f"p95_px_{step}"] = round(float(chosen.quantile(0.95)), 3) if len(chosen) else None
+    summary["missed_rate"] = round(float((present & ~found).sum() / present.sum().clamp_min(1)), 4)
+    summary["false_rate"] = round(float((~present & found).sum() / (~present).sum().clamp_min(1)), 4)
+    target = targets(oranges, eye.associator.where_shape, sigma)
+    with torch.no_grad():
+        what = eye.vision.encode(images)
+        stats = eye.associator.stats(*eye.associator.attract(what, target, training.relax_steps, training.start))
+        completed = eye.associator.complete(what, eye.relax_steps)[-1]
+    summary["association_error"] = round(stats.where_error, 4)  # as in training: relaxed from A_orig
+    summary["completion_error"] = round(float((completed - target).pow(2).sum() / target.pow(2).sum()), 4)
+    return summary
+
+
+def _validation_set(held_out: PhotoSet, compositor: OrangeCompositor, count: int, seed: int) -> tuple:
+    generator = torch.Generator().manual_seed(seed + 2)
+    return compositor(held_out.crops(count, generator), generator, absent_share=0.0)
+
+
+def _calibrate(eye: Eye, photos: PhotoSet, compositor: OrangeCompositor, count: int, seed: int) -> float:
+    """Choose the "no orange" threshold on training crops, half of them without an orange."""
+    generator = torch.Generator().manual_seed(seed + CALIBRATION_SEED_OFFSET)
+    images, oranges = compositor(photos.crops(count, generator), generator, absent_share=0.5)
+    return choose_threshold(eye.read(eye.relax(images)[1][-1]).strength, oranges.present)
+
+
+def _log_window(writer: SummaryWriter, window: dict, eye: Eye, validation: tuple, step: int) -> dict:
+    steps = max(window["steps"], 1)
+    writer.add_scalar("where/association_error", window["where"] / steps, step)
+    writer.add_scalar("where/joint_error", window["joint"] / steps, step)
+    errors = localisation_errors(eye, *validation)
+    for name, values in errors.items():
+        writer.add_scalar(f"where/median_px_{name}", float(values.median()), step)
+        writer.add_scalar(f"where/p95_px_{name}", float(values.quantile(0.95)), step)
+    return errors
+
+
+def _log_figures(writer: SummaryWriter, eye: Eye, validation: tuple, step: int, examples: int = 6) -> dict:
+    images = validation[0][:examples]
+    what, trajectory = eye.relax(images)
+    figures = {
+        "relaxation": relaxation_figure(images, what, eye.vision.network.sheet, trajectory[0], trajectory[-1]),
+        "fields": lateral_field_figure(
+            eye.associator.block("what_to_where"),
+            eye.associator.block("where_to_where"),
+            eye.vision.network.sheet,
+            eye.associator.where_shape,
+        ),
+    }
+    writer.add_image("where/relaxation", figures["relaxation"], step, dataformats="HWC")
+    writer.add_image("where/lateral_fields", figures["fields"], step, dataformats="HWC")
+    return figures
+
+
+def _log_summary(writer: SummaryWriter, config: dict, summary: dict[str, Any]) -> None:
+    keys = ("median_px_first", "p95_px_first", "median_px_last", "p95_px_last", "missed_rate", "false_rate",
+            "association_error", "completion_error")  # fmt: skip
+    metrics = {f"eval/{k}": summary[k] if summary[k] is not None else math.nan for k in keys}
+    for key, value in metrics.items():
+        writer.add_scalar(key, value, summary["steps"])
+    log_hparams(writer, config, "where", metrics)
