@@ -201,9 +201,11 @@ def main() -> None:
     data = DataConfig.from_mapping(payload["state"]["vision"]["config"]["vision"]["data"])
     train_set, held_out = load_photo_sets(data)
     last, first = eye_detector(eye)
-    methods = {"dockbot eye": (last, eye.threshold), "dockbot eye, first step": (first, eye.threshold)}
+    methods = {"dockbot eye": (last, eye.threshold)}
     calibration = crops_with_oranges(train_set, OrangeCompositor(train_orange), args.count, args.seed + 1)
-    for name, detect in (("HSV threshold", hsv_detector(train_orange)), ("template", template_detector(train_orange))):
+    others = {"dockbot eye, first step": first, "HSV threshold": hsv_detector(train_orange),
+              "template": template_detector(train_orange)}  # fmt: skip
+    for name, detect in others.items():
         methods[name] = (detect, calibrate(detect, *calibration))
     images, oranges = crops_with_oranges(held_out, OrangeCompositor(test_orange), args.count, args.seed)
     rows = []

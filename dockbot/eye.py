@@ -42,6 +42,7 @@ class Eye:
     relax_steps: int
     window: int
     threshold: float
+    what_input: str = "drive"  # drive: W^bu I before the threshold | code: the sparse what code u (the paper)
 
     @property
     def input_shape(self) -> tuple[int, int, int]:
@@ -51,8 +52,13 @@ class Eye:
     @torch.no_grad()
     def relax(self, images: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """The what codes ``(B, units)`` and the where codes at each relaxation step ``(steps, B, rows, cols)``."""
-        what = self.vision.encode(images)
+        what = self.what(images)
         return what, self.associator.complete(what, self.relax_steps)
+
+    @torch.no_grad()
+    def what(self, images: torch.Tensor) -> torch.Tensor:
+        """The what area's activity that the associator reads, ``(B, units)`` (see ``what_input``)."""
+        return self.vision.drive(images) if self.what_input == "drive" else self.vision.encode(images)
 
     @torch.no_grad()
     def read(self, where: torch.Tensor) -> Sighting:
@@ -91,4 +97,5 @@ def load_eye(path: str | Path) -> Eye:
         threshold = float(state["threshold"])
     except (KeyError, TypeError, RuntimeError) as error:
         raise DockbotError(f"checkpoint {payload['path']} does not match its config: {error!r}") from None
-    return Eye(vision, associator, configs.network.relax_steps, configs.readout.window, threshold)
+    net = configs.network
+    return Eye(vision, associator, net.relax_steps, configs.readout.window, threshold, net.what_input)

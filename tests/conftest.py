@@ -71,7 +71,7 @@ ORANGE_PIXEL_VISION = [
 ]
 
 
-def orange_pixel_vision():
+def orange_pixel_vision(*overrides: str):
     """A hand-made what area: one unit per pixel that fires on orange (red minus blue), no preprocessing.
 
     Its code carries the orange's location plainly, so the where phase can be tested on its own.
@@ -80,7 +80,7 @@ def orange_pixel_vision():
 
     from dockbot.phases.vision import VisionConfigs, VisionModel, _build
 
-    config = OmegaConf.to_container(compose_vision(*ORANGE_PIXEL_VISION), resolve=True)
+    config = OmegaConf.to_container(compose_vision(*ORANGE_PIXEL_VISION, *overrides), resolve=True)
     preprocessor, network, _ = _build(VisionConfigs.from_config(config), 0)
     pixels = torch.eye(16 * 24)
     network.w_bu.copy_(torch.cat([pixels, torch.zeros_like(pixels), -pixels], 1))  # channel-major input
@@ -130,10 +130,19 @@ def vision_run(tmp_path_factory) -> Path:
 
 @pytest.fixture(scope="session")
 def pixel_vision_run(tmp_path_factory) -> Path:
-    """A vision run folder whose checkpoint holds :func:`orange_pixel_vision`."""
+    """A vision run folder whose checkpoint holds :func:`orange_pixel_vision`, on plain grey photos.
+
+    The last of the four photos is held out. On grey the what code is silent except on the orange.
+    """
+    import cv2
+    import numpy as np
+
     from dockbot.checkpoint import save_checkpoint
 
-    model = orange_pixel_vision()
+    photos = tmp_path_factory.mktemp("plain_photos")
+    for i, level in enumerate((60, 100, 140, 90)):
+        cv2.imwrite(str(photos / f"grey{i}.png"), np.full((64, 96, 3), level, np.uint8))
+    model = orange_pixel_vision(f"vision.data.images_dir={photos}")
     run_dir = tmp_path_factory.mktemp("pixel_vision_run")
     state = {"preprocessor": model.preprocessor.state_dict(), "network": model.network.state_dict()}
     save_checkpoint(run_dir / "checkpoints" / "last.pt", "vision", model.config, state)

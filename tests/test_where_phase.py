@@ -16,7 +16,7 @@ from dockbot.phases.where import train_where
 
 def test_short_run_writes_everything(where_run, pixel_vision_run):
     summary = json.loads((where_run / "eval.json").read_text())
-    assert summary["steps"] == 200 and summary["images"] == 200 * 50 and summary["held_out"] == ["flower.jpg"]
+    assert summary["steps"] == 200 and summary["images"] == 200 * 50 and summary["held_out"] == ["grey3.png"]
     assert summary["vision_checkpoint"] == str(pixel_vision_run / "checkpoints" / "last.pt")
     assert 0 <= summary["missed_rate"] <= 1 and 0 <= summary["false_rate"] <= 1 and summary["threshold"] > 0
     names = {p.name for p in (where_run / "checkpoints").iterdir()}
@@ -27,6 +27,12 @@ def test_short_run_writes_everything(where_run, pixel_vision_run):
     assert {"where/association_error", "where/median_px_first", "where/median_px_last", "where/p95_px_last",
             "eval/median_px_last", "eval/false_rate"} <= set(events.Tags()["scalars"])  # fmt: skip
     assert {"where/relaxation", "where/lateral_fields"} <= set(events.Tags()["images"])
+
+
+def test_trained_tiny_eye_finds_the_orange_on_plain_backgrounds_within_a_pixel(where_run):
+    summary = json.loads((where_run / "eval.json").read_text())  # 2000 held-out grey crops, half with an orange
+    assert summary["p95_px_last"] < 1.0 and summary["median_px_last"] < 0.5
+    assert summary["missed_rate"] < 0.05 and summary["false_rate"] < 0.05
 
 
 def test_training_lowers_the_association_error(where_run, pixel_vision_run, tmp_path):

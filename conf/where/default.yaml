@@ -1,4 +1,4 @@
-# dockbot's default where preset (see README, "Where results").
+# dockbot's default where preset (see README, "Where results"); where=paper is Section 2.2 as written.
 name: default
 orange:                      # the simulated orange; each [low, high] is drawn uniformly per image
   radius: [1.4, 2.6]         # px of the 24x16 input
@@ -11,20 +11,21 @@ orange:                      # the simulated orange; each [low, high] is drawn u
   absent_share: 0.2          # share of training images without an orange (target: all-zero where code)
 network:
   blocks: [what_to_where, where_to_where]  # also possible: where_to_what, what_to_what
-  transfer: relu             # relu | linear
+  transfer: relu             # relu | clip (within [0, 1]) | linear
   where_sigma: 1.0           # px: width of the Gaussian target p^L
-  relax_steps: 10            # relaxation at performance time: u clamped, p from zero
+  relax_steps: 3             # relaxation at performance time: u clamped, p from zero (as trained)
+  what_input: drive          # drive: W^bu I before the threshold | code: the sparse what code u (the paper)
   init_scale: 0.01           # small random initial weights (a freely relaxing area needs them to learn)
 readout:
   window: 2                  # fit the peak on the 5x5 units around the strongest one
   threshold: null            # strength below which there is no orange (null: chosen on training crops)
   calibration_crops: 2000
 training:
-  steps: 3000
+  steps: 10000
   batch_size: 100
   rate: 1.0
   final_rate_share: 0.05     # cosine annealing of the rate to this share
-  relax_steps: 2             # relaxation before the weight update ("a couple of steps")
-  start: target              # target: relax from A_orig = (u, p^L), the paper | what: from (u, 0)
-  normalise_rate: false      # true: divide the rate by the batch's mean squared norm of A_attrac
+  relax_steps: 3             # relaxation before the weight update ("a couple of steps")
+  start: what                # what: relax from (u, 0), as at performance | target: from A_orig = (u, p^L), the paper
+  normalise_rate: true       # divide the rate by the batch's mean squared norm of A_attrac
   validation_crops: 500

@@ -22,7 +22,7 @@ import torch
 from torch import nn
 
 BLOCKS: tuple[str, ...] = ("what_to_where", "where_to_where", "where_to_what", "what_to_what")
-WHERE_TRANSFERS: tuple[str, ...] = ("relu", "linear")
+WHERE_TRANSFERS: tuple[str, ...] = ("relu", "clip", "linear")
 
 
 def association_error(original: torch.Tensor, attractor: torch.Tensor) -> torch.Tensor:
@@ -66,7 +66,8 @@ class Associator(nn.Module):
         what_units: size of the what code u.
         where_shape: (rows, cols) of the where area.
         blocks: which weight blocks exist and learn (see :data:`BLOCKS`).
-        transfer: ``relu`` (activities stay >= 0, like the Gaussian targets) or ``linear``.
+        transfer: ``relu`` (activities stay >= 0, like the Gaussian targets), ``clip`` (within [0, 1], the
+            targets' range, so a recurrence with a gain above 1 saturates instead of exploding) or ``linear``.
         init_scale: std of the initial weights times sqrt(presynaptic units). The rule multiplies the error
             by the attractor state, so an area that relaxes freely from all-zero weights would stay silent
             and never learn; a small random start lets the blocks into the what area learn too.
@@ -96,7 +97,13 @@ class Associator(nn.Module):
     def step(self, state: torch.Tensor, clamp_what: bool = False) -> torch.Tensor:
         """One relaxation step A <- g(W^lat A) of ``(B, units)`` states; clamped units keep their values."""
         drive = state @ self.weight.T
-        new = drive.clamp_min(0.0) if self.transfer == "relu" else drive
+        new = (
+            drive.clamp_min(0.0)
+            if self.transfer == "relu"
+            else drive.clamp(0.0, 1.0)
+            if self.transfer == "clip"
+            else drive
+        )
         free = self.free.clone()
         if clamp_what:
             free[: self.what_units] = False

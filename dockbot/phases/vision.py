@@ -143,6 +143,11 @@ class VisionModel:
         """The 'what' code u of RGB images in [0, 1], ``(B, 3, rows, cols)`` → ``(B, units)``."""
         return self.network.recognise(self.preprocessor(images))
 
+    @torch.no_grad()
+    def drive(self, images: torch.Tensor) -> torch.Tensor:
+        """The what units' input W^bu I before the sparse transfer function, ``(B, units)``."""
+        return self.network.drive(self.preprocessor(images))
+
     def receptive_fields(self) -> torch.Tensor:
         """Each unit's W^bu as an RGB patch on the network's input, ``(units, 3, rows, cols)``."""
         return self.network.w_bu.reshape(self.network.units, *self.preprocessor.shape)

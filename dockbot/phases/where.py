@@ -34,6 +34,7 @@ from dockbot.phases.common import Interrupt, Schedule, log_hparams, prepare_run_
 from dockbot.phases.vision import VisionModel, vision_model_from_state
 
 STARTS = ("target", "what")
+WHAT_INPUTS = ("code", "drive")
 CALIBRATION_SEED_OFFSET = 104729  # the threshold's calibration crops are drawn apart from training
 
 
@@ -44,8 +45,9 @@ class WhereNetworkConfig:
     blocks: list = ("what_to_where", "where_to_where")
     transfer: str = "relu"
     where_sigma: float = 1.0  # width (px) of the Gaussian target p^L on the where area
-    relax_steps: int = 10  # relaxation steps at performance time (u clamped, p from zero)
+    relax_steps: int = 3  # relaxation steps at performance time (u clamped, p from zero)
     init_scale: float = 0.01  # initial random weights (see Associator)
+    what_input: str = "drive"  # drive: W^bu I before the threshold | code: the sparse what code u (the paper)
 
     @classmethod
     def from_mapping(cls, values: Any) -> WhereNetworkConfig:
@@ -60,6 +62,8 @@ class WhereNetworkConfig:
                                f"where area; got {list(net.blocks)}")  # fmt: skip
         if net.transfer not in WHERE_TRANSFERS:
             raise DockbotError(f"where.network.transfer must be one of {list(WHERE_TRANSFERS)}, got {net.transfer!r}")
+        if net.what_input not in WHAT_INPUTS:
+            raise DockbotError(f"where.network.what_input must be one of {list(WHAT_INPUTS)}, got {net.what_input!r}")
         if net.where_sigma <= 0 or net.relax_steps < 1 or net.init_scale < 0:
             raise DockbotError("where.network.where_sigma must be > 0, relax_steps >= 1 and init_scale >= 0")
         return net
@@ -92,13 +96,13 @@ class ReadoutConfig:
 class WhereTrainingConfig:
     """``where.training``: budget, batch, the attractor rule's rate and its relaxation."""
 
-    steps: int = 3000
+    steps: int = 10000
     batch_size: int = 100
     rate: float = 1.0
     final_rate_share: float = 0.05  # the rate falls on a cosine to this share of itself by the last step
-    relax_steps: int = 2  # "relaxate activations using W^lat for a couple of steps"
-    start: str = "target"  # target: relax from A_orig = (u, p^L) (the paper) | what: from (u, 0)
-    normalise_rate: bool = False  # divide the rate by the mean squared norm of A_attrac
+    relax_steps: int = 3  # "relaxate activations using W^lat for a couple of steps"
+    start: str = "what"  # what: from (u, 0), as at performance | target: from A_orig = (u, p^L) (the paper)
+    normalise_rate: bool = True  # divide the rate by the mean squared norm of A_attrac
     validation_crops: int = 500  # held-out crops with an orange for the logged localisation error
 
     @classmethod
@@ -203,7 +207,7 @@ def train_where(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
         associator.load_state_dict(resumed["associator"])
         generator.set_state(resumed["generator"])
         counters, threshold = dict(resumed["counters"]), float(resumed["threshold"])
-    eye = Eye(vision, associator, configs.network.relax_steps, readout.window, threshold)
+    eye = Eye(vision, associator, configs.network.relax_steps, readout.window, threshold, configs.network.what_input)
     shape = associator.where_shape
     validation = _validation_set(held_out, compositor, training.validation_crops, seed)
     checkpoints = run_dir / "checkpoints"
@@ -227,7 +231,7 @@ def train_where(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
             images, oranges = compositor(train_set.crops(training.batch_size, generator), generator)
             target = targets(oranges, shape, configs.network.where_sigma)
             stats = associator.learn(
-                vision.encode(images),
+                eye.what(images),
                 target,
                 training.relax_steps,
                 training.rate_at(counters["steps"]),
@@ -301,7 +305,7 @@ def evaluate_eye(eye: Eye, photos: PhotoSet, compositor: OrangeCompositor, sigma
     summary["false_rate"] = round(float((~present & found).sum() / (~present).sum().clamp_min(1)), 4)
     target = targets(oranges, eye.associator.where_shape, sigma)
     with torch.no_grad():
-        what = eye.vision.encode(images)
+        what = eye.what(images)
         stats = eye.associator.stats(*eye.associator.attract(what, target, training.relax_steps, training.start))
         completed = eye.associator.complete(what, eye.relax_steps)[-1]
     summary["association_error"] = round(stats.where_error, 4)  # as in training: relaxed from A_orig
