@@ -2,17 +2,22 @@
 
 from __future__ import annotations
 
+import json
 import signal
 import sys
 import threading
+import typing
+from dataclasses import fields
 from pathlib import Path
-from typing import Any
+from typing import Any, ClassVar
 
 from omegaconf import DictConfig, OmegaConf
 from torch.utils.tensorboard import SummaryWriter
+from tqdm import tqdm
 
 from dockbot.checkpoint import LAST, load_checkpoint
 from dockbot.config import whole_number
+from dockbot.errors import DockbotError
 
 
 def resume_config(cfg: DictConfig, phase: str, counter: str) -> tuple[DictConfig, dict[str, Any] | None]:
@@ -105,3 +110,38 @@ def flatten(tree: dict, prefix: str = "") -> dict[str, Any]:
         else:
             flat[f"{prefix}{key}"] = value
     return flat
+
+
+def close_run(interrupt: Interrupt, bar: tqdm, writer: SummaryWriter) -> None:
+    """Give Ctrl-C back, close the progress bar and the TensorBoard writer (every exit path of a loop)."""
+    interrupt.restore()
+    bar.close()
+    writer.close()
+
+
+def save_summary(run_dir: Path, summary: dict[str, Any], trained: str) -> None:
+    """Write ``eval.json`` into the run folder and print what was trained and the summary."""
+    (run_dir / "eval.json").write_text(json.dumps(summary, indent=2) + "\n")
+    print(trained)
+    print("eval:", json.dumps(summary))
+
+
+class ConfigGroup:
+    """Base of a frozen dataclass holding the typed sections of one config group (``GROUP``).
+
+    Each field is a section whose type has a ``from_mapping`` classmethod; the group may also hold a ``name``.
+    """
+
+    GROUP: ClassVar[str]
+
+    @classmethod
+    def from_config(cls, cfg: DictConfig | dict) -> Any:
+        """Build from a resolved config; a section that is not a field is one clear error naming the known ones."""
+        cfg = OmegaConf.create(cfg) if isinstance(cfg, dict) else cfg
+        hints = typing.get_type_hints(cls)
+        sections = [f.name for f in fields(cls)]  # type: ignore[arg-type]
+        known = {"name", *sections}
+        unknown = sorted(set(cfg[cls.GROUP]) - known)
+        if unknown:
+            raise DockbotError(f"unknown {cls.GROUP} section(s) {unknown}; known: {sorted(known)}")
+        return cls(*(hints[name].from_mapping(cfg[cls.GROUP][name]) for name in sections))

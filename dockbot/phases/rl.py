@@ -8,7 +8,6 @@ config, and ends with a greedy evaluation on a fixed seeded set of starts.
 
 from __future__ import annotations
 
-import json
 import math
 import time
 from collections import Counter
@@ -28,7 +27,15 @@ from dockbot.evaluation import Episodes, Policy, fixed_starts, run_episodes
 from dockbot.figures import save_grey_png, save_top_view, weight_figure
 from dockbot.networks.actor_critic import ActorCritic
 from dockbot.perception import PerceptConfig, PerceptEncoder
-from dockbot.phases.common import Interrupt, Schedule, log_hparams, prepare_run_dir, resume_config
+from dockbot.phases.common import (
+    Interrupt,
+    Schedule,
+    close_run,
+    log_hparams,
+    prepare_run_dir,
+    resume_config,
+    save_summary,
+)
 from dockbot.phases.rl_learner import ActorCriticLearner, LearnerConfig
 from dockbot.world.docking import OUTCOME_NAMES, Outcome, WorldConfig
 
@@ -201,13 +208,13 @@ def train_rl(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
         for i in range(min(top_views, episodes.outcome.numel())):
             save_top_view(run_dir / f"top_view_{i}.png", world, episodes.path[: episodes.steps[i] + 1, i].numpy())
         _log_summary(writer, config, summary)
-        (run_dir / "eval.json").write_text(json.dumps(summary, indent=2) + "\n")
+        save_summary(
+            run_dir,
+            summary,
+            f"rl: trained {counters['env_steps']} env steps ({counters['trials']} trials) in {train_seconds:.1f} s",
+        )
     finally:
-        interrupt.restore()
-        bar.close()
-        writer.close()
-    print(f"rl: trained {counters['env_steps']} env steps ({counters['trials']} trials) in {train_seconds:.1f} s")
-    print("eval:", json.dumps(summary))
+        close_run(interrupt, bar, writer)
     return summary
 
 

@@ -8,7 +8,6 @@ resolved config, and ends with an evaluation on crops of the held-out photos.
 
 from __future__ import annotations
 
-import json
 import math
 import time
 from collections.abc import Callable
@@ -17,7 +16,7 @@ from pathlib import Path
 from typing import Any
 
 import torch
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import DictConfig
 from torch.utils.tensorboard import SummaryWriter
 from tqdm import tqdm
 
@@ -28,7 +27,16 @@ from dockbot.data.preprocess import PreprocessConfig, Preprocessor
 from dockbot.errors import DockbotError
 from dockbot.figures import receptive_field_figure, save_rgb_png
 from dockbot.networks.helmholtz import TRANSFERS, WakeSleep
-from dockbot.phases.common import Interrupt, Schedule, log_hparams, prepare_run_dir, resume_config
+from dockbot.phases.common import (
+    ConfigGroup,
+    Interrupt,
+    Schedule,
+    close_run,
+    log_hparams,
+    prepare_run_dir,
+    resume_config,
+    save_summary,
+)
 from dockbot.receptive_fields import active_share, field_shares, kurtosis
 
 PHASE = "vision"
@@ -106,7 +114,7 @@ class TrainingConfig:
 
 
 @dataclass(frozen=True)
-class VisionConfigs:
+class VisionConfigs(ConfigGroup):
     """The typed sections of a resolved vision config."""
 
     data: DataConfig
@@ -114,20 +122,7 @@ class VisionConfigs:
     network: NetworkConfig
     training: TrainingConfig
 
-    @classmethod
-    def from_config(cls, cfg: DictConfig | dict) -> VisionConfigs:
-        """Build from a resolved config's ``vision`` group."""
-        cfg = OmegaConf.create(cfg) if isinstance(cfg, dict) else cfg
-        known = {"name", "data", "preprocess", "network", "training"}
-        unknown = sorted(set(cfg.vision) - known)
-        if unknown:
-            raise DockbotError(f"unknown vision section(s) {unknown}; known: {sorted(known)}")
-        return cls(
-            DataConfig.from_mapping(cfg.vision.data),
-            PreprocessConfig.from_mapping(cfg.vision.preprocess),
-            NetworkConfig.from_mapping(cfg.vision.network),
-            TrainingConfig.from_mapping(cfg.vision.training),
-        )
+    GROUP = "vision"
 
 
 @dataclass
@@ -277,13 +272,13 @@ def train_vision(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
                    "crops_per_second": round((counters["steps"] - start_steps) * training.batch_size
                                              / max(train_seconds, 1e-9), 1)}  # fmt: skip
         _log_summary(writer, config, summary)
-        (run_dir / "eval.json").write_text(json.dumps(summary, indent=2) + "\n")
+        save_summary(
+            run_dir,
+            summary,
+            f"vision: trained {counters['steps']} steps ({counters['crops']} crops) in {train_seconds:.1f} s",
+        )
     finally:
-        interrupt.restore()
-        bar.close()
-        writer.close()
-    print(f"vision: trained {counters['steps']} steps ({counters['crops']} crops) in {train_seconds:.1f} s")
-    print("eval:", json.dumps(summary))
+        close_run(interrupt, bar, writer)
     return summary
 
 

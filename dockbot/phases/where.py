@@ -9,7 +9,6 @@ that carry the vision weights, and ends with an evaluation on crops of the held-
 
 from __future__ import annotations
 
-import json
 import math
 import time
 from dataclasses import dataclass
@@ -17,7 +16,7 @@ from pathlib import Path
 from typing import Any
 
 import torch
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import DictConfig
 from torch.utils.tensorboard import SummaryWriter
 from tqdm import tqdm
 
@@ -30,7 +29,16 @@ from dockbot.eye import PHASE, Eye
 from dockbot.figures import lateral_field_figure, relaxation_figure, save_rgb_png
 from dockbot.networks.associator import BLOCKS, WHERE_TRANSFERS, Associator
 from dockbot.perception import gaussian_at
-from dockbot.phases.common import Interrupt, Schedule, log_hparams, prepare_run_dir, resume_config
+from dockbot.phases.common import (
+    ConfigGroup,
+    Interrupt,
+    Schedule,
+    close_run,
+    log_hparams,
+    prepare_run_dir,
+    resume_config,
+    save_summary,
+)
 from dockbot.phases.vision import VisionModel, vision_model_from_state
 
 STARTS = ("target", "what")
@@ -125,7 +133,7 @@ class WhereTrainingConfig:
 
 
 @dataclass(frozen=True)
-class WhereConfigs:
+class WhereConfigs(ConfigGroup):
     """The typed sections of a resolved where config."""
 
     orange: OrangeConfig
@@ -133,20 +141,7 @@ class WhereConfigs:
     readout: ReadoutConfig
     training: WhereTrainingConfig
 
-    @classmethod
-    def from_config(cls, cfg: DictConfig | dict) -> WhereConfigs:
-        """Build from a resolved config's ``where`` group."""
-        cfg = OmegaConf.create(cfg) if isinstance(cfg, dict) else cfg
-        known = {"name", "orange", "network", "readout", "training"}
-        unknown = sorted(set(cfg.where) - known)
-        if unknown:
-            raise DockbotError(f"unknown where section(s) {unknown}; known: {sorted(known)}")
-        return cls(
-            OrangeConfig.from_mapping(cfg.where.orange),
-            WhereNetworkConfig.from_mapping(cfg.where.network),
-            ReadoutConfig.from_mapping(cfg.where.readout),
-            WhereTrainingConfig.from_mapping(cfg.where.training),
-        )
+    GROUP = "where"
 
 
 def targets(oranges: Oranges, shape: tuple[int, int], sigma: float) -> torch.Tensor:
@@ -271,13 +266,13 @@ def train_where(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
                    "images_per_second": round((counters["steps"] - start_steps) * training.batch_size
                                               / max(train_seconds, 1e-9), 1)}  # fmt: skip
         _log_summary(writer, config, summary)
-        (run_dir / "eval.json").write_text(json.dumps(summary, indent=2) + "\n")
+        save_summary(
+            run_dir,
+            summary,
+            f"where: trained {counters['steps']} steps ({counters['images']} images) in {train_seconds:.1f} s",
+        )
     finally:
-        interrupt.restore()
-        bar.close()
-        writer.close()
-    print(f"where: trained {counters['steps']} steps ({counters['images']} images) in {train_seconds:.1f} s")
-    print("eval:", json.dumps(summary))
+        close_run(interrupt, bar, writer)
     return summary
 
 
