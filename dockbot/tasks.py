@@ -67,7 +67,8 @@ def train(cfg: DictConfig) -> float:
     if phase == "where":
         from dockbot.phases.where import train_where
 
-        return float(train_where(cfg, run_dir())["median_px_last"] or math.nan)
+        median = train_where(cfg, run_dir())["median_px_last"]
+        return math.nan if median is None else float(median)  # None: no orange was found at all
     raise DockbotError(f"phase {phase!r} is not available; choose phase=rl, phase=vision or phase=where")
 
 

@@ -100,6 +100,21 @@ def run_entry(script: str, *args: str) -> subprocess.CompletedProcess:
     )
 
 
+def interrupt_at_call(monkeypatch, owner: type, method: str, call: int) -> None:
+    """Make ``owner.method`` raise SIGINT (as Ctrl-C would) on its ``call``-th call, then carry on."""
+    import signal
+
+    original, calls = getattr(owner, method), []
+
+    def interrupting(self, *args, **kwargs):
+        calls.append(1)
+        if len(calls) == call:  # Ctrl-C arrives in the middle of the run
+            signal.raise_signal(signal.SIGINT)
+        return original(self, *args, **kwargs)
+
+    monkeypatch.setattr(owner, method, interrupting)
+
+
 @pytest.fixture(autouse=True)
 def _restore_global_rng():
     """Tests must not leak global torch RNG state into each other."""

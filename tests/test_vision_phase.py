@@ -4,7 +4,7 @@ import json
 
 import pytest
 import torch
-from conftest import VISION_TINY, compose_vision, run_entry
+from conftest import VISION_TINY, compose_vision, interrupt_at_call, run_entry
 from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
 
 from dockbot.checkpoint import load_checkpoint
@@ -128,19 +128,11 @@ def test_ctrl_c_saves_a_checkpoint_that_resumes_exactly(vision_run, tmp_path, mo
 
     from dockbot.networks.helmholtz import WakeSleep
 
-    sleep, calls = WakeSleep.sleep, []
-
-    def sleep_then_interrupt(self, *args, **kwargs):
-        calls.append(1)
-        if len(calls) == 100:  # Ctrl-C arrives in the middle of the run
-            signal.raise_signal(signal.SIGINT)
-        return sleep(self, *args, **kwargs)
-
-    monkeypatch.setattr(WakeSleep, "sleep", sleep_then_interrupt)
+    interrupt_at_call(monkeypatch, WakeSleep, "sleep", 100)
     with pytest.raises(SystemExit) as stopped:
         train_vision(compose_vision(), tmp_path / "a")
     assert stopped.value.code == 130
-    monkeypatch.setattr(WakeSleep, "sleep", sleep)
+    monkeypatch.undo()
     assert load_checkpoint(tmp_path / "a", "vision")["state"]["counters"]["steps"] == 100
     train_vision(compose_vision(f"resume={tmp_path / 'a'}"), tmp_path / "b")
     resumed = load_checkpoint(tmp_path / "b", "vision")["state"]["network"]

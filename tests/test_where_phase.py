@@ -4,7 +4,7 @@ import json
 
 import pytest
 import torch
-from conftest import WHERE_TINY, compose_where, run_entry
+from conftest import WHERE_TINY, compose_where, interrupt_at_call, run_entry
 from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
 
 from dockbot.checkpoint import load_checkpoint
@@ -114,3 +114,19 @@ def test_entry_point_trains_where_on_a_trained_vision_run(vision_run, tmp_path):
                        f"hydra.run.dir={tmp_path / 'x'}")  # fmt: skip
     assert result.returncode == 2 and "Traceback" not in result.stderr
     assert "checkpoint not found" in result.stderr
+
+
+def test_ctrl_c_saves_a_checkpoint_that_resumes_exactly(where_run, pixel_vision_run, tmp_path, monkeypatch):
+    from dockbot.networks.associator import Associator
+
+    interrupt_at_call(monkeypatch, Associator, "learn", 50)
+    with pytest.raises(SystemExit) as stopped:
+        train_where(compose_where(pixel_vision_run), tmp_path / "a")
+    assert stopped.value.code == 130
+    monkeypatch.undo()
+    assert load_checkpoint(tmp_path / "a", "where")["state"]["counters"]["steps"] == 50
+    train_where(compose_where(pixel_vision_run, f"resume={tmp_path / 'a'}"), tmp_path / "b")
+    resumed = load_checkpoint(tmp_path / "b", "where")["state"]
+    straight = load_checkpoint(where_run, "where")["state"]
+    assert torch.equal(resumed["associator"]["weight"], straight["associator"]["weight"])
+    assert resumed["threshold"] == straight["threshold"]
