@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import types
 import typing
+from collections.abc import Sequence
 from dataclasses import fields
 from typing import Any, TypeVar
 
@@ -27,6 +28,8 @@ def build_section(cls: type[T], values: Any, section: str) -> T:
         raise DockbotError(f"unknown {section} key(s) {unknown}; known keys: {sorted(known)}")
     hints = typing.get_type_hints(cls)
     for key, value in data.items():
+        if list in _allowed(hints[key]) and isinstance(value, Sequence) and not isinstance(value, str):
+            data[key] = value = list(value)  # an OmegaConf ListConfig or a tuple is taken as a list
         if not _has_type(value, hints[key]):
             raise DockbotError(f"{section}.{key} must be of type {_type_name(hints[key])}, got {value!r}")
     return cls(**data)

@@ -40,8 +40,6 @@ class OrangeConfig:
     @classmethod
     def from_mapping(cls, values: Any) -> OrangeConfig:
         """Build from ``where.orange``, checking that every range is an ordered pair in its bounds."""
-        values = {k: list(v) if k in RANGES and not isinstance(v, int | float | str) else v
-                  for k, v in dict(values).items()}  # fmt: skip
         config = build_section(cls, values, "where.orange")
         bounds = {"radius": (0.3, 1e9), "hue_deg": (-360.0, 720.0), "saturation": (0.0, 1.0), "value": (0.0, 1.0),
                   "highlight": (0.0, 1.0), "light_deg": (-720.0, 720.0)}  # fmt: skip

@@ -60,11 +60,8 @@ class WhereNetworkConfig:
     @classmethod
     def from_mapping(cls, values: Any) -> WhereNetworkConfig:
         """Build from ``where.network``, checking the values."""
-        values = dict(values)
-        if "blocks" in values and not isinstance(values["blocks"], str | int | float | type(None)):
-            values["blocks"] = [str(b) for b in values["blocks"]]
         net = build_section(cls, values, "where.network")
-        unknown = sorted(set(net.blocks) - set(BLOCKS))
+        unknown = sorted(set(map(str, net.blocks)) - set(BLOCKS))
         if unknown or not net.blocks or not any(b.endswith("_to_where") for b in net.blocks):
             raise DockbotError(f"where.network.blocks must name blocks of {list(BLOCKS)}, at least one into the "
                                f"where area; got {list(net.blocks)}")  # fmt: skip
