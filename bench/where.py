@@ -190,7 +190,6 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=2024)
     parser.add_argument("--orange", action="append", default=[], help="key=value: render the test orange otherwise")
     args = parser.parse_args()
-    torch.set_num_threads(max(torch.get_num_threads(), 1))
     path = Path(args.run) if args.run else newest_checkpoint(ROOT / "outputs", "where")
     payload = load_checkpoint(path, "where")
     eye = load_eye(path)

@@ -7,6 +7,7 @@ checkpoint alone, which carries the vision weights it was trained on.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -78,6 +79,9 @@ class Eye:
     def resize(self, rgb: np.ndarray) -> torch.Tensor:
         """An RGB uint8 or float image ``(H, W, 3)`` of any size as the eye's input ``(3, rows, cols)``."""
         _, rows, cols = self.input_shape
+        if rgb.ndim != 3 or rgb.shape[2] != 3 or not (rgb.dtype == np.uint8 or np.issubdtype(rgb.dtype, np.floating)):
+            raise DockbotError(f"the eye takes RGB images (H, W, 3) of uint8 or floats in [0, 1], got {rgb.dtype} "
+                               f"{rgb.shape}")  # fmt: skip
         image = rgb.astype(np.float32) / 255.0 if rgb.dtype == np.uint8 else rgb.astype(np.float32)
         small = cv2.resize(image, (cols, rows), interpolation=cv2.INTER_AREA)
         return torch.from_numpy(np.ascontiguousarray(small)).permute(2, 0, 1).clamp(0.0, 1.0)
@@ -95,7 +99,11 @@ def load_eye(path: str | Path) -> Eye:
         associator = configs.network.build(vision)
         associator.load_state_dict(state["associator"])
         threshold = float(state["threshold"])
-    except (KeyError, TypeError, RuntimeError) as error:
-        raise DockbotError(f"checkpoint {payload['path']} does not match its config: {error!r}") from None
+    except DockbotError:
+        raise
+    except (KeyError, TypeError, ValueError, RuntimeError) as error:
+        raise DockbotError(f"checkpoint {payload['path']} does not match its config: {error}") from None
+    if not math.isfinite(threshold):
+        raise DockbotError(f"checkpoint {payload['path']} has no 'no orange' threshold")
     net = configs.network
     return Eye(vision, associator, net.relax_steps, configs.readout.window, threshold, net.what_input)

@@ -9,6 +9,7 @@ default) from the image's top-left corner (a pixel's centre at +0.5); they are e
 from __future__ import annotations
 
 import csv
+from contextlib import closing
 from pathlib import Path
 from typing import Any
 
@@ -26,10 +27,15 @@ COLUMNS = ("name", "found", "col", "row", "strength")
 
 
 def locate_source(eye: Eye, source: str, csv_path: Path, batch_size: int = 256) -> dict[str, Any]:
-    """Write the eye's sighting of every image of ``source`` to ``csv_path``; return counts."""
+    """Write the eye's sighting of every image of ``source`` to ``csv_path``; return counts.
+
+    The CSV is written to a temporary file and renamed when complete, so a source that fails half-way
+    (an unreadable image) leaves no CSV that looks whole.
+    """
     csv_path.parent.mkdir(parents=True, exist_ok=True)
     counts = {"images": 0, "found": 0}
-    with open(csv_path, "w", newline="") as handle:
+    partial = csv_path.with_name(f".{csv_path.name}.partial")
+    with open(partial, "w", newline="") as handle, closing(frames(source)) as sources:
         writer = csv.writer(handle)
         writer.writerow(COLUMNS)
         names: list[str] = []
@@ -46,13 +52,18 @@ def locate_source(eye: Eye, source: str, csv_path: Path, batch_size: int = 256) 
             names.clear()
             batch.clear()
 
-        for name, rgb in frames(source):
-            names.append(name)
-            batch.append(eye.resize(rgb))
-            if len(batch) == batch_size:
+        try:
+            for name, rgb in sources:
+                names.append(name)
+                batch.append(eye.resize(rgb))
+                if len(batch) == batch_size:
+                    flush()
+            if batch:
                 flush()
-        if batch:
-            flush()
+        except BaseException:
+            partial.unlink(missing_ok=True)
+            raise
+    partial.replace(csv_path)
     return counts
 
 

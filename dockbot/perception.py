@@ -82,8 +82,9 @@ def decode_where(where: torch.Tensor, window: int = 2) -> tuple[torch.Tensor, to
     """Sub-pixel peak of where codes ``(B, H, W)``: ``(col, row, strength)``, each ``(B,)``.
 
     Around the strongest unit, the logarithm of the activity is fitted (least squares, weighted by the
-    activity) by an isotropic paraboloid, which is exact for a Gaussian bump of any width and needs no
-    neighbour on the far side, so a bump cut off by the border is still placed right. Units below 5% of
+    activity) by an isotropic paraboloid, which is exact for a Gaussian bump (of width sigma >= 1 px; a
+    narrower one in a corner can leave too few units above 5% for the fit) and needs no neighbour on the
+    far side, so a bump cut off by the border is still placed right. Units below 5% of
     the peak are left out. Where the fit is not a peak (too few units, no curvature), the read-out falls
     back to the activity-weighted centroid of the window. ``strength`` is the peak activity.
     """

@@ -68,7 +68,7 @@ def train(cfg: DictConfig) -> float:
         from dockbot.phases.where import train_where
 
         median = train_where(cfg, run_dir())["median_px_last"]
-        return math.nan if median is None else float(median)  # None: no orange was found at all
+        return math.nan if median is None else float(median)  # None: the eye found no orange at all
     raise DockbotError(f"phase {phase!r} is not available; choose phase=rl, phase=vision or phase=where")
 
 

@@ -49,6 +49,37 @@ def test_folder_glob_and_single_image_sources(tmp_path):
     assert name == "img0.png" and rgb.shape == (32, 48, 3) and rgb.dtype == np.uint8
 
 
+def test_a_glob_skips_files_that_are_not_images(tmp_path):
+    folder = write_images(tmp_path / "images", count=2)
+    (folder / "notes.txt").write_text("not an image")
+    (folder / "UPPER.PNG").write_bytes((folder / "img0.png").read_bytes())
+    assert [p.name for p in image_paths(str(folder / "*"))] == ["UPPER.PNG", "img0.png", "img1.png"]
+
+
+def test_locate_reports_input_pixels_of_a_large_image(where_run, tmp_path):
+    from dockbot.data.orange import Oranges, hsv_to_rgb, paint_orange
+
+    one = torch.ones(1)
+    orange = Oranges(torch.tensor([125.0]), torch.tensor([112.5]), torch.tensor([20.0]), hsv_to_rgb(30 * one, one, one),
+                     torch.zeros(1), torch.zeros(1), torch.tensor([True]))  # fmt: skip
+    big = paint_orange(torch.full((1, 3, 160, 240), 0.4), orange, shading=0.0)[0]  # 10x the eye's input
+    folder = tmp_path / "big"
+    folder.mkdir()
+    cv2.imwrite(str(folder / "big.png"), (big.permute(1, 2, 0).numpy()[:, :, ::-1] * 255).round().astype(np.uint8))
+    locate_source(load_eye(where_run), str(folder), tmp_path / "out.csv")
+    row = read_rows(tmp_path / "out.csv")[0]
+    assert row["found"] == "1"
+    assert float(row["col"]) == pytest.approx(12.5, abs=0.3) and float(row["row"]) == pytest.approx(11.25, abs=0.3)
+
+
+def test_a_failing_source_leaves_no_csv(where_run, tmp_path):
+    folder = write_images(tmp_path / "images", count=2)
+    (folder / "z_broken.png").write_bytes(b"not a png")
+    with pytest.raises(DockbotError, match="z_broken.png"):
+        locate_source(load_eye(where_run), str(folder), tmp_path / "out" / "locations.csv", batch_size=1)
+    assert list((tmp_path / "out").iterdir()) == []
+
+
 def test_video_frames_are_named_by_index(tmp_path):
     video = write_video(tmp_path / "clip.mp4")
     assert [name for name, _ in frames(str(video))] == ["0", "1", "2", "3"]
@@ -59,7 +90,7 @@ def test_video_frames_are_named_by_index(tmp_path):
     [
         (lambda d: d, "no images"),
         (lambda d: d / "missing", "source not found"),
-        (lambda d: d / "*.png", "no files match the pattern"),
+        (lambda d: d / "*.png", "no image files match the pattern"),
         (lambda d: (d / "broken.mp4").write_bytes(b"no video") and d / "broken.mp4", "cannot open"),
     ],
 )

@@ -7,7 +7,7 @@ import torch
 from conftest import WHERE_TINY, compose_where, interrupt_at_call, run_entry
 from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
 
-from dockbot.checkpoint import load_checkpoint
+from dockbot.checkpoint import load_checkpoint, save_checkpoint
 from dockbot.errors import DockbotError
 from dockbot.eye import load_eye
 from dockbot.phases.vision import load_vision_model
@@ -91,7 +91,7 @@ def test_same_seed_same_weights(where_run, pixel_vision_run, tmp_path):
 @pytest.mark.parametrize(
     "override, message",
     [
-        ("where.network.blocks=[what_to_what]", "at least one into the where area"),
+        ("where.network.blocks=[where_to_where]", "what_to_where among them"),
         ("where.network.transfer=tanh", "where.network.transfer must be one of"),
         ("where.training.start=middle", "where.training.start must be one of"),
         ("where.orange.radius=[3,1]", "where.orange.radius must be a"),
@@ -130,3 +130,60 @@ def test_ctrl_c_saves_a_checkpoint_that_resumes_exactly(where_run, pixel_vision_
     straight = load_checkpoint(where_run, "where")["state"]
     assert torch.equal(resumed["associator"]["weight"], straight["associator"]["weight"])
     assert resumed["threshold"] == straight["threshold"]
+
+
+def test_every_checkpoint_is_a_working_eye(where_run):
+    middle = load_eye(where_run / "checkpoints" / "step_00000100.pt")
+    assert 0 < middle.threshold < 1  # chosen on the weights of step 100, not left undecided
+    images = torch.full((4, 3, 16, 24), 0.4)
+    images[:, 0, 6:9, 10:13], images[:, 2, 6:9, 10:13] = 1.0, 0.0  # an orange-ish blob on grey
+    assert middle.see(images).found.all()
+
+
+@pytest.mark.parametrize(
+    "change, message",
+    [
+        (lambda s: s.update(associator={"weight": "x"}), "does not match its config"),
+        (lambda s: s["vision"]["state"]["network"].pop("w_bu"), "does not match its config"),
+        (lambda s: s.update(threshold=float("inf")), "has no 'no orange' threshold"),
+        (lambda s: s.pop("threshold"), "does not match its config"),
+    ],
+)
+def test_broken_where_checkpoints_are_clear_errors(where_run, tmp_path, change, message):
+    payload = load_checkpoint(where_run, "where")
+    change(payload["state"])
+    save_checkpoint(tmp_path / "broken.pt", "where", payload["config"], payload["state"])
+    with pytest.raises(DockbotError, match=message) as caught:
+        load_eye(tmp_path / "broken.pt")
+    assert "DockbotError(" not in str(caught.value)  # one message, not a wrapped one
+
+
+def test_resume_refuses_a_broken_state_and_other_photos(where_run, pixel_vision_run, tmp_path, monkeypatch):
+    payload = load_checkpoint(where_run / "checkpoints" / "step_00000100.pt", "where")
+    payload["state"]["associator"] = {"weight": torch.zeros(2, 2)}
+    save_checkpoint(tmp_path / "broken.pt", "where", payload["config"], payload["state"])
+    with pytest.raises(DockbotError, match="does not match its config"):
+        train_where(compose_where(pixel_vision_run, f"resume={tmp_path / 'broken.pt'}"), tmp_path / "a")
+    import dockbot.phases.where as where
+    from dockbot.data.photos import load_photo_sets
+
+    def fewer_photos(data):
+        train, held = load_photo_sets(data)
+        return type(train)(train.photos[1:], train.names[1:], train.crop_rows, train.crop_cols), held
+
+    monkeypatch.setattr(where, "load_photo_sets", fewer_photos)
+    with pytest.raises(DockbotError, match="the photos differ"):
+        train_where(compose_where(pixel_vision_run, f"resume={where_run}"), tmp_path / "b")
+
+
+def test_no_orange_found_reports_no_error(where_run):
+    from dockbot.data.orange import OrangeCompositor, OrangeConfig
+    from dockbot.data.photos import DataConfig, load_photo_sets
+    from dockbot.phases.where import WhereTrainingConfig, evaluate_eye
+
+    eye = load_eye(where_run)
+    eye.threshold = 1e9
+    payload = load_checkpoint(where_run, "where")
+    _, held = load_photo_sets(DataConfig.from_mapping(payload["state"]["vision"]["config"]["vision"]["data"]))
+    summary = evaluate_eye(eye, held, OrangeCompositor(OrangeConfig()), 1.0, WhereTrainingConfig(), 0, count=50)
+    assert summary["median_px_last"] is None and summary["missed_rate"] == 1.0

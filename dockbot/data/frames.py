@@ -29,7 +29,11 @@ def read_image(path: str | Path) -> np.ndarray:
 
 
 def image_paths(source: str) -> list[Path] | None:
-    """The image files ``source`` names (a folder, a glob pattern or one image), or None for a video."""
+    """The image files ``source`` names (a folder, a glob pattern or one image), or None for a video.
+
+    A folder or a pattern yields its files with an image suffix (any case), sorted; a pattern itself is
+    matched as the shell would (case-sensitive on Linux).
+    """
     path = Path(source).expanduser()
     if path.is_dir():
         paths = sorted(p for p in path.iterdir() if p.is_file() and p.suffix.lower() in IMAGE_FILE_SUFFIXES)
@@ -39,9 +43,10 @@ def image_paths(source: str) -> list[Path] | None:
     if path.is_file():
         return [path] if path.suffix.lower() in IMAGE_FILE_SUFFIXES else None
     if any(char in source for char in "*?["):
-        paths = sorted(Path(p) for p in glob.glob(str(path), recursive=True) if Path(p).is_file())
+        matches = [Path(p) for p in glob.glob(str(path), recursive=True) if Path(p).is_file()]
+        paths = sorted(p for p in matches if p.suffix.lower() in IMAGE_FILE_SUFFIXES)  # as for a folder
         if not paths:
-            raise DockbotError(f"no files match the pattern {source}")
+            raise DockbotError(f"no image files match the pattern {source}")
         return paths
     raise DockbotError(f"source not found: {source} (give a folder, a glob pattern, an image or a video file)")
 

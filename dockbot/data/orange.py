@@ -1,7 +1,8 @@
 """A simulated orange fruit composited onto natural crops at a known location (Section 2.2).
 
 The orange is a shaded disc: a Lambertian sphere lit from one side, with a specular highlight toward
-the light, anti-aliased by its exact pixel coverage so that its centre is known to a fraction of a pixel.
+the light, anti-aliased by its pixel coverage (a linear ramp across the rim, exact on average) so that
+its centre is known to a fraction of a pixel.
 Its size, hue, saturation, brightness, highlight and light direction are drawn per image from the ranges
 of :class:`OrangeConfig`; its centre is drawn uniformly over the image, so near the border it is partly
 cut off. :func:`paint_orange` draws given oranges (the camera renderer reuses it); :class:`OrangeCompositor`
@@ -33,7 +34,7 @@ class OrangeConfig:
     saturation: list = (0.75, 1.0)
     value: list = (0.65, 1.0)  # HSV value (brightness) of the lit side
     highlight: list = (0.0, 0.6)  # strength of the specular spot (0: matte)
-    light_deg: list = (0.0, 360.0)  # direction the light comes from, in the image plane
+    light_deg: list = (0.0, 360.0)  # direction the light comes from in the image plane (0: right, 90: below)
     shading: float = 0.5  # how much darker the rim facing away from the light is (0: flat disc)
     absent_share: float = 0.2  # share of training images without an orange
 
@@ -96,9 +97,9 @@ def paint_orange(images: torch.Tensor, oranges: Oranges, shading: float) -> torc
     nx, ny = (dx / radius).clamp(-1, 1), (dy / radius).clamp(-1, 1)
     nz = torch.sqrt((1 - nx**2 - ny**2).clamp_min(0.0))
     lx, ly = torch.cos(oranges.light)[:, None, None], torch.sin(oranges.light)[:, None, None]
-    lambert = ((-nx * lx - ny * ly) * math.sqrt(0.5) + nz * math.sqrt(0.5)).clamp_min(0.0)
+    lambert = ((nx * lx + ny * ly) * math.sqrt(0.5) + nz * math.sqrt(0.5)).clamp_min(0.0)
     shade = (1 - shading) + shading * lambert
-    spot_x, spot_y = -0.45 * lx, -0.45 * ly  # the highlight sits toward the light
+    spot_x, spot_y = 0.45 * lx, 0.45 * ly  # the highlight sits toward the light
     spot = torch.exp(-((nx - spot_x) ** 2 + (ny - spot_y) ** 2) / (2 * 0.3**2))
     specular = (oranges.highlight[:, None, None] * spot)[:, None]
     colour = oranges.rgb[:, :, None, None] * shade[:, None]

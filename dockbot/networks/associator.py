@@ -68,7 +68,7 @@ class Associator(nn.Module):
         blocks: which weight blocks exist and learn (see :data:`BLOCKS`).
         transfer: ``relu`` (activities stay >= 0, like the Gaussian targets), ``clip`` (within [0, 1], the
             targets' range, so a recurrence with a gain above 1 saturates instead of exploding) or ``linear``.
-        init_scale: std of the initial weights times sqrt(presynaptic units). The rule multiplies the error
+        init_scale: std of the initial weights times sqrt(units of A). The rule multiplies the error
             by the attractor state, so an area that relaxes freely from all-zero weights would stay silent
             and never learn; a small random start lets the blocks into the what area learn too.
         generator: seeds the initial weights.
@@ -144,6 +144,8 @@ class Associator(nn.Module):
         ``start="target"`` relaxes from A_orig itself (the paper's pseudo-code); ``start="what"`` relaxes
         from (u, 0), as at performance time.
         """
+        if start not in ("target", "what"):
+            raise ValueError(f"start must be 'target' or 'what', got {start!r}")
         original = self.joint(what, where)
         initial = original if start == "target" else self.joint(what, torch.zeros_like(where))
         return original, self.relax(initial, steps)[-1]

@@ -210,7 +210,7 @@ def train_vision(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
     preprocessor, network, generator = _build(configs, seed)
     model = VisionModel(preprocessor, network, config)
     counters = {"steps": 0, "crops": 0}
-    photos = _photo_record(train_set, held_out)
+    photos = photo_record(train_set, held_out)
     if resumed and resumed.get("photos") != photos:
         raise DockbotError(f"the photos differ from those the checkpoint was trained on ({resumed.get('photos')}); "
                            "a resumed run must see the same photos")  # fmt: skip
@@ -282,8 +282,8 @@ def train_vision(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
     return summary
 
 
-def _photo_record(train_set: PhotoSet, held_out: PhotoSet) -> dict[str, list]:
-    """Names and sizes of the photos, so a resumed run can check it crops from the same ones."""
+def photo_record(train_set: PhotoSet, held_out: PhotoSet) -> dict[str, list]:
+    """Names and sizes of the photos, so a resumed run (of any phase) can check it crops from the same ones."""
     return {name: [[n, list(p.shape)] for n, p in zip(s.names, s.photos, strict=True)]
             for name, s in (("train", train_set), ("held_out", held_out))}  # fmt: skip
 

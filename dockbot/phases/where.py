@@ -39,7 +39,7 @@ from dockbot.phases.common import (
     resume_config,
     save_summary,
 )
-from dockbot.phases.vision import VisionModel, vision_model_from_state
+from dockbot.phases.vision import VisionModel, photo_record, vision_model_from_state
 
 STARTS = ("target", "what")
 WHAT_INPUTS = ("code", "drive")
@@ -62,9 +62,9 @@ class WhereNetworkConfig:
         """Build from ``where.network``, checking the values."""
         net = build_section(cls, values, "where.network")
         unknown = sorted(set(map(str, net.blocks)) - set(BLOCKS))
-        if unknown or not net.blocks or not any(b.endswith("_to_where") for b in net.blocks):
-            raise DockbotError(f"where.network.blocks must name blocks of {list(BLOCKS)}, at least one into the "
-                               f"where area; got {list(net.blocks)}")  # fmt: skip
+        if unknown or "what_to_where" not in net.blocks:
+            raise DockbotError(f"where.network.blocks must name blocks of {list(BLOCKS)}, what_to_where among them "
+                               f"(the where area learns nothing without it); got {list(net.blocks)}")  # fmt: skip
         if net.transfer not in WHERE_TRANSFERS:
             raise DockbotError(f"where.network.transfer must be one of {list(WHERE_TRANSFERS)}, got {net.transfer!r}")
         if net.what_input not in WHAT_INPUTS:
@@ -188,6 +188,8 @@ def train_where(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
                          "state": {k: source["state"][k] for k in ("preprocessor", "network")}}  # fmt: skip
     vision = vision_model_from_state(vision_record["config"], vision_record["state"], vision_record["path"])
     train_set, held_out = load_photo_sets(DataConfig.from_mapping(vision_record["config"]["vision"]["data"]))
+    photos = photo_record(train_set, held_out)
+    cfg.vision = vision_record["config"]["vision"]  # the run's config names the vision it really uses
     config = prepare_run_dir(cfg, run_dir)
     seed = whole_number(cfg, "seed", 0)
     generator = torch.Generator().manual_seed(seed)
@@ -196,17 +198,26 @@ def train_where(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
     counters = {"steps": 0, "images": 0}
     threshold = readout.threshold if readout.threshold is not None else math.inf
     if resumed:
-        associator.load_state_dict(resumed["associator"])
-        generator.set_state(resumed["generator"])
-        counters, threshold = dict(resumed["counters"]), float(resumed["threshold"])
+        if resumed.get("photos") != photos:
+            raise DockbotError("the photos differ from those the checkpoint was trained on; a resumed run must see "
+                               "the same photos")  # fmt: skip
+        try:
+            associator.load_state_dict(resumed["associator"])
+            generator.set_state(resumed["generator"])
+            counters, threshold = dict(resumed["counters"]), float(resumed["threshold"])
+        except (KeyError, TypeError, ValueError, RuntimeError) as error:
+            raise DockbotError(f"checkpoint {cfg.resume} does not match its config: {error}") from None
     eye = Eye(vision, associator, configs.network.relax_steps, readout.window, threshold, configs.network.what_input)
     shape = associator.where_shape
     validation = _validation_set(held_out, compositor, training.validation_crops, seed)
     checkpoints = run_dir / "checkpoints"
 
     def checkpoint(name: str) -> None:
+        # Every checkpoint is a usable eye: an unfinished run's threshold is chosen on its weights of now.
+        if readout.threshold is None:
+            eye.threshold = _calibrate(eye, train_set, compositor, readout.calibration_crops, seed)
         state = {"associator": associator.state_dict(), "vision": vision_record, "threshold": eye.threshold,
-                 "generator": generator.get_state(), "counters": dict(counters)}  # fmt: skip
+                 "generator": generator.get_state(), "counters": dict(counters), "photos": photos}  # fmt: skip
         save_checkpoint(checkpoints / name, PHASE, config, state)
 
     writer = SummaryWriter(str(run_dir / "tensorboard"))
@@ -251,8 +262,6 @@ def train_where(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
         interrupt.restore()  # from here on Ctrl-C stops at once: nothing left to lose
         bar.close()
         train_seconds = time.perf_counter() - started
-        if readout.threshold is None:
-            eye.threshold = _calibrate(eye, train_set, compositor, readout.calibration_crops, seed)
         checkpoint(LAST)
         figures = _log_figures(writer, eye, validation, counters["steps"])
         save_rgb_png(run_dir / "relaxation.png", figures["relaxation"], zoom=2)
@@ -290,7 +299,7 @@ def evaluate_eye(eye: Eye, photos: PhotoSet, compositor: OrangeCompositor, sigma
     hits = present & found
     summary: dict[str, Any] = {"eval_images": count}
     for step in ("first", "last"):
-        chosen = errors[step][hits] if hits.any() else errors[step][present]
+        chosen = errors[step][hits]  # none found: no error to report (None, NaN to a sweeper)
         summary[f"median_px_{step}"] = round(float(chosen.median()), 3) if len(chosen) else None
         summary[f"p95_px_{step}"] = round(float(chosen.quantile(0.95)), 3) if len(chosen) else None
     summary["missed_rate"] = round(float((present & ~found).sum() / present.sum().clamp_min(1)), 4)
