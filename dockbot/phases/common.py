@@ -6,7 +6,9 @@ import json
 import signal
 import sys
 import threading
+import time
 import typing
+from collections.abc import Callable
 from dataclasses import fields
 from pathlib import Path
 from typing import Any, ClassVar
@@ -110,6 +112,19 @@ def flatten(tree: dict, prefix: str = "") -> dict[str, Any]:
         else:
             flat[f"{prefix}{key}"] = value
     return flat
+
+
+def save_periodic(checkpoint: Callable[[str], None], counter: int, digits: int = 8) -> None:
+    """A numbered checkpoint ``step_<counter>.pt`` and ``last.pt`` through the loop's ``checkpoint(name)``."""
+    checkpoint(f"step_{counter:0{digits}d}.pt")
+    checkpoint(LAST)
+
+
+def end_loop(interrupt: Interrupt, bar: tqdm, started: float) -> float:
+    """After the last step: Ctrl-C stops at once again (nothing left to lose); the bar closes; seconds trained."""
+    interrupt.restore()
+    bar.close()
+    return time.perf_counter() - started
 
 
 def close_run(interrupt: Interrupt, bar: tqdm, writer: SummaryWriter) -> None:

@@ -31,9 +31,11 @@ from dockbot.phases.common import (
     Interrupt,
     Schedule,
     close_run,
+    end_loop,
     log_hparams,
     prepare_run_dir,
     resume_config,
+    save_periodic,
     save_summary,
 )
 from dockbot.phases.rl_learner import ActorCriticLearner, LearnerConfig
@@ -193,11 +195,8 @@ def train_rl(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
             if schedule.due("figure", counters["env_steps"]):
                 _log_weights(writer, learner, counters["env_steps"])
             if schedule.due("checkpoint", counters["env_steps"]):
-                checkpoint(f"step_{counters['env_steps']:010d}.pt")
-                checkpoint(LAST)
-        interrupt.restore()  # from here on Ctrl-C stops at once: nothing left to lose
-        bar.close()
-        train_seconds = time.perf_counter() - started
+                save_periodic(checkpoint, counters["env_steps"], digits=10)
+        train_seconds = end_loop(interrupt, bar, started)
         checkpoint(LAST)
         _log_weights(writer, learner, counters["env_steps"])
         save_grey_png(run_dir / "weights.png", weight_figure(learner.network.weight, learner.encoder.shape))

@@ -32,9 +32,11 @@ from dockbot.phases.common import (
     Interrupt,
     Schedule,
     close_run,
+    end_loop,
     log_hparams,
     prepare_run_dir,
     resume_config,
+    save_periodic,
     save_summary,
 )
 from dockbot.receptive_fields import active_share, field_shares, kurtosis
@@ -259,11 +261,8 @@ def train_vision(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
             if schedule.due("figure", counters["steps"]):
                 _log_fields(writer, model, counters["steps"])
             if schedule.due("checkpoint", counters["steps"]):
-                checkpoint(f"step_{counters['steps']:08d}.pt")
-                checkpoint(LAST)
-        interrupt.restore()  # from here on Ctrl-C stops at once: nothing left to lose
-        bar.close()
-        train_seconds = time.perf_counter() - started
+                save_periodic(checkpoint, counters["steps"])
+        train_seconds = end_loop(interrupt, bar, started)
         checkpoint(LAST)
         figure = _log_fields(writer, model, counters["steps"])
         save_rgb_png(run_dir / "receptive_fields.png", figure)

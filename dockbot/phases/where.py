@@ -34,9 +34,11 @@ from dockbot.phases.common import (
     Interrupt,
     Schedule,
     close_run,
+    end_loop,
     log_hparams,
     prepare_run_dir,
     resume_config,
+    save_periodic,
     save_summary,
 )
 from dockbot.phases.vision import VisionModel, photo_record, vision_model_from_state
@@ -257,11 +259,8 @@ def train_where(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
             if schedule.due("figure", counters["steps"]):
                 _log_figures(writer, eye, validation, counters["steps"])
             if schedule.due("checkpoint", counters["steps"]):
-                checkpoint(f"step_{counters['steps']:08d}.pt")
-                checkpoint(LAST)
-        interrupt.restore()  # from here on Ctrl-C stops at once: nothing left to lose
-        bar.close()
-        train_seconds = time.perf_counter() - started
+                save_periodic(checkpoint, counters["steps"])
+        train_seconds = end_loop(interrupt, bar, started)
         checkpoint(LAST)
         figures = _log_figures(writer, eye, validation, counters["steps"])
         save_rgb_png(run_dir / "relaxation.png", figures["relaxation"], zoom=2)
