@@ -1,6 +1,7 @@
-# python deploy.py [robot=sim] [checkpoint=PATH] [episodes=N | starts=FILE.csv] [greedy=false]
+# python deploy.py [robot=sim] [checkpoint=PATH] [episodes=N | starts=FILE.csv] [greedy=false] [perception=vision]
 defaults:
   - robot: sim
+  - camera: default
   - _self_
 
 checkpoint: null   # an rl checkpoint file or run folder; null: the newest rl run under outputs/
@@ -10,7 +11,11 @@ starts: null       # CSV with columns x,y,phi (phi in radians; extra columns ign
 greedy: true       # false: draw motor units from Eq. 3
 top_views: 3       # Fig. 7-style PNGs of the first episodes
 torch_threads: null
-runs_root: outputs  # where the newest rl run is looked for
+runs_root: outputs  # where the newest rl (and where) run is looked for
+perception: oracle  # oracle: the paper's shortcut (p placed from the pose) | vision: camera -> eye -> p
+eye: null           # perception=vision: a where checkpoint (file or run folder); null: the newest where run
+where_code: decoded # vision: decoded (unit Gaussian at the eye's read-out) | relaxed (the eye's p, unit peak)
+keep_blind_steps: 0 # vision: when the eye sees no orange, repeat the last action this many steps, then stop
 
 hydra:
   run:

@@ -28,6 +28,7 @@ class Episodes:
     steps: torch.Tensor
     final: torch.Tensor
     path: torch.Tensor | None
+    blind_steps: torch.Tensor | None = None  # steps in which the eye saw no orange
 
     def summary(self) -> dict:
         """The JSON-ready summary: episodes, success rate, mean steps of docked episodes, outcome counts."""
@@ -39,6 +40,7 @@ class Episodes:
             "success_rate": round(float(docked.float().mean()), 4),
             "mean_steps_docked": None if math.isnan(mean_steps) else round(mean_steps, 3),
             "outcomes": counts,
+            "blind_steps": 0 if self.blind_steps is None else int(self.blind_steps.sum()),
         }
 
 
@@ -56,17 +58,40 @@ def run_episodes(
     starts: torch.Tensor,
     generator: torch.Generator | None = None,
     record_path: bool = False,
+    perceive: Callable | None = None,
+    keep_blind_steps: int = 0,
 ) -> Episodes:
-    """Run one episode from each start (``(B, 3)``) until every robot's trial has ended."""
+    """Run one episode from each start (``(B, 3)``) until every robot's trial has ended.
+
+    ``perceive(x, y, phi, generator) -> (f, seen)`` replaces the paper's shortcut (f from the pose). A
+    robot whose perception sees no orange repeats its last action for up to ``keep_blind_steps`` steps
+    (0: none) and then stops: its episode ends as ``stopped``. ``Episodes.blind_steps`` counts them.
+    """
     world = DockingWorld(cfg, starts.shape[0], torch.Generator().manual_seed(0))
     world.set_poses(starts[:, 0], starts[:, 1], starts[:, 2])
     outcome = torch.zeros(starts.shape[0], dtype=torch.int64)
     steps = torch.zeros_like(outcome)
+    blind_steps, blind_run = torch.zeros_like(outcome), torch.zeros_like(outcome)
+    last_action = torch.full_like(outcome, -1)
     final = starts.clone().float()
     poses = [final.clone()] if record_path else []
     running = torch.ones_like(outcome, dtype=torch.bool)
     while running.any():
-        action = policy(encoder.from_pose(world.x, world.y, world.phi), generator)
+        if perceive is None:
+            f, seen = encoder.from_pose(world.x, world.y, world.phi), None
+        else:
+            f, seen = perceive(world.x, world.y, world.phi, generator)
+        action = policy(f, generator)
+        if seen is not None:
+            blind_run = torch.where(seen, 0, blind_run + 1)
+            blind_steps += (running & ~seen).long()
+            keep = ~seen & (blind_run <= keep_blind_steps) & (last_action >= 0)
+            action = torch.where(keep, last_action, action)
+            stop = running & ~seen & ~keep  # stops where it is, before this step's move
+            here = torch.stack([world.x, world.y, world.phi], dim=1)
+            outcome[stop], steps[stop], final[stop] = int(Outcome.STOPPED), world.steps[stop], here[stop]
+            running &= ~stop
+            last_action = torch.where(seen, action, last_action)
         _, step_outcome = world.step(action)
         now = torch.stack([world.x, world.y, world.phi], dim=1)
         ended = running & (step_outcome != Outcome.RUNNING)
@@ -75,4 +100,4 @@ def run_episodes(
             poses.append(torch.where(running[:, None], now, poses[-1]))
         running &= ~ended
     path = torch.stack(poses) if record_path else None
-    return Episodes(start=starts, outcome=outcome, steps=steps, final=final, path=path)
+    return Episodes(start=starts, outcome=outcome, steps=steps, final=final, path=path, blind_steps=blind_steps)

@@ -78,6 +78,15 @@ def where_code(fwd: torch.Tensor, lat: torch.Tensor, width: int, height: int, si
     return gaussian_at(lat + width / 2, height - fwd, width, height, sigma)
 
 
+def camera_where_to_world(where: torch.Tensor) -> torch.Tensor:
+    """A where code in camera-image layout ``(B, H, W)`` in the world's layout (columns mirrored).
+
+    A camera image has the robot's left on its left; the world's where code has column lat + W/2 with
+    lat > 0 on the robot's left, so it is the image mirrored left to right.
+    """
+    return torch.flip(where, dims=(-1,))
+
+
 def decode_where(where: torch.Tensor, window: int = 2) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
     """Sub-pixel peak of where codes ``(B, H, W)``: ``(col, row, strength)``, each ``(B,)``.
 

@@ -15,8 +15,11 @@ from dockbot.checkpoint import newest_checkpoint
 from dockbot.config import flag, whole_number
 from dockbot.errors import DockbotError
 from dockbot.evaluation import Episodes, fixed_starts, run_episodes
+from dockbot.eye import load_eye
 from dockbot.figures import save_top_view
-from dockbot.phases.rl import greedy_policy, load_rl_model, sampled_policy
+from dockbot.phases.rl import RLModel, greedy_policy, load_rl_model, sampled_policy
+from dockbot.pilot import WHERE_CODES, ChainedNetwork, Perception
+from dockbot.world.camera import Camera, CameraConfig
 from dockbot.world.docking import OUTCOME_NAMES, Outcome, WorldConfig, classify
 
 START_COLUMNS = ("x", "y", "phi")
@@ -88,12 +91,34 @@ def deploy_sim(cfg: DictConfig, run_dir: Path) -> dict[str, Any]:
         starts = fixed_starts(model.world, whole_number(cfg, "episodes", 1), seed)
     policy = greedy_policy(model.network) if flag(cfg, "greedy") else sampled_policy(model.network)
     generator = torch.Generator().manual_seed(seed)
-    episodes = run_episodes(model.world, model.encoder, policy, starts, generator, record_path=True)
+    perceive, keep, eye_path = _perception(cfg, model)
+    episodes = run_episodes(model.world, model.encoder, policy, starts, generator, True, perceive, keep)
     write_episodes(run_dir, episodes)
     for i in range(min(top_views, starts.shape[0])):
         save_top_view(run_dir / f"top_view_{i}.png", model.world, episodes.path[: episodes.steps[i] + 1, i].numpy())
-    summary = episodes.summary()
-    (run_dir / "summary.json").write_text(json.dumps({**summary, "checkpoint": str(path)}, indent=2) + "\n")
+    summary = {**episodes.summary(), "perception": cfg.get("perception", "oracle")}
+    record = {**summary, "checkpoint": str(path), "eye": eye_path}
+    (run_dir / "summary.json").write_text(json.dumps(record, indent=2) + "\n")
     print(f"checkpoint: {path}")
     print(json.dumps(summary))
     return summary
+
+
+def _perception(cfg: DictConfig, model: RLModel) -> tuple[Perception | None, int, str | None]:
+    """``perception=oracle``: None (f from the pose); ``vision``: the camera and the chained network."""
+    mode = cfg.get("perception", "oracle")
+    if mode == "oracle":
+        return None, 0, None
+    if mode != "vision":
+        raise DockbotError(f"perception must be oracle or vision, got {mode!r}")
+    where = cfg.get("where_code", "decoded")
+    if where not in WHERE_CODES:
+        raise DockbotError(f"where_code must be one of {list(WHERE_CODES)}, got {where!r}")
+    eye_path = cfg.get("eye") or newest_checkpoint(cfg.get("runs_root", "outputs"), "where")
+    eye = load_eye(eye_path)
+    if tuple(eye.input_shape[1:]) != (model.world.field_height, model.world.field_width):
+        raise DockbotError(f"the eye {eye_path} takes {eye.input_shape[2]}x{eye.input_shape[1]} images, but the "
+                           f"world's visual field is {model.world.field_width}x{model.world.field_height}")  # fmt: skip
+    camera = Camera(CameraConfig.from_mapping(cfg.camera), model.world)
+    network = ChainedNetwork(eye, model.encoder, model.network, where)
+    return network.perception(camera), whole_number(cfg, "keep_blind_steps", 0), str(eye_path)

@@ -33,9 +33,10 @@ class Outcome(IntEnum):
     HIT = 2
     LOST = 3
     TIMEOUT = 4
+    STOPPED = 5  # deployment only: the robot stopped because its eye saw no orange
 
 
-OUTCOME_NAMES: tuple[str, ...] = ("docked", "hit", "lost", "timeout")
+OUTCOME_NAMES: tuple[str, ...] = ("docked", "hit", "lost", "timeout", "stopped")
 ACTION_NAMES: tuple[str, ...] = ("forward", "backward", "left", "right")
 
 
@@ -116,7 +117,7 @@ def _motor_tables(cfg: WorldConfig, device: torch.device) -> tuple[torch.Tensor,
 @functools.cache
 def _reward_table(cfg: WorldConfig, device: torch.device) -> torch.Tensor:
     """R indexed by :class:`Outcome`."""
-    return torch.tensor([0.0, cfg.reward_docked, cfg.reward_hit, cfg.reward_lost, 0.0], device=device)
+    return torch.tensor([0.0, cfg.reward_docked, cfg.reward_hit, cfg.reward_lost, 0.0, 0.0], device=device)
 
 
 def sample_starts(

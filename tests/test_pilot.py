@@ -1,0 +1,94 @@
+"""The whole network in the loop: the chain equals its parts, the no-orange behaviour, deploy perception=vision."""
+
+import json
+
+import pytest
+import torch
+from conftest import run_entry
+
+from dockbot.evaluation import run_episodes
+from dockbot.eye import load_eye
+from dockbot.perception import PerceptConfig, PerceptEncoder, decode_where, where_code
+from dockbot.phases.rl import load_rl_model
+from dockbot.pilot import ChainedNetwork
+from dockbot.world.camera import Camera, CameraConfig
+from dockbot.world.docking import Outcome, WorldConfig, sample_starts, target_in_view
+
+WORLD = WorldConfig()
+PLAIN = {"table_photo": None, "floor_photo": None, "table_colour": [0.5, 0.5, 0.5], "floor_colour": [0.3, 0.3, 0.3]}
+PLAIN_OVERRIDES = [f"camera.{k}={'null' if v is None else v}" for k, v in PLAIN.items()]
+
+
+def rendered(count=50):
+    x, y, phi = sample_starts(WORLD, count, torch.Generator().manual_seed(0))
+    return Camera(CameraConfig.from_mapping(PLAIN), WORLD).render(x, y, phi), phi
+
+
+@pytest.mark.parametrize("mode", ["decoded", "relaxed"])
+def test_chain_equals_its_parts_by_hand(where_run, tiny_run, mode):
+    eye, rl = load_eye(where_run), load_rl_model(tiny_run)
+    chain = ChainedNetwork(eye, rl.encoder, rl.network, mode)
+    images, phi = rendered()
+    f, sighting = chain.percept(images, phi)
+    last = eye.relax(images)[1][-1]
+    seen = eye.read(last)
+    if mode == "decoded":  # a unit Gaussian at the read-out, camera columns mirrored into the world's
+        where = where_code(16 - seen.row, 12 - seen.col, 24, 16, rl.encoder.percept.where_sigma)
+    else:
+        where = torch.flip(last, dims=(-1,)) / torch.flip(last, dims=(-1,)).amax((1, 2), keepdim=True)
+    expected = rl.encoder.from_where(where * seen.found[:, None, None], phi)
+    assert torch.allclose(f, expected, atol=1e-6) and torch.equal(sighting.found, seen.found)
+    assert seen.found.float().mean() > 0.9
+    action = rl.network.act(f, greedy=True)[0]
+    assert torch.equal(action, rl.network.act(expected, greedy=True)[0])
+
+
+def test_decoded_where_code_matches_the_pose(where_run, tiny_run):
+    eye, rl = load_eye(where_run), load_rl_model(tiny_run)
+    chain = ChainedNetwork(eye, rl.encoder, rl.network)
+    x, y, phi = sample_starts(WORLD, 100, torch.Generator().manual_seed(1))
+    where, sighting = chain.where(Camera(CameraConfig.from_mapping(PLAIN), WORLD).render(x, y, phi))
+    col, row, _ = decode_where(where)  # in the world's layout: column lat + 12, row 16 - fwd
+    fwd, lat = target_in_view(x, y, phi)
+    inside = sighting.found & (fwd > 1) & (fwd < 15) & (lat.abs() < 11)
+    assert inside.sum() > 50
+    assert torch.hypot(col - (lat + 12), row - (16 - fwd))[inside].max() <= 1.0
+
+
+def test_a_blind_robot_keeps_its_last_action_then_stops():
+    encoder = PerceptEncoder(WORLD, PerceptConfig())
+    starts = torch.tensor([[5.0, 0.0, 0.0], [6.0, 1.0, 0.0]])
+    calls = []
+
+    def perceive(x, y, phi, generator):
+        calls.append(1)
+        seen = torch.full((2,), len(calls) == 1)  # sees the orange once, then never again
+        return encoder.from_pose(x, y, phi), seen
+
+    def turn_left(f, generator):
+        return torch.full((f.shape[0],), 2)
+
+    episodes = run_episodes(WORLD, encoder, turn_left, starts, perceive=perceive, keep_blind_steps=3)
+    assert (episodes.outcome == Outcome.STOPPED).all() and episodes.steps.tolist() == [4, 4]
+    assert episodes.blind_steps.tolist() == [4, 4]
+    assert torch.allclose(episodes.final[:, 2], torch.full((2,), 0.4))  # 4 left turns of 0.1 rad
+    never = run_episodes(WORLD, encoder, turn_left, starts, perceive=lambda x, y, p, g: (encoder.from_pose(x, y, p),
+                         torch.zeros(2, dtype=torch.bool)), keep_blind_steps=3)  # fmt: skip
+    assert (never.outcome == Outcome.STOPPED).all() and never.steps.tolist() == [0, 0]  # no last action to keep
+    assert never.summary()["outcomes"]["stopped"] == 2
+
+
+@pytest.mark.slow
+def test_deploy_with_the_eye_in_the_loop(where_run, tiny_run, tmp_path):
+    run = tmp_path / "run"
+    result = run_entry("deploy.py", f"checkpoint={tiny_run}", f"eye={where_run}", "perception=vision", "episodes=20",
+                       *PLAIN_OVERRIDES, f"hydra.run.dir={run}")  # fmt: skip
+    assert result.returncode == 0, result.stderr
+    summary = json.loads((run / "summary.json").read_text())
+    assert summary["perception"] == "vision" and summary["episodes"] == 20 and summary["eye"] == str(where_run)
+    assert sum(summary["outcomes"].values()) == 20
+    bad = run_entry("deploy.py", f"checkpoint={tiny_run}", f"eye={tiny_run}", "perception=vision",
+                    f"hydra.run.dir={tmp_path / 'x'}")  # fmt: skip
+    assert bad.returncode == 2 and "of phase 'rl', expected phase 'where'" in bad.stderr
+    bad = run_entry("deploy.py", f"checkpoint={tiny_run}", "perception=telepathy", f"hydra.run.dir={tmp_path / 'y'}")
+    assert bad.returncode == 2 and "perception must be oracle or vision" in bad.stderr
