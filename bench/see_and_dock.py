@@ -1,0 +1,97 @@
+"""Benchmark the eye in the loop: docking with perception=oracle against perception=vision, and disturbances.
+
+    python bench/see_and_dock.py --rl outputs/rl/<run> --eye outputs/where/<run>   # default: the newest runs
+    python bench/see_and_dock.py --episodes 300                                     # a quicker, coarser table
+
+Every row runs the same seeded starts (``phase.eval.seed`` of the rl phase, 12345) greedily: the oracle
+(the paper's shortcut, f from the pose), then the chained network on the default camera and on the camera
+with one disturbance each: perspective tilt, lighting (gain 0.6-1.4 and a gradient), sensor noise, and
+all three. Besides the outcomes, each vision row reports the eye on the rendered first frames of its starts:
+how often it sees the orange, and its median error and mean row bias (px) against the world's position.
+Prints a Markdown table and JSON lines.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+import torch
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from dockbot.checkpoint import newest_checkpoint  # noqa: E402
+from dockbot.evaluation import fixed_starts, run_episodes  # noqa: E402
+from dockbot.eye import load_eye  # noqa: E402
+from dockbot.phases.rl import greedy_policy, load_rl_model  # noqa: E402
+from dockbot.pilot import ChainedNetwork  # noqa: E402
+from dockbot.world.camera import Camera, CameraConfig  # noqa: E402
+
+DISTURBANCES: dict[str, dict] = {
+    "default camera": {},
+    "tilt (perspective 0.3)": {"perspective": 0.3},
+    "lighting (gain 0.6-1.4, gradient 0.5)": {"brightness": [0.6, 1.4], "gradient": 0.5},
+    "noise (std 0.03)": {"noise": 0.03},
+    "all three": {"perspective": 0.3, "brightness": [0.6, 1.4], "gradient": 0.5, "noise": 0.03},
+}
+
+
+def eye_on_first_frames(network: ChainedNetwork, camera: Camera, starts: torch.Tensor, seed: int) -> dict:
+    """How the eye reads the rendered first frame of every start, against the world's target position."""
+    x, y, phi = starts.T
+    sighting = network.eye.see(camera.render(x, y, phi, torch.Generator().manual_seed(seed)))
+    col, row = camera.target_position(x, y, phi)
+    found = sighting.found
+    error = torch.hypot(sighting.col - col, sighting.row - row)[found]
+    return {
+        "seen": round(float(found.float().mean()), 4),
+        "median_px": round(float(error.median()), 3) if len(error) else None,
+        "row_bias_px": round(float((sighting.row - row)[found].mean()), 3) if len(error) else None,
+    }
+
+
+def main() -> None:
+    """Run the oracle and every camera setting on the same starts; print the table."""
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--rl", help="an rl run or checkpoint (default: the newest under outputs/)")
+    parser.add_argument("--eye", help="a where run or checkpoint (default: the newest under outputs/)")
+    parser.add_argument("--episodes", type=int, default=1000)
+    parser.add_argument("--seed", type=int, default=12345)
+    parser.add_argument("--where-code", default="decoded", choices=["decoded", "relaxed"])
+    args = parser.parse_args()
+    rl_path = Path(args.rl) if args.rl else newest_checkpoint(ROOT / "outputs", "rl")
+    eye_path = Path(args.eye) if args.eye else newest_checkpoint(ROOT / "outputs", "where")
+    model, eye = load_rl_model(rl_path), load_eye(eye_path)
+    network = ChainedNetwork(eye, model.encoder, model.network, args.where_code)
+    starts = fixed_starts(model.world, args.episodes, args.seed)
+    policy = greedy_policy(model.network)
+    rows = []
+
+    def run(name: str, perceive=None, extra: dict | None = None) -> None:  # noqa: ANN001
+        started = time.perf_counter()
+        generator = torch.Generator().manual_seed(args.seed)
+        summary = run_episodes(model.world, model.encoder, policy, starts, generator, perceive=perceive).summary()
+        rows.append(
+            {"perception": name, **summary, **(extra or {}), "seconds": round(time.perf_counter() - started, 1)}
+        )
+        print(json.dumps(rows[-1]), flush=True)
+
+    run("oracle")
+    for name, change in DISTURBANCES.items():
+        camera = Camera(CameraConfig.from_mapping(change), model.world)
+        run(f"vision, {name}", network.perception(camera), eye_on_first_frames(network, camera, starts, args.seed))
+    print(f"\nrl {rl_path}; eye {eye_path}; {args.episodes} starts (seed {args.seed}); where_code={args.where_code}\n")
+    print("| perception | success | docked / hit / lost / timeout / stopped | eye sees | median px | row bias px |")
+    print("|---|---|---|---|---|---|")
+    for row in rows:
+        counts = " / ".join(str(row["outcomes"][k]) for k in ("docked", "hit", "lost", "timeout", "stopped"))
+        print(f"| {row['perception']} | {row['success_rate']:.3f} | {counts} | {row.get('seen', '')} | "
+              f"{row.get('median_px', '')} | {row.get('row_bias_px', '')} |")  # fmt: skip
+
+
+if __name__ == "__main__":
+    main()
