@@ -28,7 +28,7 @@ from dockbot.checkpoint import newest_checkpoint  # noqa: E402
 from dockbot.evaluation import fixed_starts, run_episodes  # noqa: E402
 from dockbot.eye import load_eye  # noqa: E402
 from dockbot.phases.rl import greedy_policy, load_rl_model  # noqa: E402
-from dockbot.pilot import ChainedNetwork  # noqa: E402
+from dockbot.pilot import ChainedNetwork, Perception  # noqa: E402
 from dockbot.world.camera import Camera, CameraConfig  # noqa: E402
 
 DISTURBANCES: dict[str, dict] = {
@@ -71,7 +71,7 @@ def main() -> None:
     policy = greedy_policy(model.network)
     rows = []
 
-    def run(name: str, perceive=None, extra: dict | None = None) -> None:  # noqa: ANN001
+    def run(name: str, perceive: Perception | None = None, extra: dict | None = None) -> None:
         started = time.perf_counter()
         generator = torch.Generator().manual_seed(args.seed)
         summary = run_episodes(model.world, model.encoder, policy, starts, generator, perceive=perceive).summary()

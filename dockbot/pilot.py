@@ -60,7 +60,8 @@ class ChainedNetwork:
     def perception(self, camera: Camera) -> Perception:
         """A perception for :func:`dockbot.evaluation.run_episodes`: render, see, encode."""
 
-        def perceive(x, y, phi, generator):  # noqa: ANN001, ANN202 - matches Perception
+        def perceive(x: torch.Tensor, y: torch.Tensor, phi: torch.Tensor,
+                     generator: torch.Generator | None) -> tuple[torch.Tensor, torch.Tensor]:  # fmt: skip
             f, sighting = self.percept(camera.render(x, y, phi, generator), phi)
             return f, sighting.found
 

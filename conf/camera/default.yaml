@@ -11,6 +11,7 @@ orange_hue_deg: 27.0
 orange_saturation: 0.9
 orange_value: 0.85
 orange_highlight: 0.3
+orange_shading: 0.5           # darker away from the light, as the where phase's default orange
 light_deg: 225.0             # where the light comes from in the image (0: right, 90: below)
 perspective: 0.0             # camera tilt: 0 looks straight down (the paper); toward 1 far rows compress
 brightness: [1.0, 1.0]       # a gain drawn per image from this range

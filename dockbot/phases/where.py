@@ -149,9 +149,11 @@ def targets(oranges: Oranges, shape: tuple[int, int], sigma: float) -> torch.Ten
     return gaussian_at(oranges.col, oranges.row, cols, rows, sigma) * oranges.present[:, None, None]
 
 
-def localisation_errors(eye: Eye, images: torch.Tensor, oranges: Oranges) -> dict[str, torch.Tensor]:
-    """Distance (px) between the read-out and the true centre after the first and the last relaxation step."""
-    _, trajectory = eye.relax(images)
+def localisation_errors(eye: Eye, trajectory: torch.Tensor, oranges: Oranges) -> dict[str, torch.Tensor]:
+    """Distance (px) between the read-out and the true centre after the first and the last relaxation step.
+
+    ``trajectory`` is the where codes at each step, as :meth:`Eye.relax` returns them.
+    """
     errors = {}
     for name, where in (("first", trajectory[0]), ("last", trajectory[-1])):
         sighting = eye.read(where)
@@ -214,10 +216,14 @@ def train_where(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
     validation = _validation_set(held_out, compositor, training.validation_crops, seed)
     checkpoints = run_dir / "checkpoints"
 
+    calibrated_at = {"steps": -1}
+
     def checkpoint(name: str) -> None:
-        # Every checkpoint is a usable eye: an unfinished run's threshold is chosen on its weights of now.
-        if readout.threshold is None:
+        # Every checkpoint is a usable eye: an unfinished run's threshold is chosen on its weights of now
+        # (once per weights: the numbered checkpoint and last.pt share it).
+        if readout.threshold is None and calibrated_at["steps"] != counters["steps"]:
             eye.threshold = _calibrate(eye, train_set, compositor, readout.calibration_crops, seed)
+            calibrated_at["steps"] = counters["steps"]
         state = {"associator": associator.state_dict(), "vision": vision_record, "threshold": eye.threshold,
                  "generator": generator.get_state(), "counters": dict(counters), "photos": photos}  # fmt: skip
         save_checkpoint(checkpoints / name, PHASE, config, state)
@@ -292,8 +298,9 @@ def evaluate_eye(eye: Eye, photos: PhotoSet, compositor: OrangeCompositor, sigma
     """
     generator = torch.Generator().manual_seed(seed + 1)
     images, oranges = compositor(photos.crops(count, generator), generator, absent_share=0.5)
-    errors = localisation_errors(eye, images, oranges)
-    sighting = eye.see(images)
+    what, trajectory = eye.relax(images)  # one relaxation serves every figure below
+    errors = localisation_errors(eye, trajectory, oranges)
+    sighting = eye.read(trajectory[-1])
     present, found = oranges.present, sighting.found
     hits = present & found
     summary: dict[str, Any] = {"eval_images": count}
@@ -305,11 +312,10 @@ def evaluate_eye(eye: Eye, photos: PhotoSet, compositor: OrangeCompositor, sigma
     summary["false_rate"] = round(float((~present & found).sum() / (~present).sum().clamp_min(1)), 4)
     target = targets(oranges, eye.associator.where_shape, sigma)
     with torch.no_grad():
-        what = eye.what(images)
         stats = eye.associator.stats(*eye.associator.attract(what, target, training.relax_steps, training.start))
-        completed = eye.associator.complete(what, eye.relax_steps)[-1]
     summary["association_error"] = round(stats.where_error, 4)  # as in training: relaxed from A_orig
-    summary["completion_error"] = round(float((completed - target).pow(2).sum() / target.pow(2).sum()), 4)
+    completion = (trajectory[-1] - target).pow(2).sum() / target.pow(2).sum()
+    summary["completion_error"] = round(float(completion), 4)
     return summary
 
 
@@ -329,7 +335,8 @@ def _log_window(writer: SummaryWriter, window: dict, eye: Eye, validation: tuple
     steps = max(window["steps"], 1)
     writer.add_scalar("where/association_error", window["where"] / steps, step)
     writer.add_scalar("where/joint_error", window["joint"] / steps, step)
-    errors = localisation_errors(eye, *validation)
+    images, oranges = validation
+    errors = localisation_errors(eye, eye.relax(images)[1], oranges)
     for name, values in errors.items():
         writer.add_scalar(f"where/median_px_{name}", float(values.median()), step)
         writer.add_scalar(f"where/p95_px_{name}", float(values.quantile(0.95)), step)

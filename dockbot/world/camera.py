@@ -17,13 +17,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 import torch
 import torch.nn.functional as F
 
 from dockbot.config import build_section
-from dockbot.data.orange import OrangeConfig, Oranges, hsv_to_rgb, paint_orange
+from dockbot.data.orange import Oranges, hsv_to_rgb, paint_orange
 from dockbot.data.photos import bundled_photo_paths, load_photo
 from dockbot.errors import DockbotError
 from dockbot.world.docking import WorldConfig, target_in_view
@@ -45,6 +46,7 @@ class CameraConfig:
     orange_saturation: float = 0.9
     orange_value: float = 0.85
     orange_highlight: float = 0.3
+    orange_shading: float = 0.5  # how much darker the side away from the light is (as where.orange.shading)
     light_deg: float = 225.0  # direction the light comes from, in the image plane
     perspective: float = 0.0  # 0: looking straight down (the paper); toward 1: far rows ever more compressed
     brightness: list = (1.0, 1.0)  # a gain drawn per image from this range
@@ -148,7 +150,7 @@ class Camera:
         rgb = hsv_to_rgb(full(cfg.orange_hue_deg), full(cfg.orange_saturation), full(cfg.orange_value))
         in_front = fwd > -cfg.orange_radius  # behind the gripper tips it cannot be seen
         oranges = Oranges(col, row, cfg.orange_radius * scale, rgb, full(cfg.orange_highlight), light, in_front)
-        return paint_orange(image, oranges, OrangeConfig().shading)
+        return paint_orange(image, oranges, cfg.orange_shading)
 
     def _expose(self, image: torch.Tensor, batch: int, generator: torch.Generator | None) -> torch.Tensor:
         cfg = self.config
@@ -177,8 +179,6 @@ def _texture(photo: str | None, colour: list, contrast: float) -> torch.Tensor:
     bundled = {p.name: p for p in bundled_photo_paths()}
     path = bundled.get(photo)
     if path is None:
-        from pathlib import Path
-
         path = Path(photo).expanduser()
         if not path.is_file():
             raise DockbotError(f"camera photo {photo!r} is neither a bundled photo {sorted(bundled)} nor a file")
