@@ -83,6 +83,8 @@ def test_ctrl_c_saves_a_checkpoint_that_resumes_exactly(tiny_run, tmp_path, monk
 
     from dockbot.phases.rl_learner import ActorCriticLearner
 
+    handler = signal.getsignal(signal.SIGINT)  # default, or SIG_IGN when run in the background
+
     step, calls = ActorCriticLearner.step, []
 
     def step_then_interrupt(self, progress):
@@ -102,4 +104,4 @@ def test_ctrl_c_saves_a_checkpoint_that_resumes_exactly(tiny_run, tmp_path, monk
     resumed = load_checkpoint(tmp_path / "b" / "checkpoints" / "last.pt", "rl")["state"]["learner"]
     straight = load_checkpoint(tiny_run / "checkpoints" / "last.pt", "rl")["state"]["learner"]
     assert torch.equal(resumed["network"]["weight"], straight["network"]["weight"])
-    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    assert signal.getsignal(signal.SIGINT) is handler  # given back after the run

@@ -128,6 +128,8 @@ def test_ctrl_c_saves_a_checkpoint_that_resumes_exactly(vision_run, tmp_path, mo
 
     from dockbot.networks.helmholtz import WakeSleep
 
+    handler = signal.getsignal(signal.SIGINT)  # default, or SIG_IGN when run in the background
+
     interrupt_at_call(monkeypatch, WakeSleep, "sleep", 100)
     with pytest.raises(SystemExit) as stopped:
         train_vision(compose_vision(), tmp_path / "a")
@@ -138,4 +140,4 @@ def test_ctrl_c_saves_a_checkpoint_that_resumes_exactly(vision_run, tmp_path, mo
     resumed = load_checkpoint(tmp_path / "b", "vision")["state"]["network"]
     straight = load_checkpoint(vision_run, "vision")["state"]["network"]
     assert all(torch.equal(resumed[k], straight[k]) for k in straight)
-    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    assert signal.getsignal(signal.SIGINT) is handler  # given back after the run
