@@ -140,6 +140,7 @@ def main() -> None:
                 "rl.percept.heading_sigma_deg=15"],
             "paper actor rule (active unit only)": ["rl.learner.actor_rule=active"],
             "fixed beta = 2": ["rl.learner.final_inverse_temperature=null"],
+            "exact shortcut (no where offset)": ["rl.learner.where_offset_px=0"],
         }  # fmt: skip
         rows = []
         for label, overrides in variants.items():

@@ -6,8 +6,11 @@
 Every row runs the same seeded starts (``phase.eval.seed`` of the rl phase, 12345) greedily: the oracle
 (the paper's shortcut, f from the pose), then the chained network on the default camera and on the camera
 with one disturbance each: perspective tilt, lighting (gain 0.6-1.4 and a gradient), sensor noise, and
-all three. Besides the outcomes, each vision row reports the eye on the rendered first frames of its starts:
-how often it sees the orange, and its median error and mean row bias (px) against the world's position.
+all three. Each camera runs twice: with the ideal camera's read-out (image rows and columns taken as the
+visual field) and with the read-out calibrated on 2000 frames of that camera at random poses
+(``dockbot/calibration.py``, as ``deploy.py`` does; its own seed, apart from the starts). Besides the
+outcomes, each vision row reports the eye on the rendered first frames of its starts: how often it sees
+the orange, and its median error and mean row bias (px, in the image) against the world's position.
 Prints a Markdown table and JSON lines.
 """
 
@@ -24,6 +27,7 @@ import torch
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from dockbot.calibration import fit_calibration  # noqa: E402
 from dockbot.checkpoint import newest_checkpoint  # noqa: E402
 from dockbot.evaluation import fixed_starts, run_episodes  # noqa: E402
 from dockbot.eye import load_eye  # noqa: E402
@@ -61,12 +65,13 @@ def main() -> None:
     parser.add_argument("--eye", help="a where run or checkpoint (default: the newest under outputs/)")
     parser.add_argument("--episodes", type=int, default=1000)
     parser.add_argument("--seed", type=int, default=12345)
-    parser.add_argument("--where-code", default="decoded", choices=["decoded", "relaxed"])
+    parser.add_argument("--calibration-frames", type=int, default=2000)
+    parser.add_argument("--calibration-seed", type=int, default=1)
     args = parser.parse_args()
     rl_path = Path(args.rl) if args.rl else newest_checkpoint(ROOT / "outputs", "rl")
     eye_path = Path(args.eye) if args.eye else newest_checkpoint(ROOT / "outputs", "where")
     model, eye = load_rl_model(rl_path), load_eye(eye_path)
-    network = ChainedNetwork(eye, model.encoder, model.network, args.where_code)
+    network = ChainedNetwork(eye, model.encoder, model.network)
     starts = fixed_starts(model.world, args.episodes, args.seed)
     policy = greedy_policy(model.network)
     rows = []
@@ -83,14 +88,22 @@ def main() -> None:
     run("oracle")
     for name, change in DISTURBANCES.items():
         camera = Camera(CameraConfig.from_mapping(change), model.world)
-        run(f"vision, {name}", network.perception(camera), eye_on_first_frames(network, camera, starts, args.seed))
-    print(f"\nrl {rl_path}; eye {eye_path}; {args.episodes} starts (seed {args.seed}); where_code={args.where_code}\n")
-    print("| perception | success | docked / hit / lost / timeout / stopped | eye sees | median px | row bias px |")
-    print("|---|---|---|---|---|---|")
+        first = eye_on_first_frames(network, camera, starts, args.seed)
+        network.calibration = None
+        run(f"vision, {name}", network.perception(camera), {"read-out": "ideal camera", **first})
+        generator = torch.Generator().manual_seed(args.calibration_seed)
+        network.calibration, report = fit_calibration(eye, camera, args.calibration_frames, 2, generator)
+        run(f"vision, {name}", network.perception(camera),
+            {"read-out": "calibrated", **first, "calibrated_p95_px": report["calibrated"]["p95_px"]})  # fmt: skip
+    print(f"\nrl {rl_path}; eye {eye_path}; {args.episodes} starts (seed {args.seed}); the decoded where code\n")
+    print("| perception | read-out | success | docked / hit / lost / timeout / stopped | mean docked path | eye sees | "
+          "median px | row bias px | calibrated p95 px |")  # fmt: skip
+    print("|---|---|---|---|---|---|---|---|---|")
     for row in rows:
         counts = " / ".join(str(row["outcomes"][k]) for k in ("docked", "hit", "lost", "timeout", "stopped"))
-        print(f"| {row['perception']} | {row['success_rate']:.3f} | {counts} | {row.get('seen', '')} | "
-              f"{row.get('median_px', '')} | {row.get('row_bias_px', '')} |")  # fmt: skip
+        print(f"| {row['perception']} | {row.get('read-out', '')} | {row['success_rate']:.3f} | {counts} | "
+              f"{row['mean_steps_docked']} | {row.get('seen', '')} | {row.get('median_px', '')} | "
+              f"{row.get('row_bias_px', '')} | {row.get('calibrated_p95_px', '')} |")  # fmt: skip
 
 
 if __name__ == "__main__":

@@ -1,4 +1,4 @@
-# python deploy.py [robot=sim] [checkpoint=PATH] [episodes=N | starts=FILE.csv] [greedy=false] [perception=vision]
+# python deploy.py [robot=sim] [checkpoint=PATH] [episodes=N | starts=FILE.csv] [greedy=false] [perception=vision] [video=true]
 defaults:
   - robot: sim
   - camera: default
@@ -16,6 +16,13 @@ perception: oracle  # oracle: the paper's shortcut (p placed from the pose) | vi
 eye: null           # perception=vision: a where checkpoint (file or run folder); null: the newest where run
 where_code: decoded # vision: decoded (unit Gaussian at the eye's read-out) | relaxed (the eye's p, unit peak)
 keep_blind_steps: 0 # vision: when the eye sees no orange, repeat the last action this many steps, then stop
+calibration_frames: 2000  # vision, decoded: fit the eye's read-out to the floor on this many frames at random
+                          # poses of this camera (dockbot/calibration.py); 0: assume the ideal camera
+calibration_degree: 2     # polynomial degree of that map
+calibration_seed: 1       # the calibration poses' seed (apart from the episodes' seed)
+video: false        # true: movies/episode_NNNN.mp4: camera image | where activity | top view, per step
+video_episodes: null # how many episodes get a movie (the first ones); null: every episode
+video_fps: 4
 
 hydra:
   run:

@@ -1,6 +1,6 @@
-# python train.py [phase=rl|vision|where] [rl=default|paper] [vision=default] [where=default] [world=paper] [key=value ...]
+# python train.py [phase=all|vision|where|rl] [rl=default|paper] [vision=default] [where=default] [world=paper] [key=value ...]
 defaults:
-  - phase: rl
+  - phase: all      # the main job: vision -> where -> rl -> the closed loop
   - world: paper
   - rl: default
   - vision: default

@@ -135,11 +135,15 @@ def _write_png(path: str | Path, image: np.ndarray) -> Path:
     return path
 
 
-def top_view(cfg: WorldConfig, path: np.ndarray, scale: int = 16, every: int = 2) -> np.ndarray:
+def top_view(
+    cfg: WorldConfig, path: np.ndarray, scale: int = 16, every: int = 2, until: int | None = None
+) -> np.ndarray:
     """Fig. 7: table, orange and the robot's outline along ``path`` (``(T, 3)`` poses x, y, phi).
 
     The table is at the top; the image's right is +y, so a left turn (phi growing) looks like one.
     Earlier outlines are lighter; the start pose also shows its visual field (dotted in the paper).
+    ``until`` draws the episode up to that step only, on the whole path's canvas (a movie's frames
+    then all have one size).
     """
     path = np.asarray(path, dtype=np.float64)
     wh, depth = cfg.shoulder_half_width, 2 * cfg.shoulder_half_width
@@ -155,7 +159,8 @@ def top_view(cfg: WorldConfig, path: np.ndarray, scale: int = 16, every: int = 2
     image = np.full((height, width, 3), 255, np.uint8)
     cv2.rectangle(image, (0, 0), (width, int(-x_min * scale)), (120, 160, 200), -1)
     cv2.circle(image, tuple(pixel(np.zeros((1, 2)))[0]), int(0.8 * scale), (0, 140, 255), -1)
-    shown = list(range(0, len(path), every)) + [len(path) - 1]
+    last = len(path) - 1 if until is None else min(until, len(path) - 1)
+    shown = list(range(0, last, every)) + [last]
     for rank, t in enumerate(shown):
         x, y, phi = path[t]
         heading, left = np.array([-np.cos(phi), -np.sin(phi)]), np.array([np.sin(phi), -np.cos(phi)])
@@ -173,7 +178,7 @@ def top_view(cfg: WorldConfig, path: np.ndarray, scale: int = 16, every: int = 2
             field = pixel(np.stack([front + lat * left + fwd * heading for fwd, lat in corners]))
             for a, b in zip(field, np.roll(field, -1, axis=0), strict=True):
                 _dotted_line(image, a, b, (200, 120, 60))
-    cv2.polylines(image, [pixel(path[:, :2])], False, (60, 60, 220), 1, cv2.LINE_AA)
+    cv2.polylines(image, [pixel(path[: last + 1, :2])], False, (60, 60, 220), 1, cv2.LINE_AA)
     return image
 
 

@@ -156,9 +156,16 @@ class PerceptEncoder:
         cells, rows, cols = self.shape
         return cells * rows * cols
 
-    def where_from_pose(self, x: torch.Tensor, y: torch.Tensor, phi: torch.Tensor) -> torch.Tensor:
-        """The where code p a perfect eye would report at these poses, ``(B, H, W)``."""
+    def where_from_pose(
+        self, x: torch.Tensor, y: torch.Tensor, phi: torch.Tensor, offset: torch.Tensor | None = None
+    ) -> torch.Tensor:
+        """The where code p a perfect eye would report at these poses, ``(B, H, W)``.
+
+        ``offset`` ``(B, 2)`` moves each robot's Gaussian by (fwd, lat) px: an eye with a systematic error.
+        """
         fwd, lat = target_in_view(x, y, phi)
+        if offset is not None:
+            fwd, lat = fwd + offset[:, 0], lat + offset[:, 1]
         return where_code(fwd, lat, self.world.field_width, self.world.field_height, self.percept.where_sigma)
 
     def heading(self, phi: torch.Tensor) -> torch.Tensor:

@@ -4,7 +4,9 @@
 checkpoint). The rl phase learnt on unit-peak Gaussians placed where the world says (the paper's
 shortcut); the eye's relaxed where activity is weaker and in camera layout, so the chain hands the motor
 units either a unit-peak Gaussian at the eye's sub-pixel read-out (``where_code="decoded"``) or the relaxed
-activity itself, mirrored to the world's layout and scaled to a unit peak (``"relaxed"``).
+activity itself, mirrored to the world's layout and scaled to a unit peak (``"relaxed"``). The decoded
+read-out goes to the floor through the ideal camera (straight down) or a fitted
+:class:`~dockbot.calibration.ReadoutCalibration`.
 """
 
 from __future__ import annotations
@@ -13,6 +15,7 @@ from collections.abc import Callable
 
 import torch
 
+from dockbot.calibration import ReadoutCalibration
 from dockbot.eye import Eye, Sighting
 from dockbot.networks.actor_critic import ActorCritic
 from dockbot.perception import PerceptEncoder, camera_where_to_world, where_code
@@ -24,32 +27,50 @@ WHERE_CODES: tuple[str, ...] = ("decoded", "relaxed")
 Perception = Callable[
     [torch.Tensor, torch.Tensor, torch.Tensor, torch.Generator | None], tuple[torch.Tensor, torch.Tensor | None]
 ]
+# A recorder takes what a perception saw: images (B, 3, H, W), where activity in camera layout (B, H, W), seen.
+Recorder = Callable[[torch.Tensor, torch.Tensor, torch.Tensor | None], None]
 
 
 class ChainedNetwork:
     """Eye (what, where, read-out) and motor units as one network from camera images and headings."""
 
-    def __init__(self, eye: Eye, encoder: PerceptEncoder, motor: ActorCritic, where: str = "decoded") -> None:
-        """Chain ``eye`` to ``motor`` through ``encoder``'s perceptual code; ``where`` is one of WHERE_CODES."""
+    def __init__(self, eye: Eye, encoder: PerceptEncoder, motor: ActorCritic, where: str = "decoded",
+                 calibration: ReadoutCalibration | None = None) -> None:  # fmt: skip
+        """Chain ``eye`` to ``motor`` through ``encoder``'s perceptual code; ``where`` is one of WHERE_CODES.
+
+        ``calibration`` maps the eye's reading to the floor (decoded code only); None: the ideal camera.
+        """
         if where not in WHERE_CODES:
             raise ValueError(f"where must be one of {WHERE_CODES}, got {where!r}")
+        if calibration is not None and where != "decoded":
+            raise ValueError("a read-out calibration applies to where='decoded' only")
         if tuple(eye.associator.where_shape) != (encoder.world.field_height, encoder.world.field_width):
             raise ValueError(f"the eye's where area {eye.associator.where_shape} is not the world's visual field")
         self.eye, self.encoder, self.motor, self.where_mode = eye, encoder, motor, where
+        self.calibration = calibration
 
     @torch.no_grad()
     def where(self, images: torch.Tensor) -> tuple[torch.Tensor, Sighting]:
         """The where code in the world's layout ``(B, H, W)`` (zero where no orange is seen), and the sighting."""
+        where, sighting, _ = self._look(images)
+        return where, sighting
+
+    def _look(self, images: torch.Tensor) -> tuple[torch.Tensor, Sighting, torch.Tensor]:
+        """:meth:`where`, and the eye's relaxed where activity in camera layout (for movies)."""
         _, trajectory = self.eye.relax(images)
-        sighting = self.eye.read(trajectory[-1])
+        relaxed = trajectory[-1]
+        sighting = self.eye.read(relaxed)
         world = self.encoder.world
         if self.where_mode == "decoded":
-            fwd, lat = world.field_height - sighting.row, world.half_width - sighting.col
+            if self.calibration is None:
+                fwd, lat = world.field_height - sighting.row, world.half_width - sighting.col
+            else:
+                fwd, lat = self.calibration.view(sighting.col, sighting.row)
             where = where_code(fwd, lat, world.field_width, world.field_height, self.encoder.percept.where_sigma)
         else:
-            relaxed = camera_where_to_world(trajectory[-1])
-            where = relaxed / relaxed.amax((1, 2), keepdim=True).clamp_min(1e-12)
-        return where * sighting.found[:, None, None], sighting
+            mirrored = camera_where_to_world(relaxed)
+            where = mirrored / mirrored.amax((1, 2), keepdim=True).clamp_min(1e-12)
+        return where * sighting.found[:, None, None], sighting, relaxed
 
     @torch.no_grad()
     def percept(self, images: torch.Tensor, phi: torch.Tensor) -> tuple[torch.Tensor, Sighting]:
@@ -57,12 +78,32 @@ class ChainedNetwork:
         where, sighting = self.where(images)
         return self.encoder.from_where(where, phi), sighting
 
-    def perception(self, camera: Camera) -> Perception:
-        """A perception for :func:`dockbot.evaluation.run_episodes`: render, see, encode."""
+    def perception(self, camera: Camera, record: Recorder | None = None) -> Perception:
+        """A perception for :func:`dockbot.evaluation.run_episodes`: render, see, encode (and ``record``)."""
 
+        @torch.no_grad()
         def perceive(x: torch.Tensor, y: torch.Tensor, phi: torch.Tensor,
                      generator: torch.Generator | None) -> tuple[torch.Tensor, torch.Tensor]:  # fmt: skip
-            f, sighting = self.percept(camera.render(x, y, phi, generator), phi)
-            return f, sighting.found
+            images = camera.render(x, y, phi, generator)
+            where, sighting, relaxed = self._look(images)
+            if record is not None:
+                record(images, relaxed, sighting.found)
+            return self.encoder.from_where(where, phi), sighting.found
 
         return perceive
+
+
+def oracle_perception(encoder: PerceptEncoder, camera: Camera, record: Recorder) -> Perception:
+    """The paper's shortcut (f from the pose) that also renders and records what the camera would see.
+
+    For movies of oracle runs: the recorded where activity is the shortcut's Gaussian in camera layout.
+    """
+
+    @torch.no_grad()
+    def perceive(x: torch.Tensor, y: torch.Tensor, phi: torch.Tensor,
+                 generator: torch.Generator | None) -> tuple[torch.Tensor, None]:  # fmt: skip
+        where = encoder.where_from_pose(x, y, phi)
+        record(camera.render(x, y, phi, generator), camera_where_to_world(where), None)
+        return encoder.from_where(where, phi), None
+
+    return perceive

@@ -51,10 +51,16 @@ def set_threads(cfg: DictConfig) -> None:
 
 @clear_errors
 def train(cfg: DictConfig) -> float:
-    """``python train.py``: run the selected phase; return its metric (rl: success rate, vision/where: error)."""
+    """``python train.py``: run the selected phase; return its metric.
+
+    all (the main job): the closed loop's success rate; rl: the success rate; vision, where: an error.
+    """
     set_threads(cfg)
-    # A resumed run is of the checkpoint's phase, whatever phase the composed config defaults to.
-    phase = load_checkpoint(cfg.resume, None)["phase"] if cfg.get("resume") else cfg.phase.name
+    phase = _phase_to_run(cfg)
+    if phase == "all":
+        from dockbot.main_job import train_all
+
+        return float(train_all(cfg, run_dir())["vision_success"])
     if phase == "rl":
         from dockbot.phases.rl import train_rl
 
@@ -69,7 +75,16 @@ def train(cfg: DictConfig) -> float:
 
         median = train_where(cfg, run_dir())["median_px_last"]
         return math.nan if median is None else float(median)  # None: the eye found no orange at all
-    raise DockbotError(f"phase {phase!r} is not available; choose phase=rl, phase=vision or phase=where")
+    raise DockbotError(f"phase {phase!r} is not available; choose phase=all, vision, where or rl")
+
+
+def _phase_to_run(cfg: DictConfig) -> str:
+    """The phase of the config, or of what ``resume`` names: a main job's folder or a phase's checkpoint."""
+    if not cfg.get("resume"):
+        return cfg.phase.name
+    from dockbot.main_job import is_job_folder
+
+    return "all" if is_job_folder(cfg.resume) else load_checkpoint(cfg.resume, None)["phase"]
 
 
 @clear_errors

@@ -14,6 +14,7 @@ from omegaconf import DictConfig
 
 ROOT = Path(__file__).resolve().parents[1]
 TINY = [
+    "phase=rl",
     "rl.learner.num_robots=8",
     "rl.budget.env_steps=4000",
     "rl.budget.trials=null",
@@ -47,6 +48,23 @@ WHERE_TINY = [
     "phase.log_every_steps=50",
     "phase.figure_every_steps=100",
     "phase.checkpoint_every_steps=100",
+]
+
+
+def _in_main_job(overrides: list[str], phase: str) -> list[str]:
+    """A phase's tiny overrides as the main job takes them: ``phase.<key>`` becomes ``phase.<phase>.<key>``."""
+    return [o.replace("phase.", f"phase.{phase}.", 1) if o.startswith("phase.") else o
+            for o in overrides if not o.startswith("phase=")]  # fmt: skip
+
+
+# The main job (phase=all) with every phase tiny, one short movie and a small calibration.
+ALL_TINY = [
+    *_in_main_job(VISION_TINY, "vision"),
+    *_in_main_job(WHERE_TINY, "where"),
+    *_in_main_job(TINY, "rl"),
+    "phase.loop.calibration_frames=300",
+    "phase.loop.videos=1",
+    "phase.loop.top_views=1",
 ]
 
 

@@ -105,3 +105,38 @@ def test_ctrl_c_saves_a_checkpoint_that_resumes_exactly(tiny_run, tmp_path, monk
     straight = load_checkpoint(tiny_run / "checkpoints" / "last.pt", "rl")["state"]["learner"]
     assert torch.equal(resumed["network"]["weight"], straight["network"]["weight"])
     assert signal.getsignal(signal.SIGINT) is handler  # given back after the run
+
+
+def test_paper_preset_has_the_exact_shortcut_and_the_default_an_offset_one():
+    assert compose_train("rl=paper").rl.learner.where_offset_px == 0
+    assert compose_train().rl.learner.where_offset_px > 0
+
+
+def test_where_offset_is_drawn_per_trial_and_kept_within_it():
+    from dockbot.perception import PerceptConfig, decode_where
+    from dockbot.phases.rl_learner import ActorCriticLearner, LearnerConfig
+    from dockbot.world.docking import WorldConfig, target_in_view
+
+    world = WorldConfig()
+    learner = ActorCriticLearner(world, PerceptConfig(), LearnerConfig(num_robots=64, where_offset_px=0.5), seed=0)
+    assert 0.3 < float(learner.where_offset.std()) < 0.7
+    for _ in range(30):
+        before = learner.where_offset.clone()
+        steps_before = learner.world.steps.clone()
+        learner.step()
+        going_on = learner.world.steps == steps_before + 1
+        assert torch.equal(learner.where_offset[going_on], before[going_on])  # one offset a whole trial
+        assert not torch.equal(learner.where_offset[~going_on], before[~going_on]) or going_on.all()
+    fwd, lat = target_in_view(learner.world.x, learner.world.y, learner.world.phi)
+    col, row, _ = decode_where(learner.percept[0])  # the Gaussian sits at the offset target
+    inside = (fwd > 2) & (fwd < 14) & (lat.abs() < 10)
+    assert torch.allclose(col[inside], (lat + learner.where_offset[:, 1] + 12)[inside], atol=1e-3)
+    assert torch.allclose(row[inside], (16 - fwd - learner.where_offset[:, 0])[inside], atol=1e-3)
+    exact = ActorCriticLearner(world, PerceptConfig(), LearnerConfig(num_robots=8), seed=0)
+    assert not exact.where_offset.any()
+    assert torch.equal(exact.percept[0], exact.encoder.where_from_pose(exact.world.x, exact.world.y, exact.world.phi))
+
+
+def test_a_negative_where_offset_is_a_clear_error(tmp_path):
+    with pytest.raises(DockbotError, match="where_offset_px must not be negative"):
+        train_rl(compose_train("rl.learner.where_offset_px=-0.1"), tmp_path)

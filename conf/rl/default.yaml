@@ -1,10 +1,12 @@
-# dockbot's default preset: the paper's rule on the same kind of f, with four changes that are all
+# dockbot's default preset: the paper's rule on the same kind of f, with five changes that are all
 # still local (see README, "Results"):
 # - 256 robots learn at once (their weight changes add up, each robot applying the paper's rule);
 # - the 'advantage' actor rule: every motor unit learns delta * (m_i - P(m_i)) * f, not just the active one;
 # - a finer, wider heading code: one cell per 0.1 rad turn step over +-1 rad (the paper's 7 cells over
 #   +-45 deg alias nearby headings, and greedy robots that turned past 45 deg swung until timeout);
-# - exploration annealed: the inverse temperature beta of Eq. 3 rises from 2 to 8 over the budget.
+# - exploration annealed: the inverse temperature beta of Eq. 3 rises from 2 to 8 over the budget;
+# - the shortcut's Gaussian is moved by a per-trial offset (std 0.2 px), so the motor units also work
+#   with a real eye, whose reading is a little off (README, "The eye in the loop").
 name: default
 learner:
   num_robots: 256
@@ -15,6 +17,7 @@ learner:
   actor_rule: advantage
   inverse_temperature: 2.0
   final_inverse_temperature: 8.0
+  where_offset_px: 0.2  # std (px) of a per-trial offset of the perceived orange: motor units an eye can drive
 percept:
   where_sigma: 1.0
   heading_cells: 21

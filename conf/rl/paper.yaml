@@ -10,6 +10,7 @@ learner:
   actor_rule: active
   inverse_temperature: 2.0
   final_inverse_temperature: null
+  where_offset_px: 0.0      # the paper: the exact position (its shortcut)
 percept:
   where_sigma: 1.0          # px
   heading_cells: 7          # Phi: seven Gaussians with centres -45 ... 45 deg

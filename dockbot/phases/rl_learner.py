@@ -40,6 +40,8 @@ class LearnerConfig:
     actor_rule: str = "active"
     inverse_temperature: float = 2.0
     final_inverse_temperature: float | None = None
+    # std (px) of a per-trial offset of the perceived orange: motor units for an eye with a systematic error
+    where_offset_px: float = 0.0
 
     @classmethod
     def from_mapping(cls, values: Any) -> LearnerConfig:
@@ -51,6 +53,8 @@ class LearnerConfig:
             raise DockbotError(f"rl.actor_rule must be one of {ACTOR_RULES}, got {config.actor_rule!r}")
         if not 0.0 <= config.trace_decay <= 1.0 or not 0.0 <= config.gamma <= 1.0:
             raise DockbotError("rl.gamma and rl.trace_decay must lie in [0, 1]")
+        if config.where_offset_px < 0:
+            raise DockbotError(f"rl.learner.where_offset_px must not be negative, got {config.where_offset_px}")
         return config
 
 
@@ -81,11 +85,19 @@ class ActorCriticLearner:
         self.world = DockingWorld(world, learner.num_robots, self.generator)
         units = 1 + self.network.num_motors
         self.traces = torch.zeros(learner.num_robots, units, self.encoder.size) if learner.trace_decay > 0 else None
-        self.percept = self._perceive(self.world.x, self.world.y, self.world.phi)
+        self.where_offset = self._draw_offsets(learner.num_robots)
+        self.percept = self._perceive(self.world.x, self.world.y, self.world.phi, self.where_offset)
 
-    def _perceive(self, x: torch.Tensor, y: torch.Tensor, phi: torch.Tensor) -> tuple[torch.Tensor, ...]:
+    def _draw_offsets(self, count: int) -> torch.Tensor:
+        """Fresh per-trial offsets (fwd, lat) of the perceived orange, ``(count, 2)`` (zero without them)."""
+        if self.cfg.where_offset_px == 0:
+            return torch.zeros(count, 2)  # draws nothing, so runs without offsets keep their random stream
+        return self.cfg.where_offset_px * torch.randn(count, 2, generator=self.generator)
+
+    def _perceive(self, x: torch.Tensor, y: torch.Tensor, phi: torch.Tensor,
+                  offset: torch.Tensor) -> tuple[torch.Tensor, ...]:  # fmt: skip
         """Step 1 at these poses: ``(f,)`` with traces, else the factors ``(where, heading)``."""
-        where = self.encoder.where_from_pose(x, y, phi)
+        where = self.encoder.where_from_pose(x, y, phi, offset)
         heading = self.encoder.heading(phi)
         return (perceptual_state(where, heading),) if self.traces is not None else (where, heading)
 
@@ -115,7 +127,7 @@ class ActorCriticLearner:
         )
         reward, outcome = self.world.step(action)
         ended = outcome != Outcome.RUNNING
-        percept_next = self._perceive(self.world.x, self.world.y, self.world.phi)
+        percept_next = self._perceive(self.world.x, self.world.y, self.world.phi, self.where_offset)
         next_value, _ = self._read(percept_next)
         # A timeout ends the trial but is no terminal state of the task: bootstrap through it.
         terminal = ended & (outcome != Outcome.TIMEOUT)
@@ -131,7 +143,10 @@ class ActorCriticLearner:
         lengths = self.world.steps[ended].clone()
         if ended.any():
             self.world.restart(ended)
-            restarted = self._perceive(self.world.x[ended], self.world.y[ended], self.world.phi[ended])
+            self.where_offset[ended] = self._draw_offsets(int(ended.sum()))
+            restarted = self._perceive(
+                self.world.x[ended], self.world.y[ended], self.world.phi[ended], self.where_offset[ended]
+            )
             for code, fresh in zip(percept_next, restarted, strict=True):
                 code[ended] = fresh
         self.percept = percept_next
@@ -143,6 +158,7 @@ class ActorCriticLearner:
             "network": self.network.state_dict(),
             "world": self.world.state_dict(),
             "traces": self.traces,
+            "where_offset": self.where_offset,
             "generator": self.generator.get_state(),
             "learner": asdict(self.cfg),
         }
@@ -153,4 +169,5 @@ class ActorCriticLearner:
         self.world.load_state_dict(state["world"])
         self.traces = None if state["traces"] is None else state["traces"].clone()
         self.generator.set_state(state["generator"])
-        self.percept = self._perceive(self.world.x, self.world.y, self.world.phi)
+        self.where_offset = state["where_offset"].clone()
+        self.percept = self._perceive(self.world.x, self.world.y, self.world.phi, self.where_offset)

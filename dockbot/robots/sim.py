@@ -5,20 +5,23 @@ from __future__ import annotations
 import csv
 import json
 import math
+import sys
 from pathlib import Path
 from typing import Any
 
 import torch
 from omegaconf import DictConfig
 
+from dockbot.calibration import ReadoutCalibration, fit_calibration
 from dockbot.checkpoint import newest_checkpoint
 from dockbot.config import flag, whole_number
 from dockbot.errors import DockbotError
 from dockbot.evaluation import Episodes, fixed_starts, run_episodes
-from dockbot.eye import load_eye
+from dockbot.eye import Eye, load_eye
 from dockbot.figures import save_top_view
+from dockbot.movies import FrameRecorder, episode_frames, write_movie
 from dockbot.phases.rl import RLModel, greedy_policy, load_rl_model, sampled_policy
-from dockbot.pilot import WHERE_CODES, ChainedNetwork, Perception
+from dockbot.pilot import WHERE_CODES, ChainedNetwork, Perception, oracle_perception
 from dockbot.world.camera import Camera, CameraConfig
 from dockbot.world.docking import OUTCOME_NAMES, Outcome, WorldConfig, classify
 
@@ -91,24 +94,59 @@ def deploy_sim(cfg: DictConfig, run_dir: Path) -> dict[str, Any]:
         starts = fixed_starts(model.world, whole_number(cfg, "episodes", 1), seed)
     policy = greedy_policy(model.network) if flag(cfg, "greedy") else sampled_policy(model.network)
     generator = torch.Generator().manual_seed(seed)
-    perceive, keep, eye_path = _perception(cfg, model)
+    recorder = _recorder(cfg, starts.shape[0])
+    perceive, keep, eye_record = _perception(cfg, model, recorder)
     episodes = run_episodes(model.world, model.encoder, policy, starts, generator, True, perceive, keep)
     write_episodes(run_dir, episodes)
     for i in range(min(top_views, starts.shape[0])):
         save_top_view(run_dir / f"top_view_{i}.png", model.world, episodes.path[: episodes.steps[i] + 1, i].numpy())
+    if recorder is not None:
+        fps = float(cfg.get("video_fps", 4))
+        write_movies(run_dir / "movies", model.world, episodes, perceive, recorder, fps, seed)
     summary = {**episodes.summary(), "perception": cfg.get("perception", "oracle")}
-    record = {**summary, "checkpoint": str(path), "eye": eye_path}
+    record = {**summary, "checkpoint": str(path), **eye_record}
     (run_dir / "summary.json").write_text(json.dumps(record, indent=2) + "\n")
     print(f"checkpoint: {path}")
     print(json.dumps(summary))
     return summary
 
 
-def _perception(cfg: DictConfig, model: RLModel) -> tuple[Perception | None, int, str | None]:
-    """``perception=oracle``: None (f from the pose); ``vision``: the camera and the chained network."""
+def _recorder(cfg: DictConfig, episodes: int) -> FrameRecorder | None:
+    """With ``video=true``: a recorder of the first ``video_episodes`` episodes (null: all of them)."""
+    if not flag(cfg, "video"):
+        return None
+    count = episodes if cfg.get("video_episodes") is None else whole_number(cfg, "video_episodes", 1)
+    return FrameRecorder(min(count, episodes))
+
+
+def write_movies(folder: Path, world: WorldConfig, episodes: Episodes, perceive: Perception, recorder: FrameRecorder,
+                 fps: float, seed: int = 0) -> list[Path]:  # fmt: skip
+    """``episode_NNNN.mp4`` for every recorded episode: each decision's frame, then the final pose.
+
+    ``perceive`` must be the perception that feeds ``recorder``: it is called once more on the final poses.
+    """
+    final = episodes.final[: recorder.count]
+    perceive(final[:, 0], final[:, 1], final[:, 2], torch.Generator().manual_seed(seed))
+    written = []
+    for i in range(recorder.count):
+        steps = int(episodes.steps[i])
+        frames = episode_frames(world, episodes.path[: steps + 1, i].numpy(), recorder.episode(i, steps))
+        written.append(write_movie(folder / f"episode_{i:04d}.mp4", frames, fps))
+    return written
+
+
+def _perception(cfg: DictConfig, model: RLModel, recorder: FrameRecorder | None
+                ) -> tuple[Perception | None, int, dict]:  # fmt: skip
+    """``perception=oracle``: None (f from the pose; rendered for a recorder); ``vision``: camera and chain.
+
+    Also returns the blind steps to keep and what the summary records about the eye.
+    """
     mode = cfg.get("perception", "oracle")
     if mode == "oracle":
-        return None, 0, None
+        if recorder is None:
+            return None, 0, {"eye": None}
+        camera = Camera(CameraConfig.from_mapping(cfg.camera), model.world)
+        return oracle_perception(model.encoder, camera, recorder), 0, {"eye": None}
     if mode != "vision":
         raise DockbotError(f"perception must be oracle or vision, got {mode!r}")
     where = cfg.get("where_code", "decoded")
@@ -120,5 +158,27 @@ def _perception(cfg: DictConfig, model: RLModel) -> tuple[Perception | None, int
         raise DockbotError(f"the eye {eye_path} takes {eye.input_shape[2]}x{eye.input_shape[1]} images, but the "
                            f"world's visual field is {model.world.field_width}x{model.world.field_height}")  # fmt: skip
     camera = Camera(CameraConfig.from_mapping(cfg.camera), model.world)
-    network = ChainedNetwork(eye, model.encoder, model.network, where)
-    return network.perception(camera), whole_number(cfg, "keep_blind_steps", 0), str(eye_path)
+    calibration, report = _calibration(cfg, eye, camera, where)
+    network = ChainedNetwork(eye, model.encoder, model.network, where, calibration)
+    keep = whole_number(cfg, "keep_blind_steps", 0)
+    return network.perception(camera, recorder), keep, {"eye": str(eye_path), "calibration": report}
+
+
+def _calibration(
+    cfg: DictConfig, eye: Eye, camera: Camera, where: str
+) -> tuple[ReadoutCalibration | None, dict | None]:
+    """``calibration_frames > 0`` (decoded code): fit the eye's read-out on that many frames of this camera."""
+    frames = whole_number(cfg, "calibration_frames", 0)
+    if frames == 0:
+        return None, None
+    if where != "decoded":
+        raise DockbotError("calibration_frames > 0 needs where_code=decoded; set calibration_frames=0 for relaxed")
+    generator = torch.Generator().manual_seed(whole_number(cfg, "calibration_seed", 0))
+    try:
+        degree = whole_number(cfg, "calibration_degree", 0)
+        calibration, report = fit_calibration(eye, camera, frames, degree, generator)
+    except DockbotError as error:  # an eye too poor to calibrate still runs, and the summary says why it is raw
+        print(f"warning: no calibration, the ideal camera is assumed: {error}", file=sys.stderr)
+        return None, {"skipped": str(error)}
+    print(f"calibration: {json.dumps(report)}")
+    return calibration, report

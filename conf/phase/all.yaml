@@ -1,0 +1,23 @@
+# The main job (python train.py): vision -> where -> rl -> the whole network in the closed loop. One run
+# folder with a sub-folder per phase, each a complete run (config, TensorBoard events, checkpoints,
+# figures), then loop/ and summary.json. Each phase's settings are its own phase config, e.g.
+# phase.rl.eval.episodes=300; the presets are the usual groups (vision=, where=, rl=).
+defaults:
+  - vision@vision
+  - where@where
+  - rl@rl
+  - /camera@loop.camera: default
+  - _self_
+
+name: all
+loop:                            # as deploy.py perception=vision (conf/deploy.yaml says what each key does)
+  episodes: ${phase.rl.eval.episodes}  # the rl evaluation's starts, so the shortcut's success is the baseline
+  seed: ${phase.rl.eval.seed}
+  where_code: decoded
+  keep_blind_steps: 0
+  calibration_frames: 2000
+  calibration_degree: 2
+  calibration_seed: 1
+  top_views: 3
+  videos: 3                      # movies of the first episodes (loop/movies/); 0: none
+  video_fps: 4

@@ -1,0 +1,110 @@
+"""Calibrating the eye's read-out to the floor: the orange's floor position from where the eye sees it.
+
+The eye reports the orange's position in the image (col, row in px). The chain needs it on the floor,
+as ``(fwd, lat)`` in the world's visual field. Without calibration the chain assumes the ideal camera
+(straight down, the image the visual field). A :class:`ReadoutCalibration` instead maps the eye's
+reading to the floor with a low-degree polynomial fitted by least squares on frames taken at known
+poses: it absorbs the eye's systematic errors in the scene it works in (the table above the orange pulls
+its reading up) and the camera's geometry (a tilt). In simulation the poses come from the world
+(:func:`fit_calibration`); on a robot, :meth:`ReadoutCalibration.fit` takes readings and measured positions.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import torch
+
+from dockbot.errors import DockbotError
+from dockbot.eye import Eye
+from dockbot.world.camera import Camera
+from dockbot.world.docking import Outcome, WorldConfig, classify, target_in_view
+
+
+def polynomial_features(col: torch.Tensor, row: torch.Tensor, degree: int, width: int, height: int) -> torch.Tensor:
+    """All monomials col^i row^j with i + j <= degree of image positions scaled to [-1, 1], ``(B, terms)``."""
+    c, r = (col - width / 2) / (width / 2), (row - height / 2) / (height / 2)
+    terms = [c**i * r ** (total - i) for total in range(degree + 1) for i in range(total + 1)]
+    return torch.stack(terms, dim=1)
+
+
+@dataclass
+class ReadoutCalibration:
+    """A polynomial map from image positions (col, row) to floor positions (fwd, lat) of one camera."""
+
+    degree: int
+    coefficients: torch.Tensor  # (terms, 2): columns fwd, lat
+    width: int
+    height: int
+
+    @classmethod
+    def fit(cls, col: torch.Tensor, row: torch.Tensor, fwd: torch.Tensor, lat: torch.Tensor, degree: int,
+            width: int, height: int) -> ReadoutCalibration:  # fmt: skip
+        """Least squares on readings (col, row) and the true floor positions (fwd, lat), all ``(N,)``."""
+        features = polynomial_features(col.double(), row.double(), degree, width, height)
+        if features.shape[0] < 2 * features.shape[1]:
+            raise DockbotError(
+                f"a degree-{degree} calibration needs at least {2 * features.shape[1]} sightings, "
+                f"got {features.shape[0]}"
+            )
+        target = torch.stack([fwd, lat], dim=1).double()
+        solution = torch.linalg.lstsq(features, target).solution
+        return cls(degree, solution.float(), width, height)
+
+    def view(self, col: torch.Tensor, row: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """The floor positions ``(fwd, lat)`` of readings at image positions (col, row)."""
+        features = polynomial_features(col, row, self.degree, self.width, self.height)
+        floor = features @ self.coefficients.to(features.dtype)
+        return floor[:, 0], floor[:, 1]
+
+
+def calibration_poses(world: WorldConfig, count: int, max_abs_phi: float,
+                      generator: torch.Generator) -> torch.Tensor:  # fmt: skip
+    """Poses ``(n <= count, 3)`` whose target lies uniformly over the visual field, headings in +-max_abs_phi.
+
+    Poses that hit the table or are already docked are left out (a trial never sees them).
+    """
+    fwd = world.field_height * torch.rand(count, generator=generator)
+    lat = world.half_width * (2 * torch.rand(count, generator=generator) - 1)
+    phi = max_abs_phi * (2 * torch.rand(count, generator=generator) - 1)
+    # The pose from which the target is seen at (fwd, lat): the inverse rotation of target_in_view.
+    x = fwd * torch.cos(phi) - lat * torch.sin(phi)
+    y = fwd * torch.sin(phi) + lat * torch.cos(phi)
+    keep = classify(world, x, y, phi) == Outcome.RUNNING
+    return torch.stack([x, y, phi], dim=1)[keep]
+
+
+@torch.no_grad()
+def fit_calibration(eye: Eye, camera: Camera, frames: int, degree: int, generator: torch.Generator,
+                    max_abs_phi: float = 1.0) -> tuple[ReadoutCalibration, dict]:  # fmt: skip
+    """Fit the eye's read-out on ``frames`` rendered frames at random poses; return it and a report.
+
+    The report gives the frames used, the share in which the eye saw the orange, and the floor error's
+    median and 95th percentile (px) before (ideal camera) and after calibration, on the fitting frames.
+    """
+    world = camera.world
+    poses = calibration_poses(world, frames, max_abs_phi, generator)
+    x, y, phi = poses.unbind(1)
+    sighting = eye.see(camera.render(x, y, phi, generator))
+    found = sighting.found
+    if not bool(found.any()):
+        raise DockbotError("calibration: the eye saw the orange in none of the rendered frames")
+    fwd, lat = (v[found] for v in target_in_view(x, y, phi))
+    col, row = sighting.col[found], sighting.row[found]
+    calibration = ReadoutCalibration.fit(col, row, fwd, lat, degree, world.field_width, world.field_height)
+
+    def errors(fwd_read: torch.Tensor, lat_read: torch.Tensor) -> dict:
+        error = torch.hypot(fwd_read - fwd, lat_read - lat)
+        return {"median_px": round(float(error.median()), 3), "p95_px": round(float(error.quantile(0.95)), 3)}
+
+    report = {
+        "frames": int(poses.shape[0]),
+        "seen": round(float(found.float().mean()), 4),
+        "degree": degree,
+        "ideal_camera": errors(world.field_height - row, world.half_width - col),
+        "calibrated": errors(*calibration.view(col, row)),
+    }
+    if not all(math.isfinite(v) for v in report["calibrated"].values()):
+        raise DockbotError("calibration: the fit is not finite; use fewer terms (a lower degree) or more frames")
+    return calibration, report

@@ -1,0 +1,71 @@
+"""Calibrating the eye's read-out: the fit, the poses it uses, and what it fixes (a tilted camera)."""
+
+import pytest
+import torch
+from test_pilot import PLAIN
+
+from dockbot.calibration import ReadoutCalibration, calibration_poses, fit_calibration, polynomial_features
+from dockbot.errors import DockbotError
+from dockbot.eye import load_eye
+from dockbot.world.camera import Camera, CameraConfig
+from dockbot.world.docking import Outcome, WorldConfig, classify, target_in_view
+
+WORLD = WorldConfig()
+
+
+@pytest.mark.parametrize(("degree", "terms"), [(1, 3), (2, 6), (3, 10)])
+def test_polynomial_features_hold_every_monomial(degree, terms):
+    col, row = torch.tensor([0.0, 12.0, 24.0]), torch.tensor([0.0, 8.0, 16.0])
+    features = polynomial_features(col, row, degree, 24, 16)
+    assert features.shape == (3, terms)
+    assert torch.allclose(features[1], torch.eye(terms)[0])  # the centre is (0, 0): only the constant
+    assert torch.allclose(features[:, 0], torch.ones(3))
+
+
+def test_fit_recovers_a_polynomial_map_exactly():
+    generator = torch.Generator().manual_seed(0)
+    col, row = 24 * torch.rand(200, generator=generator), 16 * torch.rand(200, generator=generator)
+    fwd = 16 - row + 0.3 + 0.01 * (col - 12) * (row - 8)  # a bias and a twist
+    lat = 12 - col - 0.2 + 0.02 * (row - 8) ** 2
+    calibration = ReadoutCalibration.fit(col, row, fwd, lat, 2, 24, 16)
+    got_fwd, got_lat = calibration.view(col, row)
+    assert torch.allclose(got_fwd, fwd, atol=1e-4) and torch.allclose(got_lat, lat, atol=1e-4)
+
+
+def test_fit_needs_enough_sightings():
+    few = torch.zeros(5)
+    with pytest.raises(DockbotError, match="needs at least 12 sightings, got 5"):
+        ReadoutCalibration.fit(few, few, few, few, 2, 24, 16)
+
+
+def test_calibration_poses_see_the_target_and_trials_could_start_there():
+    poses = calibration_poses(WORLD, 2000, 1.0, torch.Generator().manual_seed(0))
+    x, y, phi = poses.unbind(1)
+    fwd, lat = target_in_view(x, y, phi)
+    assert 1500 < poses.shape[0] <= 2000
+    assert (classify(WORLD, x, y, phi) == Outcome.RUNNING).all()
+    assert fwd.min() >= 0 and fwd.max() <= 16 and lat.abs().max() <= 12 and phi.abs().max() <= 1.0
+
+
+def test_calibration_absorbs_a_tilted_camera(where_run):
+    eye = load_eye(where_run)
+    tilted = Camera(CameraConfig.from_mapping({**PLAIN, "perspective": 0.3}), WORLD)
+    calibration, report = fit_calibration(eye, tilted, 1500, 2, torch.Generator().manual_seed(0))
+    assert report["seen"] > 0.9 and report["degree"] == 2
+    # The ideal camera reads the tilted image wrongly by pixels; the fitted map by less than half of that.
+    assert report["ideal_camera"]["p95_px"] > 1.5
+    assert report["calibrated"]["p95_px"] < 0.5 * report["ideal_camera"]["p95_px"]
+    x, y, phi = calibration_poses(WORLD, 300, 1.0, torch.Generator().manual_seed(1)).unbind(1)  # fresh poses
+    sighting = eye.see(tilted.render(x, y, phi))
+    fwd, lat = target_in_view(x, y, phi)
+    got_fwd, got_lat = calibration.view(sighting.col, sighting.row)
+    error = torch.hypot(got_fwd - fwd, got_lat - lat)[sighting.found]
+    assert error.quantile(0.95) < 0.5 * report["ideal_camera"]["p95_px"]
+
+
+def test_an_eye_that_sees_nothing_cannot_be_calibrated(where_run):
+    eye = load_eye(where_run)
+    eye.threshold = float("inf")
+    camera = Camera(CameraConfig.from_mapping(PLAIN), WORLD)
+    with pytest.raises(DockbotError, match="saw the orange in none"):
+        fit_calibration(eye, camera, 100, 2, torch.Generator().manual_seed(0))

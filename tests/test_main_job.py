@@ -1,0 +1,72 @@
+"""The main job, ``python train.py``: every phase, the closed loop, the summary, resuming in place."""
+
+import json
+
+import pytest
+from conftest import ALL_TINY, WHERE_TINY, compose_train, interrupt_at_call, run_entry
+from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+from dockbot.checkpoint import load_checkpoint
+from dockbot.main_job import FIGURES, train_all
+
+
+@pytest.fixture(scope="module")
+def job(tmp_path_factory):
+    run_dir = tmp_path_factory.mktemp("job")
+    train_all(compose_train(tiny=ALL_TINY), run_dir)
+    return run_dir
+
+
+def test_the_job_runs_every_phase_and_the_loop(job):
+    summary = json.loads((job / "summary.json").read_text())
+    assert set(summary["phases"]) == {"vision", "where", "rl"}
+    assert summary["oracle_success"] == summary["phases"]["rl"]["success_rate"]
+    assert summary["vision_success"] == summary["loop"]["success_rate"]
+    assert summary["loop"]["perception"] == "vision" and summary["loop"]["episodes"] == 20  # the rl eval's starts
+    assert summary["loop"]["calibration"]  # a fit, or the reason it was skipped
+    assert set(summary["seconds"]) == {"vision", "where", "rl", "loop", "total"}
+    for name in ("vision", "where", "rl"):
+        assert load_checkpoint(job / summary["checkpoints"][name], name)["phase"] == name
+        events = EventAccumulator(str(job / name / "tensorboard"))
+        events.Reload()
+        assert events.Tags()["scalars"], f"{name} logged no scalars"
+    for key in FIGURES:
+        assert (job / summary["figures"][key]).is_file(), key
+    assert summary["figures"]["fig7_top_views"] == ["rl/top_view_0.png"]
+    assert summary["figures"]["movies"] == ["loop/movies/episode_0000.mp4"]
+
+
+def test_the_where_phase_starts_from_the_job_s_vision(job):
+    where = load_checkpoint(job / "where", "where")
+    assert where["state"]["vision"]["path"] == str(job / "vision" / "checkpoints" / "last.pt")
+
+
+def test_a_later_phase_run_alone_picks_up_the_job_s_checkpoints(job, tmp_path):
+    from dockbot.phases.where import train_where
+
+    cfg = compose_train(f"runs_root={job}", "where.training.steps=50", tiny=WHERE_TINY)
+    train_where(cfg, tmp_path)
+    assert load_checkpoint(tmp_path, "where")["state"]["vision"]["path"] == str(job / "vision/checkpoints/last.pt")
+
+
+def test_an_interrupted_job_continues_in_place(tmp_path, monkeypatch):
+    from dockbot.networks.associator import Associator
+
+    interrupt_at_call(monkeypatch, Associator, "learn", 50)
+    with pytest.raises(SystemExit) as stopped:
+        train_all(compose_train(tiny=ALL_TINY), tmp_path)
+    assert stopped.value.code == 130
+    monkeypatch.undo()
+    assert (tmp_path / "vision" / "eval.json").is_file() and not (tmp_path / "where" / "eval.json").exists()
+    assert load_checkpoint(tmp_path / "where", "where")["state"]["counters"]["steps"] == 50
+    summary = train_all(compose_train("seed=5", f"resume={tmp_path}", tiny=ALL_TINY), tmp_path / "ignored")
+    assert summary["phases"]["where"]["steps"] == 200 and (tmp_path / "summary.json").is_file()
+    assert not (tmp_path / "ignored").exists()  # the job went on in its own folder, with its own config
+
+
+@pytest.mark.slow
+def test_python_train_py_runs_the_main_job(tmp_path):
+    result = run_entry("train.py", *ALL_TINY, f"hydra.run.dir={tmp_path}")
+    assert result.returncode == 0, result.stderr
+    assert "main job:" in result.stdout
+    assert {"vision", "where", "rl", "loop", "summary.json"} <= {p.name for p in tmp_path.iterdir()}
