@@ -69,3 +69,25 @@ def test_an_eye_that_sees_nothing_cannot_be_calibrated(where_run):
     camera = Camera(CameraConfig.from_mapping(PLAIN), WORLD)
     with pytest.raises(DockbotError, match="saw the orange in none"):
         fit_calibration(eye, camera, 100, 2, torch.Generator().manual_seed(0))
+
+
+def test_the_chain_reads_the_floor_through_its_calibration(where_run, tiny_run):
+    from dockbot.perception import where_code
+    from dockbot.phases.rl import load_rl_model
+    from dockbot.pilot import ChainedNetwork
+
+    eye, rl = load_eye(where_run), load_rl_model(tiny_run)
+    # A calibration that is the ideal camera moved 0.5 px forward and 0.25 px to the left.
+    coefficients = torch.zeros(3, 2)
+    # Terms 1, r, c of the scaled positions r = (row - 8) / 8, c = (col - 12) / 12: fwd = 16 - row, lat = 12 - col.
+    coefficients[0] = torch.tensor([16 - 8 + 0.5, 12 - 12 + 0.25])
+    coefficients[1, 0], coefficients[2, 1] = -8.0, -12.0
+    shifted = ReadoutCalibration(1, coefficients, 24, 16)
+    x, y, phi = calibration_poses(WORLD, 40, 0.5, torch.Generator().manual_seed(2)).unbind(1)
+    images = Camera(CameraConfig.from_mapping(PLAIN), WORLD).render(x, y, phi)
+    where, sighting = ChainedNetwork(eye, rl.encoder, rl.network, calibration=shifted).where(images)
+    fwd, lat = 16 - sighting.row + 0.5, 12 - sighting.col + 0.25
+    expected = where_code(fwd, lat, 24, 16, rl.encoder.percept.where_sigma) * sighting.found[:, None, None]
+    assert torch.allclose(where, expected, atol=1e-5)
+    with pytest.raises(ValueError, match="applies to where='decoded' only"):
+        ChainedNetwork(eye, rl.encoder, rl.network, "relaxed", shifted)

@@ -86,6 +86,11 @@ def test_deploy_with_the_eye_in_the_loop(where_run, tiny_run, tmp_path):
     assert result.returncode == 0, result.stderr
     summary = json.loads((run / "summary.json").read_text())
     assert summary["perception"] == "vision" and summary["episodes"] == 20 and summary["eye"] == str(where_run)
+    calibration = summary["calibration"]  # fitted by default on frames of this camera
+    assert (
+        calibration["frames"] > 1000
+        and calibration["calibrated"]["median_px"] <= calibration["ideal_camera"]["median_px"]
+    )
     assert sum(summary["outcomes"].values()) == 20
     bad = run_entry("deploy.py", f"checkpoint={tiny_run}", f"eye={tiny_run}", "perception=vision",
                     f"hydra.run.dir={tmp_path / 'x'}")  # fmt: skip

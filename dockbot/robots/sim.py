@@ -171,8 +171,8 @@ def _calibration(
     frames = whole_number(cfg, "calibration_frames", 0)
     if frames == 0:
         return None, None
-    if where != "decoded":
-        raise DockbotError("calibration_frames > 0 needs where_code=decoded; set calibration_frames=0 for relaxed")
+    if where != "decoded":  # the relaxed code hands over the activity itself: there is no reading to map
+        return None, {"skipped": "where_code=relaxed hands the motor units the eye's activity, not a position"}
     generator = torch.Generator().manual_seed(whole_number(cfg, "calibration_seed", 0))
     try:
         degree = whole_number(cfg, "calibration_degree", 0)
