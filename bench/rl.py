@@ -32,7 +32,7 @@ from dockbot.world.shortest import shortest_lengths  # noqa: E402
 def preset(name: str, *overrides: str):
     """The composed train config for ``rl=<name>``, as ``python train.py`` would build it."""
     with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
-        return compose(config_name="train", overrides=[f"rl={name}", *overrides])
+        return compose(config_name="train", overrides=["phase=rl", f"rl={name}", *overrides])
 
 
 def evaluation_row(label: str, cfg, learner: ActorCriticLearner, shortest: torch.Tensor, extra: dict) -> dict:

@@ -52,20 +52,25 @@ class ChainedNetwork:
     @torch.no_grad()
     def where(self, images: torch.Tensor) -> tuple[torch.Tensor, Sighting]:
         """The where code in the world's layout ``(B, H, W)`` (zero where no orange is seen), and the sighting."""
-        where, sighting, _ = self._look(images)
+        where, sighting, _ = self.look(images)
         return where, sighting
 
-    def _look(self, images: torch.Tensor) -> tuple[torch.Tensor, Sighting, torch.Tensor]:
-        """:meth:`where`, and the eye's relaxed where activity in camera layout (for movies)."""
+    def floor_position(self, sighting: Sighting) -> tuple[torch.Tensor, torch.Tensor]:
+        """Where the eye's readings are in the visual field, ``(fwd, lat)``: by the calibration or the ideal camera."""
+        if self.calibration is not None:
+            return self.calibration.view(sighting.col, sighting.row)
+        world = self.encoder.world
+        return world.field_height - sighting.row, world.half_width - sighting.col
+
+    @torch.no_grad()
+    def look(self, images: torch.Tensor) -> tuple[torch.Tensor, Sighting, torch.Tensor]:
+        """:meth:`where`, and the eye's relaxed where activity in camera layout ``(B, H, W)`` (for pictures)."""
         _, trajectory = self.eye.relax(images)
         relaxed = trajectory[-1]
         sighting = self.eye.read(relaxed)
         world = self.encoder.world
         if self.where_mode == "decoded":
-            if self.calibration is None:
-                fwd, lat = world.field_height - sighting.row, world.half_width - sighting.col
-            else:
-                fwd, lat = self.calibration.view(sighting.col, sighting.row)
+            fwd, lat = self.floor_position(sighting)
             where = where_code(fwd, lat, world.field_width, world.field_height, self.encoder.percept.where_sigma)
         else:
             mirrored = camera_where_to_world(relaxed)
@@ -85,7 +90,7 @@ class ChainedNetwork:
         def perceive(x: torch.Tensor, y: torch.Tensor, phi: torch.Tensor,
                      generator: torch.Generator | None) -> tuple[torch.Tensor, torch.Tensor]:  # fmt: skip
             images = camera.render(x, y, phi, generator)
-            where, sighting, relaxed = self._look(images)
+            where, sighting, relaxed = self.look(images)
             if record is not None:
                 record(images, relaxed, sighting.found)
             return self.encoder.from_where(where, phi), sighting.found

@@ -89,10 +89,17 @@ def _phase_to_run(cfg: DictConfig) -> str:
 
 @clear_errors
 def deploy(cfg: DictConfig) -> float:
-    """``python deploy.py``: run a trained network on the configured robot; return its success rate."""
+    """``python deploy.py``: run a trained network on the configured robot; its metric (sim: success rate).
+
+    video: the share of frames in which the eye saw the orange.
+    """
     set_threads(cfg)
     if cfg.robot.name == "sim":
         from dockbot.robots.sim import deploy_sim
 
         return float(deploy_sim(cfg, run_dir())["success_rate"])
-    raise DockbotError(f"robot {cfg.robot.name!r} is not available; choose robot=sim")
+    if cfg.robot.name == "video":
+        from dockbot.robots.video import deploy_video
+
+        return float(deploy_video(cfg, run_dir())["seen"])
+    raise DockbotError(f"robot {cfg.robot.name!r} is not available; choose robot=sim or robot=video")

@@ -13,15 +13,15 @@ import torch
 from omegaconf import DictConfig
 
 from dockbot.calibration import ReadoutCalibration, fit_calibration
-from dockbot.checkpoint import newest_checkpoint
 from dockbot.config import flag, whole_number
 from dockbot.errors import DockbotError
 from dockbot.evaluation import Episodes, fixed_starts, run_episodes
-from dockbot.eye import Eye, load_eye
+from dockbot.eye import Eye
 from dockbot.figures import save_top_view
 from dockbot.movies import FrameRecorder, episode_frames, write_movie
-from dockbot.phases.rl import RLModel, greedy_policy, load_rl_model, sampled_policy
-from dockbot.pilot import WHERE_CODES, ChainedNetwork, Perception, oracle_perception
+from dockbot.phases.rl import RLModel, greedy_policy, sampled_policy
+from dockbot.pilot import ChainedNetwork, Perception, oracle_perception
+from dockbot.robots.common import load_matching_eye, load_motor_units
 from dockbot.world.camera import Camera, CameraConfig
 from dockbot.world.docking import OUTCOME_NAMES, Outcome, WorldConfig, classify
 
@@ -85,8 +85,7 @@ def _round(pose: torch.Tensor) -> list[float]:
 
 def deploy_sim(cfg: DictConfig, run_dir: Path) -> dict[str, Any]:
     """Load the checkpoint, run the episodes, write CSVs and top views; print the summary JSON last."""
-    path = cfg.checkpoint or newest_checkpoint(cfg.get("runs_root", "outputs"), "rl")
-    model = load_rl_model(path)
+    model, path = load_motor_units(cfg)
     seed, top_views = whole_number(cfg, "seed", 0), whole_number(cfg, "top_views", 0)
     if cfg.starts:
         starts = read_starts(cfg.starts, model.world)
@@ -149,14 +148,7 @@ def _perception(cfg: DictConfig, model: RLModel, recorder: FrameRecorder | None
         return oracle_perception(model.encoder, camera, recorder), 0, {"eye": None}
     if mode != "vision":
         raise DockbotError(f"perception must be oracle or vision, got {mode!r}")
-    where = cfg.get("where_code", "decoded")
-    if where not in WHERE_CODES:
-        raise DockbotError(f"where_code must be one of {list(WHERE_CODES)}, got {where!r}")
-    eye_path = cfg.get("eye") or newest_checkpoint(cfg.get("runs_root", "outputs"), "where")
-    eye = load_eye(eye_path)
-    if tuple(eye.input_shape[1:]) != (model.world.field_height, model.world.field_width):
-        raise DockbotError(f"the eye {eye_path} takes {eye.input_shape[2]}x{eye.input_shape[1]} images, but the "
-                           f"world's visual field is {model.world.field_width}x{model.world.field_height}")  # fmt: skip
+    eye, where, eye_path = load_matching_eye(cfg, model)
     camera = Camera(CameraConfig.from_mapping(cfg.camera), model.world)
     calibration, report = _calibration(cfg, eye, camera, where)
     network = ChainedNetwork(eye, model.encoder, model.network, where, calibration)

@@ -1,0 +1,36 @@
+"""What every robot of ``deploy.py`` loads the same way: the rl checkpoint and the eye that goes with it."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from omegaconf import DictConfig
+
+from dockbot.checkpoint import newest_checkpoint
+from dockbot.errors import DockbotError
+from dockbot.eye import Eye, load_eye
+from dockbot.phases.rl import RLModel, load_rl_model
+from dockbot.pilot import WHERE_CODES
+
+
+def load_motor_units(cfg: DictConfig) -> tuple[RLModel, Path]:
+    """The rl model of ``checkpoint`` (or the newest rl run under ``runs_root``) and its path."""
+    path = Path(cfg.checkpoint or newest_checkpoint(cfg.get("runs_root", "outputs"), "rl"))
+    return load_rl_model(path), path
+
+
+def load_matching_eye(cfg: DictConfig, model: RLModel) -> tuple[Eye, str, Path]:
+    """The eye of ``eye`` (or the newest where run), the ``where_code`` to use, and the eye's path.
+
+    The eye must take images of the motor units' visual field; anything else is one clear error.
+    """
+    where = cfg.get("where_code", "decoded")
+    if where not in WHERE_CODES:
+        raise DockbotError(f"where_code must be one of {list(WHERE_CODES)}, got {where!r}")
+    path = Path(cfg.get("eye") or newest_checkpoint(cfg.get("runs_root", "outputs"), "where"))
+    eye = load_eye(path)
+    world = model.world
+    if tuple(eye.input_shape[1:]) != (world.field_height, world.field_width):
+        raise DockbotError(f"the eye {path} takes {eye.input_shape[2]}x{eye.input_shape[1]} images, but the "
+                           f"world's visual field is {world.field_width}x{world.field_height}")  # fmt: skip
+    return eye, where, path

@@ -1,0 +1,134 @@
+"""``deploy.py robot=video``: the trained network on real footage, to check the eye before the robot moves.
+
+Frames come from OpenCV's ``VideoCapture`` (a camera index, a video file or a stream URL); the heading φ
+from an odometry log (a CSV with columns time, phi: seconds from the first frame, radians) or a fixed
+value. For every frame the run folder gets a row of ``decisions.csv`` (what the eye saw, the chosen
+motor unit and its probability, the command it would send) and, by default, a frame of ``annotated.mp4``
+(the frame, the where activity, an arrow for the action). Nothing moves.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+from collections import Counter
+from pathlib import Path
+from typing import Any
+
+import cv2
+import numpy as np
+from omegaconf import DictConfig
+
+from dockbot.errors import DockbotError
+from dockbot.movies import PANEL_ZOOM, where_panel, write_movie
+from dockbot.pilot import ChainedNetwork
+from dockbot.robots.common import load_matching_eye, load_motor_units
+from dockbot.robots.controller import Decision, DockingController, DriveConfig
+from dockbot.robots.messages import FrameCrop
+
+COLUMNS = ("frame", "time_s", "phi", "found", "col", "row", "fwd", "lat", "action", "probability", "docked",
+           "linear", "angular")  # fmt: skip
+ARROWS = {"forward": (0, -1), "backward": (0, 1), "left": (-1, 0), "right": (1, 0)}  # as seen in the image
+
+
+def open_source(source: Any) -> cv2.VideoCapture:
+    """A ``VideoCapture`` of a camera index (a whole number), a video file or a stream URL; one clear error if not."""
+    if source is None or (isinstance(source, str) and not source.strip()):
+        raise DockbotError("robot=video needs robot.source: a camera index, a video file or a stream URL")
+    is_index = isinstance(source, int) or (isinstance(source, str) and source.strip().isdigit())
+    if not is_index and "://" not in str(source) and not Path(str(source)).is_file():
+        raise DockbotError(f"video source {source} is not a camera index, an existing file or a stream URL")
+    capture = cv2.VideoCapture(int(source) if is_index else str(source))
+    if not capture.isOpened():
+        capture.release()
+        raise DockbotError(f"video source {source} does not open")
+    return capture
+
+
+def read_angle_log(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
+    """Times (s) and headings φ (rad) of an odometry log CSV with columns time, phi, sorted by time."""
+    path = Path(path)
+    if not path.is_file():
+        raise DockbotError(f"odometry log not found (or not a file): {path}")
+    with path.open(newline="") as handle:
+        reader = csv.DictReader(handle)
+        missing = [c for c in ("time", "phi") if c not in (reader.fieldnames or [])]
+        if missing:
+            raise DockbotError(f"odometry log {path} lacks column(s) {missing}; it needs time,phi")
+        rows = []
+        for line, row in enumerate(reader, start=2):
+            try:
+                rows.append((float(row["time"]), float(row["phi"])))
+            except (TypeError, ValueError):
+                raise DockbotError(f"odometry log {path}, line {line}: time and phi must be numbers") from None
+            if not all(math.isfinite(v) for v in rows[-1]):
+                raise DockbotError(f"odometry log {path}, line {line}: time and phi must be finite")
+    if not rows:
+        raise DockbotError(f"odometry log {path} has no rows")
+    log = np.array(sorted(rows))
+    return log[:, 0], log[:, 1]
+
+
+def annotated_frame(rgb: np.ndarray, decision: Decision) -> np.ndarray:
+    """The frame (scaled to the movie panels' height), the where activity, the action as an arrow; BGR uint8."""
+    height = 16 * PANEL_ZOOM
+    width = max(2, round(rgb.shape[1] * height / rgb.shape[0]) // 2 * 2)
+    frame = cv2.resize(np.ascontiguousarray(rgb[:, :, ::-1]), (width, height), interpolation=cv2.INTER_AREA)
+    centre = (width // 2, height // 2)
+    if decision.action in ARROWS:
+        dx, dy = ARROWS[decision.action]
+        tip = (centre[0] + dx * height // 3, centre[1] + dy * height // 3)
+        cv2.arrowedLine(frame, centre, tip, (0, 255, 255), 3, cv2.LINE_AA, tipLength=0.3)
+    label = "docked" if decision.docked else f"{decision.action} {decision.probability:.2f}"
+    cv2.putText(frame, label, (6, height - 8), cv2.FONT_HERSHEY_SIMPLEX, 0.5, (255, 255, 255), 1, cv2.LINE_AA)
+    activity = decision.activity if decision.activity is not None else np.zeros((16, 24))
+    return np.concatenate([frame, where_panel(activity, decision.found)], axis=1)
+
+
+def deploy_video(cfg: DictConfig, run_dir: Path) -> dict[str, Any]:
+    """Run the chained network on every frame of ``robot.source``; write decisions.csv, annotated.mp4, summary."""
+    robot = cfg.robot
+    model, rl_path = load_motor_units(cfg)
+    eye, where, eye_path = load_matching_eye(cfg, model)
+    network = ChainedNetwork(eye, model.encoder, model.network, where)
+    crop = FrameCrop.from_mapping(robot.crop, "robot.crop")
+    controller = DockingController(network, DriveConfig.from_mapping(robot.drive), crop)
+    times, angles = read_angle_log(robot.angle_log) if robot.get("angle_log") else (None, None)
+    capture = open_source(robot.source)
+    fps = float(robot.fps or capture.get(cv2.CAP_PROP_FPS) or 0)
+    if times is not None and not fps > 0:
+        capture.release()
+        raise DockbotError(f"video source {robot.source} does not say its frame rate; set robot.fps for the angle log")
+    limit = robot.get("max_frames")
+    rows, frames = [], []
+    try:
+        while limit is None or len(rows) < int(limit):
+            ok, bgr = capture.read()
+            if not ok:
+                break
+            time_s = len(rows) / fps if fps > 0 else math.nan
+            phi = float(np.interp(time_s, times, angles)) if times is not None else float(robot.angle)
+            rgb = np.ascontiguousarray(bgr[:, :, ::-1])
+            decision = controller.decide(rgb, phi)
+            rows.append({"frame": len(rows), "time_s": round(time_s, 4), "phi": round(phi, 5), **decision.record()})
+            if robot.get("video", True):
+                frames.append(annotated_frame(rgb, decision))
+    finally:
+        capture.release()
+    if not rows:
+        raise DockbotError(f"no camera frames from video source {robot.source}")
+    with (run_dir / "decisions.csv").open("w", newline="") as handle:
+        writer = csv.DictWriter(handle, fieldnames=COLUMNS, extrasaction="ignore")
+        writer.writeheader()
+        writer.writerows(rows)
+    if frames:
+        write_movie(run_dir / "annotated.mp4", frames, fps if fps > 0 else 10.0)
+    actions = Counter(row["action"] for row in rows)
+    summary = {"frames": len(rows), "seen": round(sum(row["found"] for row in rows) / len(rows), 4),
+               "docked_frames": sum(row["docked"] for row in rows),
+               "actions": dict(sorted(actions.items()))}  # fmt: skip
+    (run_dir / "summary.json").write_text(json.dumps({**summary, "checkpoint": str(rl_path), "eye": str(eye_path),
+                                                      "source": str(robot.source)}, indent=2) + "\n")  # fmt: skip
+    print(json.dumps(summary))
+    return summary

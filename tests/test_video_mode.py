@@ -1,0 +1,93 @@
+"""``deploy.py robot=video``: decisions and an annotated movie from a video file; bad sources are clear errors."""
+
+import csv
+import json
+
+import cv2
+import numpy as np
+import pytest
+import torch
+from conftest import run_entry
+from test_movies import compose_deploy, read_movie
+from test_pilot import PLAIN, WORLD
+
+from dockbot.errors import DockbotError
+from dockbot.robots.video import deploy_video
+from dockbot.world.camera import Camera, CameraConfig
+
+
+def write_video(path, frames=12, size=(240, 160)):
+    """A short drive toward the orange, rendered by the plain simulated camera and upscaled."""
+    x, y = torch.linspace(10, 3, frames), torch.full((frames,), 1.0)
+    images = Camera(CameraConfig.from_mapping(PLAIN), WORLD).render(x, y, torch.zeros(frames))
+    writer = cv2.VideoWriter(str(path), cv2.VideoWriter_fourcc(*"mp4v"), 5, size)
+    for image in images:
+        bgr = (255 * image.permute(1, 2, 0).numpy()[:, :, ::-1]).round().astype(np.uint8)
+        writer.write(cv2.resize(bgr, size, interpolation=cv2.INTER_NEAREST))
+    writer.release()
+    return path
+
+
+def video_config(tiny_run, where_run, *overrides):
+    return compose_deploy("robot=video", f"checkpoint={tiny_run}", f"eye={where_run}", *overrides)
+
+
+def test_video_mode_writes_a_decision_per_frame_and_a_movie(tiny_run, where_run, tmp_path):
+    source = write_video(tmp_path / "drive.mp4")
+    log = tmp_path / "odometry.csv"
+    log.write_text("time,phi\n0,0\n1,0.2\n10,0.2\n")
+    out = tmp_path / "run"
+    out.mkdir()
+    summary = deploy_video(video_config(tiny_run, where_run, f"robot.source={source}", f"robot.angle_log={log}"), out)
+    rows = list(csv.DictReader((out / "decisions.csv").open()))
+    assert summary["frames"] == 12 and len(rows) == 12 and summary["seen"] > 0.9
+    assert float(rows[0]["phi"]) == 0.0 and float(rows[1]["phi"]) == pytest.approx(0.04)  # 0.2 s at 5 fps
+    assert float(rows[-1]["phi"]) == pytest.approx(0.2)
+    seen = [r for r in rows if r["found"] == "True"]
+    assert all(r["action"] in ("forward", "backward", "left", "right", "stop") for r in rows)
+    assert all(0 < float(r["probability"]) <= 1 for r in seen)
+    # The eye reads the rendered orange on the right side of the robot's view (lat = y = 1 px to its left).
+    assert np.median([float(r["lat"]) for r in seen]) == pytest.approx(1.0, abs=0.6)
+    movie = read_movie(out / "annotated.mp4")
+    assert len(movie) == 12 and movie[0].shape == (160, 240 + 240, 3)
+    assert json.loads((out / "summary.json").read_text())["source"] == str(source)
+
+
+@pytest.mark.parametrize(
+    ("overrides", "message"),
+    [
+        (["robot.source=null"], "needs robot.source"),
+        (["robot.source=/no/such/video.mp4"], "is not a camera index, an existing file or a stream URL"),
+        (["robot.source=97"], "video source 97 does not open"),
+    ],
+)
+def test_a_source_that_does_not_open_is_a_clear_error(tiny_run, where_run, tmp_path, overrides, message):
+    with pytest.raises(DockbotError, match=message):
+        deploy_video(video_config(tiny_run, where_run, *overrides), tmp_path)
+
+
+def test_an_odometry_log_with_no_rows_is_a_clear_error(tiny_run, where_run, tmp_path):
+    source = write_video(tmp_path / "drive.mp4", frames=2)
+    log = tmp_path / "odometry.csv"
+    log.write_text("time,phi\n")
+    with pytest.raises(DockbotError, match="has no rows"):
+        deploy_video(video_config(tiny_run, where_run, f"robot.source={source}", f"robot.angle_log={log}"), tmp_path)
+
+
+def test_a_file_with_no_frames_is_a_clear_error(tiny_run, where_run, tmp_path):
+    empty = tmp_path / "empty.mp4"
+    empty.write_bytes(b"")
+    with pytest.raises(DockbotError, match="does not open|no camera frames"):
+        deploy_video(video_config(tiny_run, where_run, f"robot.source={empty}"), tmp_path)
+
+
+@pytest.mark.slow
+def test_deploy_py_robot_video(tiny_run, where_run, tmp_path):
+    source = write_video(tmp_path / "drive.mp4", frames=4)
+    result = run_entry("deploy.py", "robot=video", f"robot.source={source}", f"checkpoint={tiny_run}",
+                       f"eye={where_run}", f"hydra.run.dir={tmp_path / 'run'}")  # fmt: skip
+    assert result.returncode == 0, result.stderr
+    assert json.loads(result.stdout.strip().splitlines()[-1])["frames"] == 4
+    bad = run_entry("deploy.py", "robot=video", "robot.source=97", f"checkpoint={tiny_run}", f"eye={where_run}",
+                    f"hydra.run.dir={tmp_path / 'bad'}")  # fmt: skip
+    assert bad.returncode == 2 and "does not open" in bad.stderr and "Traceback" not in bad.stderr
