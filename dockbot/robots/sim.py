@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import csv
 import json
-import math
 import sys
 from pathlib import Path
 from typing import Any
@@ -21,7 +20,7 @@ from dockbot.figures import save_top_view
 from dockbot.movies import FrameRecorder, episode_frames, write_movie
 from dockbot.phases.rl import RLModel, greedy_policy, sampled_policy
 from dockbot.pilot import ChainedNetwork, Perception, oracle_perception
-from dockbot.robots.common import load_matching_eye, load_motor_units
+from dockbot.robots.common import load_matching_eye, load_motor_units, read_number_table
 from dockbot.world.camera import Camera, CameraConfig
 from dockbot.world.docking import OUTCOME_NAMES, Outcome, WorldConfig, classify
 
@@ -33,24 +32,7 @@ def read_starts(path: str | Path, world: WorldConfig) -> torch.Tensor:
 
     Every start must be a pose where a trial can begin: target in view, not hitting, not docked.
     """
-    path = Path(path)
-    if not path.is_file():
-        raise DockbotError(f"starts file not found (or not a file): {path}")
-    with path.open(newline="") as handle:
-        reader = csv.DictReader(handle)
-        missing = [c for c in START_COLUMNS if c not in (reader.fieldnames or [])]
-        if missing:
-            raise DockbotError(f"starts file {path} lacks column(s) {missing}; it needs x,y,phi")
-        rows = []
-        for line, row in enumerate(reader, start=2):
-            try:
-                rows.append([float(row[c]) for c in START_COLUMNS])
-            except (TypeError, ValueError):
-                raise DockbotError(f"starts file {path}, line {line}: x, y, phi must be numbers, got {row}") from None
-            if not all(math.isfinite(v) for v in rows[-1]):
-                raise DockbotError(f"starts file {path}, line {line}: x, y, phi must be finite")
-    if not rows:
-        raise DockbotError(f"starts file {path} has no rows")
+    rows = read_number_table(path, START_COLUMNS, "starts file")
     starts = torch.tensor(rows, dtype=torch.float32)
     outcome = classify(world, starts[:, 0], starts[:, 1], starts[:, 2])
     for index in torch.nonzero(outcome != Outcome.RUNNING).flatten().tolist():

@@ -23,7 +23,7 @@ from omegaconf import DictConfig
 from dockbot.errors import DockbotError
 from dockbot.movies import PANEL_ZOOM, where_panel, write_movie
 from dockbot.pilot import ChainedNetwork
-from dockbot.robots.common import load_matching_eye, load_motor_units
+from dockbot.robots.common import load_matching_eye, load_motor_units, read_number_table
 from dockbot.robots.controller import Decision, DockingController, DriveConfig
 from dockbot.robots.messages import FrameCrop
 
@@ -48,24 +48,7 @@ def open_source(source: Any) -> cv2.VideoCapture:
 
 def read_angle_log(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
     """Times (s) and headings φ (rad) of an odometry log CSV with columns time, phi, sorted by time."""
-    path = Path(path)
-    if not path.is_file():
-        raise DockbotError(f"odometry log not found (or not a file): {path}")
-    with path.open(newline="") as handle:
-        reader = csv.DictReader(handle)
-        missing = [c for c in ("time", "phi") if c not in (reader.fieldnames or [])]
-        if missing:
-            raise DockbotError(f"odometry log {path} lacks column(s) {missing}; it needs time,phi")
-        rows = []
-        for line, row in enumerate(reader, start=2):
-            try:
-                rows.append((float(row["time"]), float(row["phi"])))
-            except (TypeError, ValueError):
-                raise DockbotError(f"odometry log {path}, line {line}: time and phi must be numbers") from None
-            if not all(math.isfinite(v) for v in rows[-1]):
-                raise DockbotError(f"odometry log {path}, line {line}: time and phi must be finite")
-    if not rows:
-        raise DockbotError(f"odometry log {path} has no rows")
+    rows = read_number_table(path, ("time", "phi"), "odometry log")
     log = np.array(sorted(rows))
     return log[:, 0], log[:, 1]
 
