@@ -102,4 +102,8 @@ def deploy(cfg: DictConfig) -> float:
         from dockbot.robots.video import deploy_video
 
         return float(deploy_video(cfg, run_dir())["seen"])
-    raise DockbotError(f"robot {cfg.robot.name!r} is not available; choose robot=sim or robot=video")
+    if cfg.robot.name == "ros2":
+        from dockbot.robots.ros2 import deploy_ros2
+
+        return float(deploy_ros2(cfg, run_dir())["outcome"] == "docked")
+    raise DockbotError(f"robot {cfg.robot.name!r} is not available; choose robot=sim, robot=video or robot=ros2")

@@ -5,6 +5,7 @@ from __future__ import annotations
 import csv
 import math
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from omegaconf import DictConfig
 
@@ -12,7 +13,10 @@ from dockbot.checkpoint import newest_checkpoint
 from dockbot.errors import DockbotError
 from dockbot.eye import Eye, load_eye
 from dockbot.phases.rl import RLModel, load_rl_model
-from dockbot.pilot import WHERE_CODES
+from dockbot.pilot import WHERE_CODES, ChainedNetwork
+
+if TYPE_CHECKING:
+    from dockbot.robots.controller import DockingController
 
 
 def load_motor_units(cfg: DictConfig) -> tuple[RLModel, Path]:
@@ -64,3 +68,18 @@ def read_number_table(path: str | Path, columns: tuple[str, ...], what: str) -> 
     if not rows:
         raise DockbotError(f"{what} {path} has no rows")
     return rows
+
+
+def load_controller(cfg: DictConfig) -> tuple[DockingController, Path, Path]:
+    """The driver of a real robot (or of footage): motor units, eye, ``robot.drive`` and ``robot.crop``.
+
+    Returns the controller and the paths of the rl and where checkpoints it was built from.
+    """
+    from dockbot.robots.controller import DockingController, DriveConfig
+    from dockbot.robots.messages import FrameCrop
+
+    model, rl_path = load_motor_units(cfg)
+    eye, where, eye_path = load_matching_eye(cfg, model)
+    network = ChainedNetwork(eye, model.encoder, model.network, where)
+    drive = DriveConfig.from_mapping(cfg.robot.drive)
+    return DockingController(network, drive, FrameCrop.from_mapping(cfg.robot.crop, "robot.crop")), rl_path, eye_path

@@ -22,10 +22,8 @@ from omegaconf import DictConfig
 
 from dockbot.errors import DockbotError
 from dockbot.movies import PANEL_ZOOM, where_panel, write_movie
-from dockbot.pilot import ChainedNetwork
-from dockbot.robots.common import load_matching_eye, load_motor_units, read_number_table
-from dockbot.robots.controller import Decision, DockingController, DriveConfig
-from dockbot.robots.messages import FrameCrop
+from dockbot.robots.common import load_controller, read_number_table
+from dockbot.robots.controller import Decision
 
 COLUMNS = ("frame", "time_s", "phi", "found", "col", "row", "fwd", "lat", "action", "probability", "docked",
            "linear", "angular")  # fmt: skip
@@ -72,11 +70,7 @@ def annotated_frame(rgb: np.ndarray, decision: Decision) -> np.ndarray:
 def deploy_video(cfg: DictConfig, run_dir: Path) -> dict[str, Any]:
     """Run the chained network on every frame of ``robot.source``; write decisions.csv, annotated.mp4, summary."""
     robot = cfg.robot
-    model, rl_path = load_motor_units(cfg)
-    eye, where, eye_path = load_matching_eye(cfg, model)
-    network = ChainedNetwork(eye, model.encoder, model.network, where)
-    crop = FrameCrop.from_mapping(robot.crop, "robot.crop")
-    controller = DockingController(network, DriveConfig.from_mapping(robot.drive), crop)
+    controller, rl_path, eye_path = load_controller(cfg)
     times, angles = read_angle_log(robot.angle_log) if robot.get("angle_log") else (None, None)
     capture = open_source(robot.source)
     fps = float(robot.fps or capture.get(cv2.CAP_PROP_FPS) or 0)

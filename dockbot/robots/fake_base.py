@@ -1,0 +1,151 @@
+"""A fake robot base on ROS 2, for trying ``deploy.py robot=ros2`` without a robot.
+
+    python -m dockbot.robots.fake_base --start 6,1,0 --out result.json [--silent-after 2] [--plain]
+
+It listens to the command topic and moves a simulated robot by the world's kinematics (Eq. 1): each
+command moves it ``linear * period * px_per_m`` forward and turns it ``angular * period``, where
+``period`` is the driver's command period. It publishes odometry (the yaw, from an arbitrary start yaw
+so that unwrapping is exercised) and the camera frames of :mod:`dockbot.world.camera` at the pose, and
+stops publishing ``--silent-after`` seconds after the first moving command, to test the driver's timeout.
+It ends when the world says docked, hit or lost (after a grace time for the gripper command), or after
+``--duration``, and writes what happened to ``--out``: the outcome, the moves, whether the gripper
+command came, the command rate, and when the first zero command came after the sensors went silent.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import time
+
+import numpy as np
+import torch
+
+from dockbot.robots.ros2 import import_rclpy, message_type
+from dockbot.world.camera import Camera, CameraConfig
+from dockbot.world.docking import OUTCOME_NAMES, Outcome, WorldConfig, classify
+
+PLAIN = {"table_photo": None, "floor_photo": None, "table_colour": [0.5, 0.5, 0.5], "floor_colour": [0.3, 0.3, 0.3]}
+START_YAW = 3.0  # the odometry's yaw at the start: near +pi, so a left turn wraps around
+
+
+def main(argv: list[str] | None = None) -> None:
+    """Run the fake base until the episode ends or ``--duration``; write ``--out``."""
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--start", required=True, help="x,y,phi of the start pose (px, px, rad)")
+    parser.add_argument("--out", required=True)
+    parser.add_argument("--period", type=float, default=0.1, help="the driver's command period (s)")
+    parser.add_argument("--px-per-m", type=float, default=100.0)
+    parser.add_argument("--sensor-hz", type=float, default=20.0)
+    parser.add_argument(
+        "--silent-after",
+        type=float,
+        default=None,
+        help="stop publishing sensors this many seconds after the first moving command",
+    )
+    parser.add_argument("--duration", type=float, default=60.0)
+    parser.add_argument("--grace", type=float, default=1.0, help="seconds to wait for the gripper after docking")
+    parser.add_argument("--zoom", type=int, default=10, help="camera frames are 24x16 times this")
+    parser.add_argument("--plain", action="store_true", help="plain table and floor instead of photos")
+    parser.add_argument("--camera-topic", default="/camera/image_raw")
+    parser.add_argument("--odom-topic", default="/odom")
+    parser.add_argument("--command-topic", default="/cmd_vel")
+    parser.add_argument("--gripper-topic", default="/gripper/close")
+    args = parser.parse_args(argv)
+    rclpy = import_rclpy()
+    from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+    world = WorldConfig()
+    camera = Camera(CameraConfig.from_mapping(PLAIN if args.plain else {}), world)
+    x, y, phi = (float(v) for v in args.start.split(","))
+    rclpy.init()
+    node = rclpy.create_node("dockbot_fake_base")
+    sensor_qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1, reliability=ReliabilityPolicy.BEST_EFFORT)
+    command_qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10, reliability=ReliabilityPolicy.RELIABLE)
+    image_type, odometry_type = message_type("sensor_msgs/msg/Image"), message_type("nav_msgs/msg/Odometry")
+    images = node.create_publisher(image_type, args.camera_topic, sensor_qos)
+    odometry = node.create_publisher(odometry_type, args.odom_topic, sensor_qos)
+    state = {"pose": [x, y, phi], "outcome": Outcome.RUNNING, "moves": 0, "gripper": False, "ended_at": None,
+             "command_times": [], "first_move": None, "zero_after_silence": None,
+             "moving_after_silence": 0}  # fmt: skip
+    start = time.monotonic()
+
+    def silence_start() -> float | None:
+        if args.silent_after is None or state["first_move"] is None:
+            return None
+        return state["first_move"] + args.silent_after
+
+    def silent(now: float) -> bool:
+        begins = silence_start()
+        return begins is not None and now >= begins
+
+    def on_command(message: object) -> None:
+        now = time.monotonic()
+        twist = getattr(message, "twist", message)
+        linear, angular = float(twist.linear.x), float(twist.angular.z)
+        state["command_times"].append(now - start)
+        moving = linear != 0.0 or angular != 0.0
+        if moving and state["first_move"] is None:
+            state["first_move"] = now
+        if silent(now):
+            if not moving and state["zero_after_silence"] is None:
+                state["zero_after_silence"] = now - silence_start()
+            state["moving_after_silence"] += int(moving and state["zero_after_silence"] is None)
+        if not moving or state["outcome"] != Outcome.RUNNING:
+            return
+        px, py, pphi = state["pose"]
+        distance = linear * args.period * args.px_per_m
+        pose = [px - distance * math.cos(pphi), py - distance * math.sin(pphi), pphi + angular * args.period]
+        state["pose"], state["moves"] = pose, state["moves"] + 1
+        outcome = int(classify(world, *(torch.tensor([v]) for v in pose))[0])
+        if outcome != Outcome.RUNNING:
+            state["outcome"], state["ended_at"] = outcome, now
+
+    def on_gripper(message: object) -> None:
+        state["gripper"] = True
+
+    node.create_subscription(message_type("geometry_msgs/msg/Twist"), args.command_topic, on_command, command_qos)
+    node.create_subscription(message_type("std_msgs/msg/Bool"), args.gripper_topic, on_gripper, command_qos)
+
+    def publish() -> None:
+        if silent(time.monotonic()):
+            return
+        px, py, pphi = state["pose"]
+        frame = camera.render(torch.tensor([px]), torch.tensor([py]), torch.tensor([pphi]))[0]
+        rgb = (255 * frame.permute(1, 2, 0).numpy()).round().astype(np.uint8)
+        rgb = np.repeat(np.repeat(rgb, args.zoom, 0), args.zoom, 1)
+        image = image_type()
+        image.height, image.width, image.encoding, image.step = rgb.shape[0], rgb.shape[1], "rgb8", 3 * rgb.shape[1]
+        image.data = rgb.tobytes()
+        images.publish(image)
+        odom = odometry_type()
+        yaw = math.remainder(START_YAW + pphi, 2 * math.pi)
+        odom.pose.pose.orientation.z, odom.pose.pose.orientation.w = math.sin(yaw / 2), math.cos(yaw / 2)
+        odometry.publish(odom)
+
+    node.create_timer(1.0 / args.sensor_hz, publish)
+    try:
+        while time.monotonic() - start < args.duration:
+            rclpy.spin_once(node, timeout_sec=0.01)
+            ended = state["ended_at"]
+            if ended is not None and (state["gripper"] or time.monotonic() - ended > args.grace):
+                break
+            begins = silence_start()
+            if state["zero_after_silence"] is not None and time.monotonic() > begins + 1.0:
+                break
+    finally:
+        times = np.diff(state["command_times"]) if len(state["command_times"]) > 2 else np.array([math.nan])
+        result = {"outcome": "running" if state["outcome"] == Outcome.RUNNING else OUTCOME_NAMES[state["outcome"] - 1],
+                  "moves": state["moves"], "final": [round(v, 4) for v in state["pose"]], "gripper": state["gripper"],
+                  "commands": len(state["command_times"]), "command_rate_hz": round(float(1 / np.median(times)), 2),
+                  "zero_after_silence_s": state["zero_after_silence"],
+                  "moving_after_silence": state["moving_after_silence"]}  # fmt: skip
+        with open(args.out, "w") as handle:
+            json.dump(result, handle, indent=2)
+        node.destroy_node()
+        rclpy.try_shutdown()
+
+
+if __name__ == "__main__":
+    main()

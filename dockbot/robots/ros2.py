@@ -1,0 +1,235 @@
+"""``deploy.py robot=ros2``: the trained network drives a real robot through ROS 2 (rclpy).
+
+The node subscribes to the camera (``sensor_msgs/Image`` or ``CompressedImage``) and the odometry
+(``nav_msgs/Odometry``: φ is the yaw turned since the first message, unwrapped), and publishes a
+``geometry_msgs/Twist`` (or ``TwistStamped``) on the command topic at a fixed rate: the winning motor
+unit's speeds (:class:`~dockbot.robots.controller.DockingController`). When the robot is docked by its own
+perception it sends a zero command and the gripper command, and ends.
+
+Safety: a zero command on docking, on every error, on Ctrl-C and SIGTERM, while the camera or the
+odometry is silent for longer than ``sensor_timeout_s`` (and before both have spoken), and when
+``max_run_s`` is over; speeds are limited in one place (:func:`~dockbot.robots.controller.limit_speeds`).
+Every decision goes to ``decisions.csv`` and TensorBoard, every stop and start to ``events.log``.
+rclpy is imported only here, so the core install needs no ROS (extra ``[ros2]``).
+"""
+
+from __future__ import annotations
+
+import csv
+import importlib
+import json
+import math
+import signal
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from omegaconf import DictConfig
+from torch.utils.tensorboard import SummaryWriter
+
+from dockbot.errors import DockbotError
+from dockbot.robots.common import load_controller
+from dockbot.robots.controller import Decision, DockingController, Watchdog
+from dockbot.robots.messages import (
+    HeadingTracker,
+    compressed_to_rgb,
+    image_to_rgb,
+    yaw_from_quaternion,
+)
+
+COLUMNS = ("time_s", "phi", "found", "col", "row", "fwd", "lat", "action", "probability", "docked", "linear",
+           "angular", "stopped_because")  # fmt: skip
+ZERO_REPEATS = 3  # a stop is sent a few times: one lost message must not leave the robot moving
+
+
+def import_rclpy() -> Any:
+    """rclpy, or one clear error saying how to install it."""
+    try:
+        return importlib.import_module("rclpy")
+    except ImportError as error:
+        raise DockbotError(f"robot=ros2 needs ROS 2's rclpy: pip install -e '.[ros2]' ({error})") from None
+
+
+def message_type(name: str) -> type:
+    """A ROS message class from its name, ``package/msg/Type`` (e.g. ``geometry_msgs/msg/Twist``)."""
+    parts = name.split("/")
+    if len(parts) != 3 or parts[1] != "msg":
+        raise DockbotError(f"message type {name!r} is not of the form package/msg/Type")
+    try:
+        return getattr(importlib.import_module(f"{parts[0]}.msg"), parts[2])
+    except (ImportError, AttributeError):
+        package = "ros-" + parts[0].replace("_", "-")
+        raise DockbotError(f"message type {name} is not available; install its package ({package})") from None
+
+
+class RosDriver:
+    """The node's logic: sensor callbacks, one decision per command period, the stop on every path."""
+
+    def __init__(self, node: Any, robot: DictConfig, controller: DockingController, run_dir: Path) -> None:
+        """Create the subscriptions and publishers on ``node`` as ``robot`` configures them."""
+        from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+        self.node, self.robot, self.controller = node, robot, controller
+        self.period = 1.0 / float(robot.rate_hz)
+        if not (math.isfinite(self.period) and self.period > 0):
+            raise DockbotError(f"robot.rate_hz must be a positive number, got {robot.rate_hz}")
+        sensor_qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1, reliability=ReliabilityPolicy.BEST_EFFORT)
+        command_qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10, reliability=ReliabilityPolicy.RELIABLE)
+        self.camera_type = message_type(robot.camera_type)
+        self.command_type = message_type(robot.command_type)
+        self.stamped = robot.command_type.endswith("TwistStamped")
+        odometry = message_type("nav_msgs/msg/Odometry")
+        node.create_subscription(self.camera_type, robot.camera_topic, self._on_camera, sensor_qos)
+        node.create_subscription(odometry, robot.odom_topic, self._on_odometry, sensor_qos)
+        self.commands = node.create_publisher(self.command_type, robot.command_topic, command_qos)
+        self.gripper_type = message_type(robot.gripper_type) if robot.get("gripper_topic") else None
+        self.gripper = (node.create_publisher(self.gripper_type, robot.gripper_topic, command_qos)
+                        if self.gripper_type else None)  # fmt: skip
+        self.start = time.monotonic()
+        self.watchdog = Watchdog(("camera", "odometry"), float(robot.sensor_timeout_s), float(robot.max_run_s),
+                                 self.start)  # fmt: skip
+        self.heading = HeadingTracker()
+        self.frame: np.ndarray | None = None
+        self.phi = 0.0
+        self.next_tick = self.start
+        self.outcome: str | None = None
+        self.stopped_because: str | None = None
+        self.counts = {"decisions": 0, "commands": 0, "zero_commands": 0}
+        self.log = (run_dir / "decisions.csv").open("w", newline="")
+        self.rows = csv.DictWriter(self.log, fieldnames=COLUMNS, extrasaction="ignore")
+        self.rows.writeheader()
+        self.events = (run_dir / "events.log").open("w")
+        self.writer = SummaryWriter(str(run_dir / "tensorboard"))
+        self.event("started", topics={k: robot[k] for k in ("camera_topic", "odom_topic", "command_topic")})
+
+    def _on_camera(self, message: Any) -> None:
+        if hasattr(message, "encoding"):
+            self.frame = image_to_rgb(message.data, message.width, message.height, message.encoding, message.step)
+        else:
+            self.frame = compressed_to_rgb(message.data)
+        self.watchdog.heard("camera", time.monotonic())
+
+    def _on_odometry(self, message: Any) -> None:
+        q = message.pose.pose.orientation
+        self.phi = self.heading.update(yaw_from_quaternion(q.x, q.y, q.z, q.w))
+        self.watchdog.heard("odometry", time.monotonic())
+
+    def event(self, what: str, **details: Any) -> None:
+        """A line of ``events.log``: seconds since the start, what happened, details as JSON."""
+        self.events.write(f"{time.monotonic() - self.start:.3f} {what} {json.dumps(details)}\n")
+        self.events.flush()
+
+    def tick(self, now: float) -> None:
+        """If a command period has passed: decide (or stop) and publish one command."""
+        if now < self.next_tick:
+            return
+        self.next_tick = max(self.next_tick + self.period, now)
+        reason = self.watchdog.reason_to_stop(now)
+        if reason is not None:
+            kind = reason.split(" for ")[0]  # "camera silent for 0.52 s": log once, not every period
+            if self.stopped_because is None or kind != self.stopped_because.split(" for ")[0]:
+                self.event("stop", reason=reason)
+            self.stopped_because = reason
+            self.send(0.0, 0.0)
+            if reason.startswith("maximum run time"):
+                self.outcome = "timeout"
+            return
+        if self.stopped_because is not None:
+            self.event("drive", after=self.stopped_because)
+            self.stopped_because = None
+        decision = self.controller.decide(self.frame, self.phi)
+        self.record(now, decision)
+        self.send(decision.linear, decision.angular)
+        if decision.docked:
+            self.event("docked", fwd=decision.fwd, lat=decision.lat, phi=self.phi)
+            self.halt()
+            if self.gripper is not None:
+                self.gripper.publish(self._gripper_message())
+                self.event("gripper", topic=self.robot.gripper_topic)
+            self.outcome = "docked"
+
+    def record(self, now: float, decision: Decision) -> None:
+        """One decision to ``decisions.csv`` and TensorBoard."""
+        step = self.counts["decisions"]
+        self.counts["decisions"] += 1
+        self.rows.writerow({"time_s": round(now - self.start, 4), "phi": round(self.phi, 5), **decision.record(),
+                            "stopped_because": ""})  # fmt: skip
+        self.log.flush()
+        self.writer.add_scalar("ros2/found", float(decision.found), step)
+        self.writer.add_scalar("ros2/unit", decision.unit, step)
+        self.writer.add_scalar("ros2/probability", decision.probability, step)
+        self.writer.add_scalar("ros2/linear", decision.linear, step)
+        self.writer.add_scalar("ros2/angular", decision.angular, step)
+        self.writer.add_scalar("ros2/phi", self.phi, step)
+
+    def send(self, linear: float, angular: float) -> None:
+        """Publish one command (speeds already limited by the controller; zero is always allowed)."""
+        message = self.command_type()
+        twist = message.twist if self.stamped else message
+        if self.stamped:
+            message.header.stamp = self.node.get_clock().now().to_msg()
+        twist.linear.x, twist.angular.z = float(linear), float(angular)
+        self.commands.publish(message)
+        self.counts["commands"] += 1
+        self.counts["zero_commands"] += int(linear == 0.0 and angular == 0.0)
+
+    def halt(self) -> None:
+        """A zero command, sent a few times."""
+        for _ in range(ZERO_REPEATS):
+            self.send(0.0, 0.0)
+
+    def _gripper_message(self) -> Any:
+        message = self.gripper_type()
+        if hasattr(message, "data"):
+            message.data = type(message.data)(self.robot.get("gripper_value", True))
+        return message
+
+    def close(self) -> None:
+        """Close the logs."""
+        self.writer.close()
+        self.rows = None
+        self.log.close()
+        self.events.close()
+
+
+def deploy_ros2(cfg: DictConfig, run_dir: Path) -> dict[str, Any]:
+    """Drive the robot until docked, the run time is over, Ctrl-C/SIGTERM or an error; it stops on every path."""
+    rclpy = import_rclpy()
+    from rclpy.signals import SignalHandlerOptions
+
+    robot = cfg.robot
+    controller, rl_path, eye_path = load_controller(cfg)
+    requested: list[str] = []
+    previous = {s: signal.signal(s, lambda n, _f: requested.append(signal.Signals(n).name))
+                for s in (signal.SIGINT, signal.SIGTERM)}  # fmt: skip
+    rclpy.init(signal_handler_options=SignalHandlerOptions.NO)
+    node = driver = None
+    error: str | None = None
+    try:
+        node = rclpy.create_node(str(robot.node_name))
+        driver = RosDriver(node, robot, controller, run_dir)
+        while driver.outcome is None and not requested:
+            rclpy.spin_once(node, timeout_sec=min(0.02, driver.period / 4))
+            driver.tick(time.monotonic())
+        if requested:
+            driver.outcome = requested[0]
+    except Exception as failure:  # every failure stops the robot first, then is reported
+        error = f"{type(failure).__name__}: {failure}"
+        raise
+    finally:
+        if driver is not None:
+            driver.halt()
+            driver.event("end", outcome=driver.outcome, error=error)
+            rclpy.spin_once(node, timeout_sec=0.05)  # let the stop leave before the node goes
+            driver.close()
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+        for number, handler in previous.items():
+            signal.signal(number, handler)
+    summary = {"outcome": driver.outcome, **driver.counts, "seconds": round(time.monotonic() - driver.start, 2)}
+    (run_dir / "summary.json").write_text(json.dumps({**summary, "checkpoint": str(rl_path), "eye": str(eye_path)},
+                                                     indent=2) + "\n")  # fmt: skip
+    print(json.dumps(summary))
+    return summary
