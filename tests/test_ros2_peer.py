@@ -8,7 +8,9 @@ tests are skipped, except in CI, where a missing ROS environment is a failure.
 import json
 import os
 import random
+import signal
 import subprocess
+import time
 from pathlib import Path
 
 import pytest
@@ -88,3 +90,33 @@ def test_the_robot_stops_when_the_base_goes_silent(ros_python, forward_motor, wh
     assert base["zero_after_silence_s"] <= 0.5 + 0.1 + 0.15
     assert driver["outcome"] == "timeout"
     assert "silent" in (run / "events.log").read_text()
+
+
+def test_sigterm_stops_the_robot(ros_python, forward_motor, where_run, tmp_path):
+    env = {**os.environ, "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST", "ROS_DOMAIN_ID": str(random.randint(1, 100)),
+           "ROS_LOG_DIR": str(tmp_path / "ros_log"), "PYTHONPATH": str(ROOT)}  # fmt: skip
+    result_file = tmp_path / "base.json"
+    # 3 px to the side, a robot that only drives forward never docks: it would hit the table after 15 moves.
+    base = subprocess.Popen([str(ros_python), "-m", "dockbot.robots.fake_base", "--start", "14,3,0", "--out",
+                             str(result_file), "--plain", "--duration", "20"], cwd=ROOT, env=env)  # fmt: skip
+    driver = subprocess.Popen([str(ros_python), str(ROOT / "deploy.py"), "robot=ros2", f"checkpoint={forward_motor}",
+                               f"eye={where_run}", *DRIVE, f"hydra.run.dir={tmp_path / 'run'}"], cwd=ROOT, env=env,
+                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)  # fmt: skip
+    try:
+        events = tmp_path / "run" / "events.log"
+        for _ in range(300):  # wait until it drives
+            if events.is_file() and " drive " in events.read_text():
+                break
+            time.sleep(0.05)
+        time.sleep(0.3)
+        driver.send_signal(signal.SIGTERM)
+        out, err = driver.communicate(timeout=30)
+        base.wait(timeout=30)
+    finally:
+        driver.kill()
+        base.kill()
+    assert driver.returncode == 0, err
+    assert json.loads(out.strip().splitlines()[-1])["outcome"] == "SIGTERM"
+    result = json.loads(result_file.read_text())
+    assert result["outcome"] == "running"  # stopped before the table
+    assert result["moves"] >= 1 and result["last_command"] == [0.0, 0.0]  # it moved, and was stopped

@@ -67,7 +67,7 @@ def main(argv: list[str] | None = None) -> None:
     images = node.create_publisher(image_type, args.camera_topic, sensor_qos)
     odometry = node.create_publisher(odometry_type, args.odom_topic, sensor_qos)
     state = {"pose": [x, y, phi], "outcome": Outcome.RUNNING, "moves": 0, "gripper": False, "ended_at": None,
-             "command_times": [], "first_move": None, "zero_after_silence": None,
+             "command_times": [], "last_command": None, "first_move": None, "zero_after_silence": None,
              "moving_after_silence": 0}  # fmt: skip
     start = time.monotonic()
 
@@ -85,6 +85,7 @@ def main(argv: list[str] | None = None) -> None:
         twist = getattr(message, "twist", message)
         linear, angular = float(twist.linear.x), float(twist.angular.z)
         state["command_times"].append(now - start)
+        state["last_command"] = [linear, angular]
         moving = linear != 0.0 or angular != 0.0
         if moving and state["first_move"] is None:
             state["first_move"] = now
@@ -139,6 +140,7 @@ def main(argv: list[str] | None = None) -> None:
         result = {"outcome": "running" if state["outcome"] == Outcome.RUNNING else OUTCOME_NAMES[state["outcome"] - 1],
                   "moves": state["moves"], "final": [round(v, 4) for v in state["pose"]], "gripper": state["gripper"],
                   "commands": len(state["command_times"]), "command_rate_hz": round(float(1 / np.median(times)), 2),
+                  "last_command": state["last_command"],
                   "zero_after_silence_s": state["zero_after_silence"],
                   "moving_after_silence": state["moving_after_silence"]}  # fmt: skip
         with open(args.out, "w") as handle:

@@ -179,6 +179,14 @@ class RosDriver:
         for _ in range(ZERO_REPEATS):
             self.send(0.0, 0.0)
 
+    def wait_until_delivered(self, seconds: float = 1.0) -> None:
+        """Block until the subscribers have the commands sent so far (the last stop), at most ``seconds``."""
+        from rclpy.duration import Duration
+
+        for publisher in (self.commands, self.gripper):
+            if publisher is not None:
+                publisher.wait_for_all_acked(Duration(nanoseconds=int(seconds * 1e9)))
+
     def _gripper_message(self) -> Any:
         message = self.gripper_type()
         if hasattr(message, "data"):
@@ -221,7 +229,7 @@ def deploy_ros2(cfg: DictConfig, run_dir: Path) -> dict[str, Any]:
         if driver is not None:
             driver.halt()
             driver.event("end", outcome=driver.outcome, error=error)
-            rclpy.spin_once(node, timeout_sec=0.05)  # let the stop leave before the node goes
+            driver.wait_until_delivered()
             driver.close()
         if node is not None:
             node.destroy_node()
