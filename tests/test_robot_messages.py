@@ -89,3 +89,14 @@ def test_watchdog_stops_on_silence_and_at_the_run_limit():
     dog.heard("camera", 10.2)
     dog.heard("odometry", 10.2)
     assert "maximum run time" in dog.reason_to_stop(10.3)
+
+
+@pytest.mark.parametrize(
+    ("name", "message"),
+    [("geometry_msgs/Twist", "not of the form package/msg/Type"), ("nosuch_msgs/msg/Thing", "install its package")],
+)
+def test_a_missing_topic_type_is_a_clear_error(name, message):
+    from dockbot.robots.ros2 import message_type
+
+    with pytest.raises(DockbotError, match=message):
+        message_type(name)

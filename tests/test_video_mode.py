@@ -91,3 +91,17 @@ def test_deploy_py_robot_video(tiny_run, where_run, tmp_path):
     bad = run_entry("deploy.py", "robot=video", "robot.source=97", f"checkpoint={tiny_run}", f"eye={where_run}",
                     f"hydra.run.dir={tmp_path / 'bad'}")  # fmt: skip
     assert bad.returncode == 2 and "does not open" in bad.stderr and "Traceback" not in bad.stderr
+
+
+@pytest.mark.slow
+def test_robot_ros2_without_rclpy_is_a_clear_error(tiny_run, where_run, tmp_path):
+    # The suite's own environment has no ROS 2 (it lives in .venv-ros).
+    try:
+        import rclpy  # noqa: F401
+
+        pytest.skip("rclpy is installed here")
+    except ImportError:
+        pass
+    result = run_entry("deploy.py", "robot=ros2", f"checkpoint={tiny_run}", f"eye={where_run}",
+                       f"hydra.run.dir={tmp_path / 'run'}")  # fmt: skip
+    assert result.returncode == 2 and "needs ROS 2's rclpy" in result.stderr and "Traceback" not in result.stderr
