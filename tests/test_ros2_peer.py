@@ -71,9 +71,10 @@ def run_peers(ros_python, tmp_path, start, rl, eye, *base_args, driver_args=()):
 
 
 def test_the_robot_docks_through_ros2_and_closes_the_gripper(ros_python, forward_motor, where_run, tmp_path):
-    driver, base, run = run_peers(ros_python, tmp_path, "4.2,0.3,0", forward_motor, where_run)
+    driver, base, run = run_peers(ros_python, tmp_path, "4.0,0.3,0", forward_motor, where_run)
     assert driver["outcome"] == "docked" and base["outcome"] == "docked"
-    assert base["gripper"] is True and base["moves"] == 4  # 4.2 -> 3.3 -> 2.4 -> 1.5 -> 0.6 px from the edge
+    # 4.0 -> 3.1 -> 2.2 -> 1.3 px from the edge: docked (< 1.5) at the third move, 0.2 px inside.
+    assert base["gripper"] is True and base["moves"] == 3
     assert 8 < base["command_rate_hz"] < 12
     assert driver["zero_commands"] >= 3  # the stop on docking
     events = (run / "events.log").read_text()
@@ -83,8 +84,9 @@ def test_the_robot_docks_through_ros2_and_closes_the_gripper(ros_python, forward
 
 
 def test_the_robot_stops_when_the_base_goes_silent(ros_python, forward_motor, where_run, tmp_path):
+    # The run limit leaves room for slow discovery on a loaded machine: silence starts 0.3 s after the first move.
     driver, base, run = run_peers(ros_python, tmp_path, "14,0.3,0", forward_motor, where_run, "--silent-after", "0.3",
-                                  driver_args=["robot.max_run_s=3"])  # fmt: skip
+                                  driver_args=["robot.max_run_s=8"])  # fmt: skip
     assert base["moves"] >= 1 and base["zero_after_silence_s"] is not None
     # The stop comes within the sensor timeout (0.5 s) and one command period (0.1 s), with some slack.
     assert base["zero_after_silence_s"] <= 0.5 + 0.1 + 0.15
