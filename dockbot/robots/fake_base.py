@@ -136,7 +136,9 @@ def main(argv: list[str] | None = None) -> None:
             if state["zero_after_silence"] is not None and time.monotonic() > begins + 1.0:
                 break
     finally:
-        times = np.diff(state["command_times"]) if len(state["command_times"]) > 2 else np.array([math.nan])
+        # The command rate from the gaps between commands; a stop sent several times at once is one command.
+        gaps = np.diff(state["command_times"])
+        times = gaps[gaps > 0.005] if (gaps > 0.005).sum() >= 2 else np.array([math.nan])
         result = {"outcome": "running" if state["outcome"] == Outcome.RUNNING else OUTCOME_NAMES[state["outcome"] - 1],
                   "moves": state["moves"], "final": [round(v, 4) for v in state["pose"]], "gripper": state["gripper"],
                   "commands": len(state["command_times"]), "command_rate_hz": round(float(1 / np.median(times)), 2),
