@@ -196,7 +196,6 @@ class RosDriver:
     def close(self) -> None:
         """Close the logs."""
         self.writer.close()
-        self.rows = None
         self.log.close()
         self.events.close()
 
