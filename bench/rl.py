@@ -23,6 +23,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from dockbot.errors import DockbotError  # noqa: E402
+from dockbot.evaluation import path_vs_shortest  # noqa: E402
 from dockbot.phases.rl import build_configs, evaluate  # noqa: E402
 from dockbot.phases.rl_learner import ActorCriticLearner, LearnerConfig  # noqa: E402
 from dockbot.world.docking import Outcome  # noqa: E402
@@ -42,7 +43,6 @@ def evaluation_row(label: str, cfg, learner: ActorCriticLearner, shortest: torch
     greedy = evaluate(world, learner.encoder, learner.network, episodes, seed, greedy=True)
     sampled = evaluate(world, learner.encoder, learner.network, episodes, seed, greedy=False)
     docked = (greedy.outcome == Outcome.DOCKED) & (shortest > 0)
-    path_ratio = float(greedy.steps[docked].sum() / shortest[docked].sum()) if docked.any() else float("nan")
     return {
         "run": label,
         "greedy_success": greedy.summary()["success_rate"],
@@ -50,7 +50,7 @@ def evaluation_row(label: str, cfg, learner: ActorCriticLearner, shortest: torch
         "greedy_outcomes": greedy.summary()["outcomes"],
         "mean_steps_docked": greedy.summary()["mean_steps_docked"],
         "mean_shortest_same_starts": round(float(shortest[docked].float().mean()), 2) if docked.any() else None,
-        "path_vs_shortest": round(path_ratio, 3),
+        "path_vs_shortest": round(path_vs_shortest(greedy, shortest), 3),
         **extra,
     }
 

@@ -5,10 +5,13 @@ defaults:
   - rl: default
   - vision: default
   - where: default
+  - optional launcher: null        # local_pool (joblib) or slurm (submitit): how -m sweeps run their jobs
+  - optional hparams_search: null  # rl_optuna: an Optuna study of the rl preset
   - _self_
 
 seed: 0
-# torch CPU threads for this job (null: torch's default); set it per job in parallel sweeps.
+# torch CPU threads for this job (null: torch's default, or the job's share of the cores under
+# launcher=local_pool or launcher=slurm).
 torch_threads: null
 # a checkpoint file or run folder to continue from (its config is used, so it ends where it would have).
 resume: null

@@ -44,6 +44,17 @@ class Episodes:
         }
 
 
+def path_vs_shortest(episodes: Episodes, shortest: torch.Tensor) -> float:
+    """Summed steps of the docked episodes over their shortest paths' (``shortest`` < 1: not found).
+
+    NaN when no episode docked.
+    """
+    docked = (episodes.outcome == Outcome.DOCKED) & (shortest > 0)
+    if not docked.any():
+        return math.nan
+    return float(episodes.steps[docked].sum() / shortest[docked].sum())
+
+
 def fixed_starts(cfg: WorldConfig, count: int, seed: int) -> torch.Tensor:
     """The seeded start set used for evaluation, ``(count, 3)`` columns x, y, phi."""
     generator = torch.Generator().manual_seed(seed)

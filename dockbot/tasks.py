@@ -7,6 +7,7 @@ and exit status 2, and returns the job's metric so a Hydra sweeper can optimise 
 from __future__ import annotations
 
 import math
+import os
 import sys
 from collections.abc import Callable
 from functools import wraps
@@ -15,7 +16,7 @@ from typing import Any, TypeVar
 
 import torch
 from hydra.core.hydra_config import HydraConfig
-from omegaconf import DictConfig
+from omegaconf import DictConfig, open_dict
 
 from dockbot.checkpoint import load_checkpoint
 from dockbot.config import whole_number
@@ -44,9 +45,33 @@ def run_dir() -> Path:
 
 
 def set_threads(cfg: DictConfig) -> None:
-    """Apply ``torch_threads`` so parallel sweep jobs do not oversubscribe the cores."""
-    if cfg.get("torch_threads") is not None:
-        torch.set_num_threads(whole_number(cfg, "torch_threads", 1))
+    """Set torch's CPU threads: ``torch_threads``, or else the job's share of the cores under a parallel launcher.
+
+    Parallel jobs that each took every core would oversubscribe them: under the joblib launcher a job
+    gets ``cores // n_jobs`` threads, under submitit its ``cpus_per_task``. The count used is written
+    back into ``torch_threads``, so the run's resolved config records it.
+    """
+    threads = whole_number(cfg, "torch_threads", 1) if cfg.get("torch_threads") is not None else launcher_share()
+    if threads is None:
+        return
+    torch.set_num_threads(threads)
+    with open_dict(cfg):
+        cfg.torch_threads = threads
+
+
+def launcher_share() -> int | None:
+    """The threads a job of a parallel Hydra launcher should use; ``None`` for one job at a time."""
+    if not HydraConfig.initialized():
+        return None
+    launcher = HydraConfig.get().launcher
+    if launcher.get("cpus_per_task"):  # submitit (SLURM or local): the cores the scheduler gave the job
+        return int(launcher.cpus_per_task)
+    n_jobs = launcher.get("n_jobs")
+    if n_jobs is None:
+        return None
+    cores = os.cpu_count() or 1
+    workers = cores + 1 + n_jobs if n_jobs < 0 else n_jobs  # joblib: -1 is every core, -2 all but one, ...
+    return max(1, cores // max(1, min(workers, cores)))
 
 
 @clear_errors

@@ -118,6 +118,18 @@ def run_entry(script: str, *args: str) -> subprocess.CompletedProcess:
     )
 
 
+def require_extra(module: str, extra: str):
+    """Import ``module`` of an optional extra: skip without it, except in CI (``.ci/run`` installs it)."""
+    import importlib
+
+    try:
+        return importlib.import_module(module)
+    except ImportError:
+        if os.environ.get("CI"):
+            pytest.fail(f"CI needs {module} (pip install -e '.[{extra}]', as .ci/run does)")
+        pytest.skip(f"{module} is not installed: pip install -e '.[{extra}]'")
+
+
 def interrupt_at_call(monkeypatch, owner: type, method: str, call: int) -> None:
     """Make ``owner.method`` raise SIGINT (as Ctrl-C would) on its ``call``-th call, then carry on."""
     import signal
