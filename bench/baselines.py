@@ -6,9 +6,10 @@
 
 PPO and DQN train on ``dockbot/Docking-v0`` (the batched env, through :mod:`dockbot.envs.sb3`) with the
 percept observation (the same f as dockbot's default preset: its 21 heading cells) and the pose
-observation. Every run is evaluated greedily, every ``--eval-every`` env steps with its clock paused, on
-the same 1000 seeded starts as ``python train.py phase=rl`` (``phase.eval``), and its greedy paths are
-compared with the shortest paths of :mod:`dockbot.world.shortest`. Prints JSON lines as it goes and one
+observation (standardised by SB3's ``VecNormalize``). Every run is evaluated greedily, every
+``--eval-every`` env steps with its clock paused, on the same 1000 seeded starts as ``python train.py
+phase=rl`` (``phase.eval``), and its greedy paths are compared with the shortest paths of
+:mod:`dockbot.world.shortest`. Prints JSON lines as it goes and one
 Markdown table at the end: env steps and training seconds until the greedy success first reached 90%,
 and the success and path length at the end of the budget.
 """
@@ -34,6 +35,9 @@ from dockbot.phases.rl import build_configs  # noqa: E402
 from dockbot.world.shortest import shortest_lengths  # noqa: E402
 
 TARGET = 0.9
+# Observations SB3 gets standardised (VecNormalize, as the RL Zoo does for such inputs): the pose is in
+# pixels and radians, and unscaled it left PPO at 0% after 500k steps. The percept is already in [0, 1].
+NORMALISED = ("pose",)
 
 # SB3's defaults except where noted: 16 robots; PPO's rollout of 128 steps a robot (2048 a batch, SB3's
 # default batch size) and DQN's replay settings, scaled for 16 robots and 300-step episodes.
@@ -81,7 +85,7 @@ def sb3_rows(algo: str, observation: str, args: argparse.Namespace, shortest: to
     """Train SB3's ``algo`` on the batched env for ``args.steps`` env steps, evaluating greedily on the way."""
     from stable_baselines3 import DQN, PPO
     from stable_baselines3.common.callbacks import BaseCallback
-    from stable_baselines3.common.vec_env import VecMonitor
+    from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 
     from dockbot.envs.sb3 import SB3DockingVecEnv
     from dockbot.envs.vector import DockingVectorEnv
@@ -91,6 +95,8 @@ def sb3_rows(algo: str, observation: str, args: argparse.Namespace, shortest: to
     observer = Observer(observation, world, percept)
     starts = fixed_starts(world, cfg.phase.eval.episodes, cfg.phase.eval.seed)
     venv = VecMonitor(SB3DockingVecEnv(DockingVectorEnv(args.envs, observation, world, percept)))
+    if observation in NORMALISED:  # running mean and std of each input; the evaluation uses the same
+        venv = VecNormalize(venv, norm_obs=True, norm_reward=False)
     venv.seed(args.seed)
     model = {"ppo": PPO, "dqn": DQN}[algo]("MlpPolicy", venv, seed=args.seed, device="cpu", **SB3_SETTINGS[algo])
 
@@ -98,7 +104,10 @@ def sb3_rows(algo: str, observation: str, args: argparse.Namespace, shortest: to
         return torch.as_tensor(model.predict(observations.numpy(), deterministic=True)[0])
 
     def perceive(x, y, phi, _generator):
-        return torch.from_numpy(observer(x, y, phi)), None
+        observations = observer(x, y, phi)
+        if isinstance(venv, VecNormalize):
+            observations = venv.normalize_obs(observations).astype("float32")
+        return torch.from_numpy(observations), None
 
     rows: list[dict] = []
 
