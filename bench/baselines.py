@@ -167,11 +167,13 @@ def main() -> None:
     world = build_configs(base)[0]
     shortest = shortest_lengths(world, fixed_starts(world, base.phase.eval.episodes, base.phase.eval.seed))
     summaries = []
-    for part in parts:
-        if part in ("paper", "default"):
+    dockbot = ("paper", "default")  # dockbot's presets read f (percept); SB3 runs once per observation
+    runs = [(part, obs) for part in parts for obs in (["percept"] if part in dockbot else args.observations)]
+    for part, observation in runs:
+        if part in dockbot:
             summaries.append(dockbot_rows(part, args.overrides, args.dockbot_eval_every, shortest))
         else:
-            summaries += [sb3_rows(part, observation, args, shortest) for observation in args.observations]
+            summaries.append(sb3_rows(part, observation, args, shortest))
         print(json.dumps(summaries[-1]), flush=True)
     columns = ["run", "observation", "env_steps_to_90", "train_s_to_90", "env_steps", "train_seconds",
                "greedy_success", "path_vs_shortest"]  # fmt: skip
