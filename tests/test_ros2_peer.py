@@ -75,7 +75,10 @@ def test_the_robot_docks_through_ros2_and_closes_the_gripper(ros_python, forward
     assert driver["outcome"] == "docked" and base["outcome"] == "docked"
     # 4.0 -> 3.1 -> 2.2 -> 1.3 px from the edge: docked (< 1.5) at the third move, 0.2 px inside.
     assert base["gripper"] is True and base["moves"] == 3
-    assert 7 < base["command_rate_hz"] < 13  # 10 Hz asked; bench/ros2_dock.py measures it over longer runs
+    # 10 Hz asked. Over three moves one late timer tick and its catch-up move the median gap by tens of
+    # ms on a loaded host (13.08 Hz seen in CI), so this only tells a periodic stream from a flood or a
+    # stall; bench/ros2_dock.py measures the rate over longer runs.
+    assert 5 < base["command_rate_hz"] < 20
     assert driver["zero_commands"] >= 3  # the stop on docking
     events = (run / "events.log").read_text()
     assert "docked" in events and "gripper" in events

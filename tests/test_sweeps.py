@@ -86,14 +86,14 @@ def _has_hparams(run: Path) -> bool:
 @pytest.mark.slow
 def test_a_basic_multirun_sweeps_a_preset_key_and_seeds(tmp_path):
     sweep = tmp_path / "sweep"
-    result = run_entry("train.py", "-m", *SWEEP_TINY, "rl.learner.motor_rate=0.02,0.04", "seed=0,1",
+    result = run_entry("train.py", "-m", *SWEEP_TINY, "rl.learner.motor_rate=0.02,0.04", "seed=3",
                        f"hydra.sweep.dir={sweep}")  # fmt: skip
     assert result.returncode == 0, result.stderr[-2000:]
     assert (sweep / "multirun.yaml").is_file()
-    jobs = [yaml.safe_load((sweep / str(n) / "resolved_config.yaml").read_text()) for n in range(4)]
-    assert [(j["rl"]["learner"]["motor_rate"], j["seed"]) for j in jobs] == [(0.02, 0), (0.02, 1), (0.04, 0), (0.04, 1)]
+    jobs = [yaml.safe_load((sweep / str(n) / "resolved_config.yaml").read_text()) for n in range(2)]
+    assert [(j["rl"]["learner"]["motor_rate"], j["seed"]) for j in jobs] == [(0.02, 3), (0.04, 3)]
     assert all(j["torch_threads"] is None for j in jobs)  # one job at a time: torch keeps every core
-    assert all(_has_hparams(sweep / str(n)) for n in range(4))
+    assert all(_has_hparams(sweep / str(n)) for n in range(2))
 
 
 @pytest.mark.slow

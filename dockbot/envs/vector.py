@@ -5,7 +5,8 @@ It steps all robots with one call of the world's batched physics instead of N Py
 it is the fast way to feed a baseline. Finished episodes restart in the same step (Gymnasium's
 ``SAME_STEP`` autoreset): the returned observation is the new episode's first, and the finished one's
 last observation and info are in ``info["final_obs"]`` and ``info["final_info"]`` (masks ``_final_obs``,
-``_final_info``).
+``_final_info``). ``info["outcome"]`` says how each robot's step ended; ``info["steps"]`` and
+``info["pose"]`` describe each robot as it is now, in its new episode if it restarted.
 """
 
 from __future__ import annotations
