@@ -141,7 +141,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--only", choices=["paper", "default", "ppo", "dqn"], action="append")
     parser.add_argument("--observations", nargs="+", choices=["percept", "pose"], default=["percept", "pose"])
-    parser.add_argument("--steps", type=int, default=1_000_000, help="env steps per SB3 run")
+    parser.add_argument("--steps", type=int, default=500_000, help="env steps per SB3 run")
     parser.add_argument("--eval-every", type=int, default=50_000, help="env steps between greedy evaluations")
     parser.add_argument("--dockbot-eval-every", type=int, default=500_000, help="the same for rl=default")
     parser.add_argument("--envs", type=int, default=16, help="robots of the batched env SB3 trains on")
@@ -153,7 +153,7 @@ def main() -> None:
         metavar="KEY=VALUE",
         help="a Hydra override for the composed configs, e.g. rl.budget.env_steps=100000",
     )
-    parser.add_argument("--threads", type=int, default=2)
+    parser.add_argument("--threads", type=int, default=1, help="torch threads (the README's table: 1)")
     parser.add_argument("--seed", type=int, default=0)
     args = parser.parse_args()
     torch.set_num_threads(args.threads)

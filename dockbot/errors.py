@@ -7,3 +7,7 @@ must name the problem and the file, key or value that caused it.
 
 class DockbotError(RuntimeError):
     """A user-facing error: bad config, missing or corrupt checkpoint, bad starts file, ..."""
+
+
+class TrainingDiverged(DockbotError):
+    """Training left the finite numbers (rates too high). In a sweep this is a result, not a crash."""

@@ -16,11 +16,12 @@ from typing import Any, TypeVar
 
 import torch
 from hydra.core.hydra_config import HydraConfig
+from hydra.types import RunMode
 from omegaconf import DictConfig, open_dict
 
 from dockbot.checkpoint import load_checkpoint
 from dockbot.config import whole_number
-from dockbot.errors import DockbotError
+from dockbot.errors import DockbotError, TrainingDiverged
 
 T = TypeVar("T")
 
@@ -60,28 +61,60 @@ def set_threads(cfg: DictConfig) -> None:
 
 
 def launcher_share() -> int | None:
-    """The threads a job of a parallel Hydra launcher should use; ``None`` for one job at a time."""
+    """The threads a job of a parallel Hydra launcher should use; ``None`` for one job at a time.
+
+    joblib: the usable cores over the jobs that run at once (the launcher's ``n_jobs``, or fewer when
+    the sweeper hands it smaller batches, as Optuna's ``n_jobs`` does); submitit: ``cpus_per_task``.
+    """
     if not HydraConfig.initialized():
         return None
-    launcher = HydraConfig.get().launcher
-    if launcher.get("cpus_per_task"):  # submitit (SLURM or local): the cores the scheduler gave the job
-        return int(launcher.cpus_per_task)
-    n_jobs = launcher.get("n_jobs")
+    hydra = HydraConfig.get()
+    if hydra.launcher.get("cpus_per_task"):  # submitit (SLURM or local): the cores the scheduler gave the job
+        return int(hydra.launcher.cpus_per_task)
+    n_jobs = hydra.launcher.get("n_jobs")
     if n_jobs is None:
         return None
-    cores = os.cpu_count() or 1
+    cores = usable_cores()
     workers = cores + 1 + n_jobs if n_jobs < 0 else n_jobs  # joblib: -1 is every core, -2 all but one, ...
+    batch = hydra.sweeper.get("n_jobs") or hydra.sweeper.get("max_batch_size")
+    if batch:
+        workers = min(workers, int(batch))
     return max(1, cores // max(1, min(workers, cores)))
+
+
+def usable_cores() -> int:
+    """The cores this process may run on (its CPU affinity, e.g. a container's or a SLURM allocation's)."""
+    if hasattr(os, "sched_getaffinity"):
+        return len(os.sched_getaffinity(0))
+    return os.cpu_count() or 1
 
 
 @clear_errors
 def train(cfg: DictConfig) -> float:
     """``python train.py``: run the selected phase; return its metric.
 
-    all (the main job): the closed loop's success rate; rl: the success rate; vision, where: an error.
+    all (the main job): the closed loop's success rate; rl: the success rate; vision: the reconstruction
+    error; where: the median localisation error (px). A job of a sweep whose training diverged returns
+    its worst value instead (0 success, NaN error), so one bad point does not end the sweep.
     """
     set_threads(cfg)
     phase = _phase_to_run(cfg)
+    try:
+        return _train_phase(cfg, phase)
+    except TrainingDiverged as error:
+        if not in_sweep():
+            raise
+        value = 0.0 if phase in ("all", "rl") else math.nan
+        print(f"error: {error}\nthis sweep job returns {value} and the sweep goes on", file=sys.stderr)
+        return value
+
+
+def in_sweep() -> bool:
+    """Whether this job is one of a Hydra multirun (``-m``, or a config that sets ``hydra.mode``)."""
+    return HydraConfig.initialized() and HydraConfig.get().mode == RunMode.MULTIRUN
+
+
+def _train_phase(cfg: DictConfig, phase: str) -> float:
     if phase == "all":
         from dockbot.main_job import train_all
 

@@ -49,7 +49,8 @@ def test_the_id_is_registered_with_string_entry_points():
 def test_gymnasium_check_env_passes(observation):
     env = gym.make(dockbot.envs.ENV_ID, observation=observation, render_mode="rgb_array")
     with warnings.catch_warnings():
-        warnings.filterwarnings("ignore", message=".*infinity.*")  # the pose's phi is unbounded, on purpose
+        warnings.simplefilter("error")  # a checker warning fails the test ...
+        warnings.filterwarnings("ignore", message=".*infinity.*")  # ... but this one: the pose's phi is unbounded
         check_env(env.unwrapped)
     shape = {"percept": (7, 16, 24), "pose": (3,), "image": (3, 16, 24)}[observation]
     assert env.observation_space.shape == shape
@@ -173,6 +174,19 @@ def test_the_batched_env_restarts_finished_robots_in_the_same_step():
     assert np.allclose(observation[1], [10.0 - 0.9, 0.0, 0.0])
 
 
+def test_the_batched_env_truncates_at_the_time_limit_and_masks_final_info():
+    env = DockingVectorEnv(num_envs=3, observation="pose", world={"max_steps": 2})
+    env.reset(seed=0)
+    env._world.set_poses(torch.tensor([10.0, 10.0, 2.0]), torch.tensor([0.0, 1.0, 0.2]), torch.zeros(3))
+    env._world.steps = torch.tensor([0, 1, 0])  # robot 1 is one step into its episode
+    _, _, terminated, truncated, info = env.step(np.array([LEFT, LEFT, FORWARD]))
+    assert terminated.tolist() == [False, False, True] and truncated.tolist() == [False, True, False]
+    assert info["_final_obs"].tolist() == [False, True, True]
+    final = info["final_info"]
+    assert final["_outcome"].tolist() == [False, True, True]
+    assert final["outcome"][1:].tolist() == ["timeout", "docked"] and final["steps"][1:].tolist() == [2, 1]
+
+
 def test_the_batched_env_rejects_bad_input():
     with pytest.raises(DockbotError, match="num_envs"):
         DockingVectorEnv(num_envs=0)
@@ -180,7 +194,7 @@ def test_the_batched_env_rejects_bad_input():
     with pytest.raises(DockbotError, match="reset"):
         env.step(np.zeros(3, dtype=np.int64))
     env.reset(seed=0)
-    for actions in (np.zeros(2, dtype=np.int64), np.array([0, 1, 7])):
+    for actions in (np.zeros(2, dtype=np.int64), np.array([0, 1, 7]), np.array([0.7, 1.9, 2.2])):
         with pytest.raises(DockbotError, match="3 motor units"):
             env.step(actions)
     with pytest.raises(DockbotError, match="one int seed"):
@@ -200,10 +214,17 @@ def test_sb3_trains_on_the_batched_env():
     model.learn(256)
     assert model.num_timesteps == 256
     assert len(model.ep_info_buffer) > 0  # episodes ended (at the latest by the 20-step limit) and were counted
-    observation = venv.reset()
-    venv.step_async(np.zeros(4, dtype=np.int64))
-    _, _, done, infos = venv.step_wait()
-    assert observation.shape == (4, 3) and done.shape == (4,) and len(infos) == 4
+    # SB3's conventions at the end of an episode: the last observation, and a timeout marked as such
+    adapter = SB3DockingVecEnv(DockingVectorEnv(num_envs=2, observation="pose", world={"max_steps": 3}))
+    adapter.reset()
+    adapter.env._world.set_poses(torch.tensor([10.0, 2.0]), torch.tensor([0.0, 0.2]), torch.zeros(2))
+    for actions in ([LEFT, LEFT], [RIGHT, RIGHT]):
+        assert not adapter.step(np.array(actions))[2].any()
+    _, reward, done, infos = adapter.step(np.array([LEFT, FORWARD]))  # robot 0 times out, robot 1 docks
+    assert done.tolist() == [True, True] and reward.tolist() == [0.0, 1.0]
+    assert infos[0]["TimeLimit.truncated"] is True and infos[1]["TimeLimit.truncated"] is False
+    assert np.allclose(infos[0]["terminal_observation"], [10.0, 0.0, 0.1], atol=1e-6)
+    assert infos[1]["outcome"] == "docked"
 
 
 @pytest.mark.slow

@@ -62,9 +62,16 @@ def test_the_slurm_launcher_composes_and_gives_each_job_its_cpus(hydra_job):
 @pytest.mark.parametrize(("n_jobs", "cores", "threads"), [(2, 16, 8), (-1, 16, 1), (-2, 16, 1), (4, 2, 1), (3, 8, 2)])
 def test_a_joblib_job_gets_its_share_of_the_cores(hydra_job, monkeypatch, n_jobs, cores, threads):
     require_extra("hydra_plugins.hydra_joblib_launcher", "sweep")
-    monkeypatch.setattr(os, "cpu_count", lambda: cores)
+    monkeypatch.setattr("dockbot.tasks.usable_cores", lambda: cores)
     hydra_job(compose_with_hydra("launcher=local_pool", f"hydra.launcher.n_jobs={n_jobs}"))
     assert launcher_share() == threads
+
+
+def test_an_optuna_batch_smaller_than_the_pool_gets_more_threads(hydra_job, monkeypatch):
+    require_extra("hydra_plugins.hydra_optuna_sweeper", "sweep")
+    monkeypatch.setattr("dockbot.tasks.usable_cores", lambda: 16)
+    hydra_job(compose_with_hydra("hparams_search=rl_optuna", "launcher=local_pool", "hydra.sweeper.n_jobs=2"))
+    assert launcher_share() == 8  # two trials at a time share 16 cores, though the pool could take 16
 
 
 def test_one_job_at_a_time_leaves_torch_alone_and_torch_threads_wins(hydra_job, monkeypatch):
@@ -97,14 +104,28 @@ def test_a_basic_multirun_sweeps_a_preset_key_and_seeds(tmp_path):
 
 
 @pytest.mark.slow
-def test_a_joblib_multirun_runs_its_jobs_in_parallel_with_one_thread_each(tmp_path):
+def test_a_diverging_sweep_job_returns_its_worst_value_and_the_sweep_goes_on(tmp_path):
+    sweep = tmp_path / "sweep"
+    result = run_entry("train.py", "-m", *SWEEP_TINY, "rl.learner.critic_rate=1e6,0.04",
+                       f"hydra.sweep.dir={sweep}")  # fmt: skip
+    assert result.returncode == 0, result.stderr[-2000:]
+    assert "rl training diverged" in result.stderr and "this sweep job returns 0.0" in result.stderr
+    assert not (sweep / "0" / "eval.json").exists() and (sweep / "1" / "eval.json").is_file()
+    alone = run_entry("train.py", *SWEEP_TINY, "rl.learner.critic_rate=1e6", "rl.learner.motor_rate=1e6",
+                      f"hydra.run.dir={tmp_path / 'alone'}")  # fmt: skip
+    assert alone.returncode == 2 and "error: rl training diverged" in alone.stderr  # outside a sweep: an error
+
+
+@pytest.mark.slow
+def test_a_two_job_joblib_multirun_gives_each_job_half_the_cores(tmp_path):
     require_extra("hydra_plugins.hydra_joblib_launcher", "sweep")
     sweep = tmp_path / "sweep"
     result = run_entry("train.py", "-m", "launcher=local_pool", "hydra.launcher.n_jobs=2", *SWEEP_TINY,
                        "seed=0,1", f"hydra.sweep.dir={sweep}")  # fmt: skip
     assert result.returncode == 0, result.stderr[-2000:]
     assert (sweep / "multirun.yaml").is_file()
-    expected = max(1, (os.cpu_count() or 1) // min(2, os.cpu_count() or 1))
+    cores = len(os.sched_getaffinity(0))
+    expected = cores // 2 if cores >= 2 else 1
     for job, seed in (("0", 0), ("1", 1)):
         config = yaml.safe_load((sweep / job / "resolved_config.yaml").read_text())
         assert (config["seed"], config["torch_threads"]) == (seed, expected)

@@ -21,8 +21,10 @@ hydra:
     sampler:
       seed: 1234
     params:
-      rl.learner.critic_rate: tag(log, interval(0.005, 0.2))
-      rl.learner.motor_rate: tag(log, interval(0.005, 0.2))
+      # rates above ~0.1 diverge with the preset's 256 robots (their changes add up); a trial that
+      # diverges anyway returns success 0 and the study goes on (dockbot.tasks.train)
+      rl.learner.critic_rate: tag(log, interval(0.005, 0.08))
+      rl.learner.motor_rate: tag(log, interval(0.005, 0.08))
       rl.learner.gamma: interval(0.8, 0.98)
       rl.learner.trace_decay: interval(0.0, 0.9)           # lambda of the eligibility traces
       rl.learner.inverse_temperature: interval(1.0, 4.0)   # beta at the start ...

@@ -34,8 +34,12 @@ class SB3DockingVecEnv(VecEnv):
 
     def reset(self) -> np.ndarray:
         """Restart every robot; a seed set with :meth:`seed` (SB3 gives robot i seed + i) applies once."""
+        if any(self._options):
+            raise DockbotError(f"the batched docking env takes no reset options, got {self._options}")
         observation, _ = self.env.reset(seed=self._seeds[0])
         self._reset_seeds()
+        self._reset_options()
+        self.reset_infos = [{} for _ in range(self.num_envs)]
         return observation
 
     def step_async(self, actions: np.ndarray) -> None:

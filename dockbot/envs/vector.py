@@ -77,7 +77,12 @@ class DockingVectorEnv(VectorEnv):
         if self._world is None:
             raise DockbotError("call reset() before step()")
         actions = np.asarray(actions)
-        if actions.shape != (self.num_envs,) or not self.action_space.contains(actions.astype(np.int64)):
+        integral = np.issubdtype(actions.dtype, np.integer)
+        if (
+            actions.shape != (self.num_envs,)
+            or not integral
+            or not self.action_space.contains(actions.astype(np.int64))
+        ):
             raise DockbotError(
                 f"actions must be {self.num_envs} motor units in 0..{len(ACTION_NAMES) - 1}, got {actions!r}"
             )
@@ -93,7 +98,9 @@ class DockingVectorEnv(VectorEnv):
             for index in torch.nonzero(done).flatten().tolist():
                 final_obs[index] = final[index]
             mask = done.numpy()
-            info |= {"final_obs": final_obs, "_final_obs": mask, "final_info": dict(info), "_final_info": mask}
+            final_info = {key: value for key, value in info.items() if not key.startswith("_")}
+            final_info |= {f"_{key}": mask for key in list(final_info)}  # only the finished robots have one
+            info |= {"final_obs": final_obs, "_final_obs": mask, "final_info": final_info, "_final_info": mask}
             world.restart(done)
             info |= {"steps": world.steps.numpy().copy(), "pose": self._poses()}
         return (self._observe(), reward.numpy().astype(np.float64), terminated.numpy(), truncated.numpy(), info)

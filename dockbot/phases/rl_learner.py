@@ -14,7 +14,7 @@ from typing import Any
 import torch
 
 from dockbot.config import build_section
-from dockbot.errors import DockbotError
+from dockbot.errors import DockbotError, TrainingDiverged
 from dockbot.networks.actor_critic import (
     ACTOR_RULES,
     ActorCritic,
@@ -118,7 +118,7 @@ class ActorCriticLearner:
         network, cfg = self.network, self.cfg
         value, drive = self._read(self.percept)
         if not bool(torch.isfinite(drive).all()):
-            raise DockbotError(
+            raise TrainingDiverged(
                 "rl training diverged: the motor drives are no longer finite; lower rl.learner.critic_rate and "
                 "rl.learner.motor_rate (weight changes add up over rl.learner.num_robots robots)"
             )

@@ -24,7 +24,7 @@ from dockbot.checkpoint import LAST, load_checkpoint, newest_checkpoint, save_ch
 from dockbot.config import build_section, whole_number
 from dockbot.data.orange import OrangeCompositor, OrangeConfig, Oranges
 from dockbot.data.photos import DataConfig, PhotoSet, load_photo_sets
-from dockbot.errors import DockbotError
+from dockbot.errors import DockbotError, TrainingDiverged
 from dockbot.eye import PHASE, Eye
 from dockbot.figures import lateral_field_figure, relaxation_figure, save_rgb_png
 from dockbot.networks.associator import BLOCKS, WHERE_TRANSFERS, Associator
@@ -250,8 +250,8 @@ def train_where(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
                 training.normalise_rate,
             )
             if not math.isfinite(stats.error):
-                raise DockbotError(f"where training diverged at step {counters['steps']}; lower where.training.rate "
-                                   f"(now {training.rate})")  # fmt: skip
+                raise TrainingDiverged(f"where training diverged at step {counters['steps']}; "
+                                       f"lower where.training.rate (now {training.rate})")  # fmt: skip
             counters["steps"] += 1
             counters["images"] += training.batch_size
             window["where"] += stats.where_error
