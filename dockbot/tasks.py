@@ -48,9 +48,10 @@ def run_dir() -> Path:
 def set_threads(cfg: DictConfig) -> None:
     """Set torch's CPU threads: ``torch_threads``, or else the job's share of the cores under a parallel launcher.
 
-    Parallel jobs that each took every core would oversubscribe them: under the joblib launcher a job
-    gets ``cores // n_jobs`` threads, under submitit its ``cpus_per_task``. The count used is written
-    back into ``torch_threads``, so the run's resolved config records it.
+    Parallel jobs that each took every core would oversubscribe them: in a sweep under the joblib
+    launcher a job gets its share of the usable cores, under submitit its ``cpus_per_task``
+    (:func:`launcher_share`). The count used is written back into ``torch_threads``, so the run's
+    resolved config records it.
     """
     threads = whole_number(cfg, "torch_threads", 1) if cfg.get("torch_threads") is not None else launcher_share()
     if threads is None:
@@ -61,12 +62,12 @@ def set_threads(cfg: DictConfig) -> None:
 
 
 def launcher_share() -> int | None:
-    """The threads a job of a parallel Hydra launcher should use; ``None`` for one job at a time.
+    """The threads a sweep job of a parallel Hydra launcher should use; ``None`` for one job at a time.
 
     joblib: the usable cores over the jobs that run at once (the launcher's ``n_jobs``, or fewer when
     the sweeper hands it smaller batches, as Optuna's ``n_jobs`` does); submitit: ``cpus_per_task``.
     """
-    if not HydraConfig.initialized():
+    if not in_sweep():  # a single run (even with launcher= given) keeps torch's default
         return None
     hydra = HydraConfig.get()
     if hydra.launcher.get("cpus_per_task"):  # submitit (SLURM or local): the cores the scheduler gave the job

@@ -15,6 +15,7 @@ from omegaconf import OmegaConf
 
 from dockbot.tasks import launcher_share, set_threads
 
+MULTIRUN = ["hydra.mode=MULTIRUN"]  # what -m sets; launcher shares apply to sweep jobs only
 # Rates and budget small enough that a sweep job takes a few seconds.
 SWEEP_TINY = [*TINY, "phase.eval.top_views=0"]
 
@@ -50,7 +51,9 @@ def test_the_optuna_study_maximises_success_over_real_keys():
 
 def test_the_slurm_launcher_composes_and_gives_each_job_its_cpus(hydra_job):
     require_extra("hydra_plugins.hydra_submitit_launcher", "sweep")
-    cfg = compose_with_hydra("launcher=slurm", "hydra.launcher.partition=cpu", "hydra.launcher.cpus_per_task=3")
+    cfg = compose_with_hydra(
+        "launcher=slurm", "hydra.launcher.partition=cpu", "hydra.launcher.cpus_per_task=3", *MULTIRUN
+    )
     launcher = cfg.hydra.launcher
     assert launcher._target_.endswith("SlurmLauncher")
     assert (launcher.partition, launcher.array_parallelism, launcher.gpus_per_node) == ("cpu", 32, 0)
@@ -63,7 +66,7 @@ def test_the_slurm_launcher_composes_and_gives_each_job_its_cpus(hydra_job):
 def test_a_joblib_job_gets_its_share_of_the_cores(hydra_job, monkeypatch, n_jobs, cores, threads):
     require_extra("hydra_plugins.hydra_joblib_launcher", "sweep")
     monkeypatch.setattr("dockbot.tasks.usable_cores", lambda: cores)
-    hydra_job(compose_with_hydra("launcher=local_pool", f"hydra.launcher.n_jobs={n_jobs}"))
+    hydra_job(compose_with_hydra("launcher=local_pool", f"hydra.launcher.n_jobs={n_jobs}", *MULTIRUN))
     assert launcher_share() == threads
 
 
@@ -78,6 +81,8 @@ def test_one_job_at_a_time_leaves_torch_alone_and_torch_threads_wins(hydra_job, 
     calls = []
     monkeypatch.setattr("torch.set_num_threads", calls.append)
     hydra_job(compose_with_hydra())
+    assert launcher_share() is None
+    hydra_job(compose_with_hydra("launcher=local_pool"))  # a single run with a pool launcher named
     assert launcher_share() is None
     set_threads(OmegaConf.create({"torch_threads": None}))
     cfg = OmegaConf.create({"torch_threads": 3})
