@@ -6,6 +6,7 @@ import torch
 from dockbot.networks.helmholtz import (
     WakeSleep,
     hard_threshold,
+    relaxation_step,
     shifted_relu,
     sleep_weight_change,
     sparse_random_code,
@@ -52,6 +53,25 @@ def test_wake_changes_only_td_by_its_formula():
     net.wake(images, rate=0.3)
     assert torch.equal(net.w_bu, w_bu)
     assert torch.allclose(net.w_td, expected, atol=1e-6)
+
+
+def test_wake_relaxation_explains_away_by_its_formula():
+    net = tiny(threshold=0.2, td_column_norm=None, wake_relaxation_steps=2, wake_relaxation_rate=0.5)
+    images = torch.randn(4, 6, generator=torch.Generator().manual_seed(3))
+    w_bu, w_td = net.w_bu.clone(), net.w_td.clone()
+    code = hard_threshold(images @ w_bu.T, 0.2)
+    for _ in range(2):
+        code = hard_threshold(code + 0.5 * (images - code @ w_td.T) @ w_bu.T, 0.2)
+    assert not torch.equal(code, net.recognise(images))  # the steps do change the code in this case
+    assert torch.allclose(net.infer(images), code, atol=1e-6)
+    drive = images @ w_bu.T
+    assert torch.equal(relaxation_step(code, drive, 0.5, torch.relu), torch.relu(code + 0.5 * drive))
+    expected = w_td + 0.3 * (images - code @ w_td.T).T @ code / 4
+    net.wake(images, rate=0.3)
+    assert torch.equal(net.w_bu, w_bu)
+    assert torch.allclose(net.w_td, expected, atol=1e-6)
+    plain = tiny()
+    assert torch.equal(plain.infer(images), plain.recognise(images))  # no steps: the feed-forward code
 
 
 def test_sleep_changes_only_bu_by_its_formula():
@@ -124,6 +144,9 @@ def test_homeostasis_moves_thresholds_toward_the_target():
     assert (floor.threshold == 0).all()  # never below zero, so a negative drive never counts as activity
 
 
-def test_bad_transfer():
+def test_bad_transfer_and_relaxation():
     with pytest.raises(ValueError, match="transfer"):
         tiny(transfer="softmax")
+    for steps, rate in ((-1, 1.0), (2, 0.0), (2, 1.5)):
+        with pytest.raises(ValueError, match="wake_relaxation"):
+            tiny(wake_relaxation_steps=steps, wake_relaxation_rate=rate)

@@ -9,7 +9,7 @@ from tensorboard.backend.event_processing.event_accumulator import EventAccumula
 
 from dockbot.checkpoint import load_checkpoint
 from dockbot.data.photos import DataConfig, load_photo_sets
-from dockbot.errors import DockbotError
+from dockbot.errors import DockbotError, TrainingDiverged
 from dockbot.phases.rl import load_rl_model
 from dockbot.phases.vision import eval_crops, evaluate_vision, load_vision_model, train_vision
 
@@ -95,6 +95,7 @@ def test_fresh_crops_instead_of_a_pool(tmp_path):
         ("vision.network.transfer=softmax", "vision.network.transfer must be one of"),
         ("vision.preprocess.whiten=pca", "vision.preprocess.whiten must be one of"),
         ("vision.training.steps=0", "steps and batch_size must be at least 1"),
+        ("vision.network.wake_relaxation_rate=2", "wake_relaxation_rate in \\(0, 1\\]"),
         ("vision.data.crop_rows=1", "at least 2x2"),
         ("vision.training.pool_crops=10", "must hold at least one batch"),
         ("+vision.training.learning_rate=1", "unknown vision.training key"),
@@ -103,6 +104,11 @@ def test_fresh_crops_instead_of_a_pool(tmp_path):
 def test_bad_values_are_clear_errors(tmp_path, override, message):
     with pytest.raises(DockbotError, match=message):
         train_vision(compose_vision(override), tmp_path)
+
+
+def test_divergence_is_a_clear_error(tmp_path):
+    with pytest.raises(TrainingDiverged, match="vision training diverged at step .*wake_relaxation_rate"):
+        train_vision(compose_vision("vision.training.wake_rate=1e38"), tmp_path)
 
 
 @pytest.mark.slow

@@ -4,7 +4,8 @@ It works on one image at a time (a crop in training, the whole 24x16 camera fram
 robot's eye sees exactly what the vision phase trained on. The steps, in order, each a config choice:
 
 - ``center``: ``crop`` subtracts each image's mean over all pixels *and* channels (colour contrasts
-  survive, the paper's colour-selective units need them) or ``none``;
+  survive, the paper's colour-selective units need them), ``channels`` each colour channel's own mean
+  (the image's average colour goes too, local colour contrasts stay) or ``none``;
 - ``whiten``: ``zca`` applies a regularised ZCA whitening matrix fitted on training crops (flattens the
   1/f^2 spectrum of natural images up to a cut-off, like a retina's centre-surround filter) or ``none``;
 - ``contrast``: ``global`` divides by one scale fitted on training crops (their mean norm), ``crop`` by
@@ -25,7 +26,7 @@ from torch import nn
 from dockbot.config import build_section
 from dockbot.errors import DockbotError
 
-CENTER_MODES = ("crop", "none")
+CENTER_MODES = ("crop", "channels", "none")
 WHITEN_MODES = ("zca", "none")
 CONTRAST_MODES = ("global", "crop", "none")
 
@@ -34,7 +35,7 @@ CONTRAST_MODES = ("global", "crop", "none")
 class PreprocessConfig:
     """``vision.preprocess``: the steps above and how they are fitted."""
 
-    center: str = "crop"
+    center: str = "channels"
     whiten: str = "zca"
     zca_epsilon: float = 0.01  # added to the covariance's eigenvalues, as a share of the largest one
     contrast: str = "global"
@@ -72,6 +73,8 @@ class Preprocessor(nn.Module):
     def _center(self, images: torch.Tensor) -> torch.Tensor:
         if tuple(images.shape[1:]) != self.shape:
             raise DockbotError(f"images must be (batch, {', '.join(map(str, self.shape))}), got {tuple(images.shape)}")
+        if self.cfg.center == "channels":
+            images = images - images.float().mean((2, 3), keepdim=True)
         x = images.reshape(images.shape[0], -1).float()
         return x - x.mean(1, keepdim=True) if self.cfg.center == "crop" else x
 

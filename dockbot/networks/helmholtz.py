@@ -6,7 +6,9 @@ W^td map a code back to an image. The local rules are pure functions at the top 
 :class:`WakeSleep` module infers without touching its weights and changes them only in :meth:`wake`
 (W^td alone) and :meth:`sleep` (W^bu alone), under ``torch.no_grad()`` with explicit rates.
 
-Wake phase: u = g(W^bu I), I_rec = W^td u, dW^td = rate * (I - I_rec) u^T.
+Wake phase: u = g(W^bu I), optionally refined by relaxation steps u <- g(u + eta W^bu (I - W^td u)) that
+explain the image away (each unit gets the recognised residual, so units whose features are already in
+the reconstruction stop competing for it); I_rec = W^td u, dW^td = rate * (I - I_rec) u^T.
 Sleep phase: u_orig = a sparse (topographic) random code, I = W^td u_orig (+ noise), u_rec = g(W^bu I),
 dW^bu = rate * (u_orig - u_rec) I^T.
 """
@@ -14,6 +16,7 @@ dW^bu = rate * (u_orig - u_rec) I^T.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import torch
@@ -30,6 +33,18 @@ def hard_threshold(drive: torch.Tensor, threshold: torch.Tensor | float) -> torc
 def shifted_relu(drive: torch.Tensor, threshold: torch.Tensor | float) -> torch.Tensor:
     """u = max(0, drive - threshold): like :func:`hard_threshold`, but every active unit is shrunk too."""
     return (drive - threshold).clamp_min(0.0)
+
+
+def relaxation_step(
+    code: torch.Tensor, residual_drive: torch.Tensor, rate: float, transfer: Callable[[torch.Tensor], torch.Tensor]
+) -> torch.Tensor:
+    """One explaining-away step of the wake code: u <- g(u + rate * W^bu (I - W^td u)).
+
+    ``residual_drive`` is W^bu (I - W^td u): what the units recognise in the part of the image that the
+    current code does not yet reconstruct. Only the current code, the image and the two weight matrices
+    take part, so the step is local.
+    """
+    return transfer(code + rate * residual_drive)
 
 
 def wake_weight_change(image: torch.Tensor, reconstruction: torch.Tensor, code: torch.Tensor) -> torch.Tensor:
@@ -95,6 +110,8 @@ class WakeSleep(nn.Module):
         sleep_noise: std of the noise added to each imagined pixel, relative to a unit-norm image's pixel;
             it keeps W^bu close to a matched filter of W^td instead of an exact, noise-amplifying inverse.
         td_column_norm: if set, each unit's generative weights are kept at this norm.
+        wake_relaxation_steps, wake_relaxation_rate: explaining-away steps of the wake code and their
+            rate (see :func:`relaxation_step`); 0 steps: the wake code is the feed-forward one.
         generator: seeds the initial weights.
     """
 
@@ -109,15 +126,20 @@ class WakeSleep(nn.Module):
         topographic_sigma: float = 0.0,
         sleep_noise: float = 3.0,
         td_column_norm: float | None = 1.0,
+        wake_relaxation_steps: int = 0,
+        wake_relaxation_rate: float = 1.0,
         generator: torch.Generator | None = None,
     ) -> None:
         super().__init__()
         if transfer not in TRANSFERS:
             raise ValueError(f"transfer must be one of {TRANSFERS}, got {transfer!r}")
+        if wake_relaxation_steps < 0 or not 0 < wake_relaxation_rate <= 1:
+            raise ValueError("wake_relaxation_steps must be >= 0 and wake_relaxation_rate in (0, 1]")
         self.inputs, self.sheet, self.transfer = inputs, (int(sheet[0]), int(sheet[1])), transfer
         self.units = self.sheet[0] * self.sheet[1]
         self.code_active_share, self.code_amplitude = code_active_share, code_amplitude
         self.topographic_sigma, self.sleep_noise, self.td_column_norm = topographic_sigma, sleep_noise, td_column_norm
+        self.wake_relaxation_steps, self.wake_relaxation_rate = int(wake_relaxation_steps), float(wake_relaxation_rate)
         generator = generator or torch.Generator().manual_seed(0)
         w_td = torch.randn(inputs, self.units, generator=generator)
         w_td *= (td_column_norm or 1.0) / w_td.norm(dim=0, keepdim=True)
@@ -140,15 +162,27 @@ class WakeSleep(nn.Module):
         return hard_threshold(drive, self.threshold)
 
     def recognise(self, images: torch.Tensor) -> torch.Tensor:
-        """Wake steps 1-2: the 'what' code u = g(W^bu I) of preprocessed images ``(B, inputs)``."""
+        """The feed-forward 'what' code u = g(W^bu I) of preprocessed images ``(B, inputs)``: recognition."""
         return self.code(self.drive(images))
+
+    def infer(self, images: torch.Tensor) -> torch.Tensor:
+        """Wake step 2: the feed-forward code, refined by the wake relaxation steps (none: :meth:`recognise`)."""
+        drive = self.drive(images)
+        code = self.code(drive)
+        if self.wake_relaxation_steps:
+            # W^bu (I - W^td u) = W^bu I - (W^bu W^td) u: one small units x units product per step instead
+            # of two image-sized ones, so the steps cost little.
+            overlap = self.w_bu @ self.w_td
+        for _ in range(self.wake_relaxation_steps):
+            code = relaxation_step(code, drive - code @ overlap.T, self.wake_relaxation_rate, self.code)
+        return code
 
     def generate(self, code: torch.Tensor) -> torch.Tensor:
         """The image W^td u that a code stands for, ``(B, inputs)``."""
         return code @ self.w_td.T
 
     def reconstruct(self, images: torch.Tensor) -> torch.Tensor:
-        """Wake step 3: I_rec = W^td g(W^bu I)."""
+        """The image that recognition's code stands for, W^td g(W^bu I)."""
         return self.generate(self.recognise(images))
 
     def sample_code(self, batch: int, generator: torch.Generator) -> torch.Tensor:
@@ -170,7 +204,7 @@ class WakeSleep(nn.Module):
     def wake(self, images: torch.Tensor, rate: float, threshold_rate: float = 0.0,
              target_active: float | None = None) -> WakeSleepStats:  # fmt: skip
         """One wake phase on a batch of preprocessed images: only W^td (and the thresholds) change."""
-        code = self.recognise(images)
+        code = self.infer(images)
         reconstruction = self.generate(code)
         self.w_td.add_(wake_weight_change(images, reconstruction, code), alpha=rate)
         if self.td_column_norm is not None:

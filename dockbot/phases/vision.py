@@ -24,7 +24,7 @@ from dockbot.checkpoint import LAST, load_checkpoint, save_checkpoint
 from dockbot.config import build_section, whole_number
 from dockbot.data.photos import DataConfig, PhotoSet, load_photo_sets
 from dockbot.data.preprocess import PreprocessConfig, Preprocessor
-from dockbot.errors import DockbotError
+from dockbot.errors import DockbotError, TrainingDiverged
 from dockbot.figures import receptive_field_figure, save_rgb_png
 from dockbot.networks.helmholtz import TRANSFERS, WakeSleep
 from dockbot.phases.common import (
@@ -58,6 +58,8 @@ class NetworkConfig:
     topographic_sigma: float = 0.0
     sleep_noise: float = 3.0
     td_column_norm: float | None = 1.0
+    wake_relaxation_steps: int = 3
+    wake_relaxation_rate: float = 1.0
 
     @classmethod
     def from_mapping(cls, values: Any) -> NetworkConfig:
@@ -71,6 +73,9 @@ class NetworkConfig:
             raise DockbotError("vision.network.code_active_share must be in (0, 1] and code_amplitude positive")
         if net.topographic_sigma < 0 or net.sleep_noise < 0 or (net.td_column_norm or 1) <= 0:
             raise DockbotError("vision.network.topographic_sigma and sleep_noise must be >= 0, td_column_norm > 0")
+        if net.wake_relaxation_steps < 0 or not 0 < net.wake_relaxation_rate <= 1:
+            raise DockbotError("vision.network.wake_relaxation_steps must be >= 0 and wake_relaxation_rate in (0, 1], "
+                               f"got {net.wake_relaxation_steps} and {net.wake_relaxation_rate}")  # fmt: skip
         return net
 
     def build(self, inputs: int, generator: torch.Generator) -> WakeSleep:
@@ -79,7 +84,8 @@ class NetworkConfig:
             inputs, (self.sheet_rows, self.sheet_cols), transfer=self.transfer, threshold=self.threshold,
             code_active_share=self.code_active_share, code_amplitude=self.code_amplitude,
             topographic_sigma=self.topographic_sigma, sleep_noise=self.sleep_noise,
-            td_column_norm=self.td_column_norm, generator=generator,
+            td_column_norm=self.td_column_norm, wake_relaxation_steps=self.wake_relaxation_steps,
+            wake_relaxation_rate=self.wake_relaxation_rate, generator=generator,
         )  # fmt: skip
 
 
@@ -248,6 +254,12 @@ def train_vision(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
             share = training.rate_share(counters["steps"])
             wake = network.wake(images, training.wake_rate * share, training.threshold_rate)
             sleep = network.sleep(training.batch_size, training.sleep_rate * share, generator)
+            if not math.isfinite(wake.error + sleep.error):
+                raise TrainingDiverged(
+                    f"vision training diverged at step {counters['steps']}; lower vision.training.wake_rate "
+                    f"(now {training.wake_rate}), sleep_rate (now {training.sleep_rate}) or "
+                    f"vision.network.wake_relaxation_rate (now {configs.network.wake_relaxation_rate})"
+                )
             counters["steps"] += 1
             counters["crops"] += training.batch_size
             for key, value in (("wake", wake.error), ("sleep", sleep.error), ("active", wake.active_share)):
