@@ -108,7 +108,7 @@ def test_bad_values_are_clear_errors(tmp_path, override, message):
 
 def test_divergence_is_a_clear_error(tmp_path):
     with pytest.raises(TrainingDiverged, match="vision training diverged at step .*wake_relaxation_rate"):
-        train_vision(compose_vision("vision.training.wake_rate=1e38"), tmp_path)
+        train_vision(compose_vision("vision.training.wake_rate=1e38", "vision.network.td_column_norm=null"), tmp_path)
 
 
 @pytest.mark.slow
