@@ -106,6 +106,19 @@ def test_bad_values_are_clear_errors(tmp_path, override, message):
         train_vision(compose_vision(override), tmp_path)
 
 
+def test_localised_preset_is_the_default_with_two_changes(tmp_path):
+    from omegaconf import OmegaConf
+
+    default, localised = (OmegaConf.to_container(compose_vision(*o).vision) for o in ([], ["vision=localised"]))
+    assert (
+        localised["network"].pop("wake_relaxation_steps") == 3 and default["network"].pop("wake_relaxation_steps") == 0
+    )
+    assert localised["preprocess"].pop("center") == "channels" and default["preprocess"].pop("center") == "crop"
+    assert {**localised, "name": None} == {**default, "name": None}
+    summary = train_vision(compose_vision("vision=localised"), tmp_path)
+    assert summary["steps"] == 300 and summary["reconstruction_error"] < 1.0
+
+
 def test_divergence_is_a_clear_error(tmp_path):
     with pytest.raises(TrainingDiverged, match="vision training diverged at step .*wake_relaxation_rate"):
         train_vision(compose_vision("vision.training.wake_rate=1e38", "vision.network.td_column_norm=null"), tmp_path)

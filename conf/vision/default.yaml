@@ -1,4 +1,4 @@
-# dockbot's default vision preset (see README, "Vision results").
+# dockbot's default vision preset (see README, "Vision results"); vision=localised is the variant that localises.
 name: default
 data:
   images_dir: null     # null: the photos bundled with scikit-image and scikit-learn; or a folder of png/jpg
@@ -9,7 +9,7 @@ data:
   eval_crops: 2000
   eval_seed: 54321
 preprocess:
-  center: channels     # channels: subtract each colour channel's mean | crop: the mean over pixels and channels | none
+  center: crop         # crop: subtract each image's mean over pixels and channels | channels: each channel's own | none
   whiten: zca          # zca | none
   zca_epsilon: 0.01    # ZCA regulariser, as a share of the largest eigenvalue (larger: more low-pass)
   contrast: global     # global: one fitted scale | crop: each image to unit norm | none
@@ -24,7 +24,7 @@ network:
   topographic_sigma: 0.0    # > 0: the sleep code spreads over neighbours on the sheet (topographic map)
   sleep_noise: 3.0          # pixel noise of imagined images, relative to a unit-norm image's pixel
   td_column_norm: 1.0       # each unit's generative weights keep this norm (null: free)
-  wake_relaxation_steps: 3  # wake code: steps of u <- g(u + rate * W^bu (I - W^td u)) that explain the image away
+  wake_relaxation_steps: 0  # wake code: steps of u <- g(u + rate * W^bu (I - W^td u)) that explain the image away
                             # (0: the feed-forward code g(W^bu I), the one recognition always uses)
   wake_relaxation_rate: 1.0 # the rate of those steps, in (0, 1]
 training:

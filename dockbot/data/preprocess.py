@@ -35,7 +35,7 @@ CONTRAST_MODES = ("global", "crop", "none")
 class PreprocessConfig:
     """``vision.preprocess``: the steps above and how they are fitted."""
 
-    center: str = "channels"
+    center: str = "crop"
     whiten: str = "zca"
     zca_epsilon: float = 0.01  # added to the covariance's eigenvalues, as a share of the largest one
     contrast: str = "global"

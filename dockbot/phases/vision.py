@@ -58,7 +58,7 @@ class NetworkConfig:
     topographic_sigma: float = 0.0
     sleep_noise: float = 3.0
     td_column_norm: float | None = 1.0
-    wake_relaxation_steps: int = 3
+    wake_relaxation_steps: int = 0
     wake_relaxation_rate: float = 1.0
 
     @classmethod

@@ -1,0 +1,11 @@
+# The default preset with an explaining-away wake code and the crops' colour cast removed: 77% of the
+# fields localised (target 70%, default preset 62%), but a where phase trained on it finds more oranges
+# and misplaces more of them (README, "Vision results").
+defaults:
+  - default
+  - _self_
+name: localised
+preprocess:
+  center: channels
+network:
+  wake_relaxation_steps: 3
