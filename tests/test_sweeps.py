@@ -78,6 +78,7 @@ def test_an_optuna_batch_smaller_than_the_pool_gets_more_threads(hydra_job, monk
 
 
 def test_one_job_at_a_time_leaves_torch_alone_and_torch_threads_wins(hydra_job, monkeypatch):
+    require_extra("hydra_plugins.hydra_joblib_launcher", "sweep")  # launcher=local_pool needs the plugin
     calls = []
     monkeypatch.setattr("torch.set_num_threads", calls.append)
     hydra_job(compose_with_hydra())
