@@ -2,6 +2,7 @@
 
     python bench/where.py --run outputs/where/<run>     # a trained where run (default: the newest one)
     python bench/where.py --orange radius=[2.5,3.5]     # another rendering of the orange than in training
+    python bench/where.py --at-missed 0.2 0.35          # also each method at fixed missed shares (see below)
 
 All three methods see the same seeded crops of the held-out photos (half with an orange at a random
 place, half without) and the same stressed versions of them:
@@ -17,6 +18,12 @@ orange rendered at the config's mid values. Each method's "no orange" threshold 
 in training; HSV: pixel count; template: peak score) is chosen on clean crops of the training photos by
 the same rule. Localisation errors are over crops with an orange that the method found. Prints a Markdown
 table and JSON lines.
+
+``--at-missed`` separates how well a method tells and places oranges from how well its threshold was
+chosen: on the clean held-out crops, each method is also measured at the lowest threshold that misses
+at most that share of their oranges (fewer where scores tie). That threshold is read off the test
+crops, so these rows compare methods at equal missed rates; they are not figures a method reaches on
+its own.
 """
 
 from __future__ import annotations
@@ -159,7 +166,12 @@ def stress_sets(images: torch.Tensor, oranges: Oranges, orange: OrangeConfig, se
 
 def measure(detect: Detector, threshold: float, images: torch.Tensor, oranges: Oranges) -> dict:
     """Median and 95th-percentile error (px) over found oranges, missed and false rates."""
-    col, row, score = detect(images)
+    return summarise(detect(images), threshold, oranges)
+
+
+def summarise(detection: tuple[np.ndarray, np.ndarray, np.ndarray], threshold: float, oranges: Oranges) -> dict:
+    """:func:`measure`'s figures from a detector's ``(col, row, score)`` at a score threshold."""
+    col, row, score = detection
     found = score >= threshold
     present = oranges.present.numpy()
     error = np.hypot(col - oranges.col.numpy(), row - oranges.row.numpy())[present & found]
@@ -169,6 +181,18 @@ def measure(detect: Detector, threshold: float, images: torch.Tensor, oranges: O
         "missed_rate": round(float((present & ~found).sum() / max(present.sum(), 1)), 4),
         "false_rate": round(float((~present & found).sum() / max((~present).sum(), 1)), 4),
     }
+
+
+def at_missed_shares(detect: Detector, images: torch.Tensor, oranges: Oranges, shares: list[float]) -> list[dict]:
+    """:func:`summarise` at the thresholds that miss each share of the oranges in ``images`` (see docstring)."""
+    detection = detect(images)
+    scores = np.sort(detection[2][oranges.present.numpy()])
+    rows = []
+    for share in shares:
+        missed = min(int(np.floor(share * len(scores))), len(scores) - 1)  # at least one orange stays found
+        threshold = float(scores[missed]) if len(scores) else np.inf
+        rows.append({"at_missed": share, "threshold": round(threshold, 5), **summarise(detection, threshold, oranges)})
+    return rows
 
 
 def calibrate(detect: Detector, images: torch.Tensor, oranges: Oranges) -> float:
@@ -189,7 +213,17 @@ def main() -> None:
     parser.add_argument("--count", type=int, default=2000, help="held-out crops per set (half with an orange)")
     parser.add_argument("--seed", type=int, default=2024)
     parser.add_argument("--orange", action="append", default=[], help="key=value: render the test orange otherwise")
+    parser.add_argument(
+        "--at-missed",
+        type=float,
+        nargs="+",
+        default=[],
+        metavar="SHARE",
+        help="also measure each method on the clean crops at the threshold that misses this share",
+    )
     args = parser.parse_args()
+    if any(not 0.0 <= share < 1.0 for share in args.at_missed):
+        parser.error(f"--at-missed takes shares in [0, 1), got {args.at_missed}")
     path = Path(args.run) if args.run else newest_checkpoint(ROOT / "outputs", "where")
     payload = load_checkpoint(path, "where")
     eye = load_eye(path)
@@ -219,6 +253,23 @@ def main() -> None:
     for row in rows:
         print(f"| {row['set']} | {row['method']} | {row['median_px']} | {row['p95_px']} | "
               f"{100 * row['missed_rate']:.1f}% | {100 * row['false_rate']:.1f}% |")  # fmt: skip
+    if args.at_missed:
+        print_at_missed(methods, images, oranges, args.at_missed)
+
+
+def print_at_missed(methods: dict, images: torch.Tensor, oranges: Oranges, shares: list[float]) -> None:
+    """Each method on the clean crops at fixed missed shares, as JSON lines and a Markdown table."""
+    rows = []
+    for name, (detect, _) in methods.items():
+        for row in at_missed_shares(detect, images, oranges, shares):
+            rows.append({"set": "clean", "method": name, **row})
+            print(json.dumps(rows[-1]), flush=True)
+    print("\nAt fixed missed shares (thresholds read off these test crops: a comparison, not a result)\n")
+    print("| method | missed | threshold | median px | 95th px | false |")
+    print("|---|---|---|---|---|---|")
+    for row in rows:
+        print(f"| {row['method']} | {100 * row['missed_rate']:.1f}% | {row['threshold']} | {row['median_px']} | "
+              f"{row['p95_px']} | {100 * row['false_rate']:.1f}% |")  # fmt: skip
 
 
 if __name__ == "__main__":

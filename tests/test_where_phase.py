@@ -187,3 +187,18 @@ def test_no_orange_found_reports_no_error(where_run):
     _, held = load_photo_sets(DataConfig.from_mapping(payload["state"]["vision"]["config"]["vision"]["data"]))
     summary = evaluate_eye(eye, held, OrangeCompositor(OrangeConfig()), 1.0, WhereTrainingConfig(), 0, count=50)
     assert summary["median_px_last"] is None and summary["missed_rate"] == 1.0
+
+
+def test_where_bench_measures_each_method_at_fixed_missed_shares(where_run):
+    result = run_entry("bench/where.py", "--run", str(where_run), "--count", "60", "--at-missed", "0.25", "0.5")
+    assert result.returncode == 0, result.stderr
+    rows = [json.loads(line) for line in result.stdout.splitlines() if line.startswith("{")]
+    fixed = [row for row in rows if "at_missed" in row]
+    assert {row["method"] for row in fixed} == {row["method"] for row in rows if "at_missed" not in row}
+    eye = {row["at_missed"]: row for row in fixed if row["method"] == "dockbot eye"}
+    for share, row in eye.items():  # the eye's strengths do not tie: it misses the share, to one orange
+        assert share - 0.05 < row["missed_rate"] <= share
+    assert eye[0.5]["threshold"] > eye[0.25]["threshold"]
+    assert eye[0.5]["false_rate"] <= eye[0.25]["false_rate"]
+    bad = run_entry("bench/where.py", "--run", str(where_run), "--at-missed", "1.0")
+    assert bad.returncode == 2 and "--at-missed takes shares in [0, 1)" in bad.stderr
