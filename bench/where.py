@@ -15,9 +15,9 @@ place, half without) and the same stressed versions of them:
 The baselines are what a user would pick: the HSV threshold takes the orange's hue range from the where
 config and reports the centroid of the matching pixels; template matching correlates (normalised) with an
 orange rendered at the config's mid values. Each method's "no orange" threshold (eye: its own, chosen
-in training; HSV: pixel count; template: peak score) is chosen on clean crops of the training photos by
-the same rule. Localisation errors are over crops with an orange that the method found. Prints a Markdown
-table and JSON lines.
+in training on validation scenes; HSV: pixel count; template: peak score) is chosen on clean crops of the
+validation photos by the same rule, so no threshold sees the test photos. Localisation errors are over
+crops with an orange that the method found. Prints a Markdown table and JSON lines.
 
 ``--at-missed`` separates how well a method tells and places oranges from how well its threshold was
 chosen: on the clean held-out crops, each method is also measured at the lowest threshold that misses
@@ -232,10 +232,11 @@ def main() -> None:
     changes = {k: json.loads(v) for k, v in (item.split("=", 1) for item in args.orange)}
     test_orange = OrangeConfig.from_mapping({**train_orange.as_dict(), **changes})
     data = DataConfig.from_mapping(payload["state"]["vision"]["config"]["vision"]["data"])
-    train_set, held_out = load_photo_sets(data)
+    split = load_photo_sets(data)
+    held_out = split.test
     last, first = eye_detector(eye)
     methods = {"dockbot eye": (last, eye.threshold)}
-    calibration = crops_with_oranges(train_set, OrangeCompositor(train_orange), args.count, args.seed + 1)
+    calibration = crops_with_oranges(split.validation, OrangeCompositor(train_orange), args.count, args.seed + 1)
     others = {"dockbot eye, first step": first, "HSV threshold": hsv_detector(train_orange),
               "template": template_detector(train_orange)}  # fmt: skip
     for name, detect in others.items():

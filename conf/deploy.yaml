@@ -20,6 +20,8 @@ calibration_frames: 2000  # vision, decoded: fit the eye's read-out to the floor
                           # poses of this camera (dockbot/calibration.py); 0: assume the ideal camera
 calibration_degree: 2     # polynomial degree of that map
 calibration_seed: 1       # the calibration poses' seed (apart from the episodes' seed)
+calibration_scene: validation  # validation: calibrate in a scene textured with the eye's validation photo, so
+                          # nothing is fitted in the scene the robot is evaluated in | camera: this camera's scene
 video: false        # true: movies/episode_NNNN.mp4: camera image | where activity | top view, per step
 video_episodes: null # how many episodes get a movie (the first ones); null: every episode
 video_fps: 4

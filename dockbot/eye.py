@@ -43,7 +43,7 @@ class Eye:
     relax_steps: int
     window: int
     threshold: float
-    what_input: str = "drive"  # drive: W^bu I before the threshold | code: the sparse what code u (the paper)
+    what_input: str = "drive"  # drive: W^bu I | onoff: its rectified halves | code: the sparse code u (the paper)
 
     @property
     def input_shape(self) -> tuple[int, int, int]:
@@ -58,8 +58,12 @@ class Eye:
 
     @torch.no_grad()
     def what(self, images: torch.Tensor) -> torch.Tensor:
-        """The what area's activity that the associator reads, ``(B, units)`` (see ``what_input``)."""
-        return self.vision.drive(images) if self.what_input == "drive" else self.vision.encode(images)
+        """The what area's activity that the associator reads, ``(B, what units)`` (see ``what_input``).
+
+        ``onoff`` splits the drive into its rectified positive and negative halves (ON and OFF cells), so the
+        associator's linear what->where weights read a piecewise-linear, not a linear, function of the image.
+        """
+        return what_activity(self.vision, images, self.what_input)
 
     @torch.no_grad()
     def read(self, where: torch.Tensor) -> Sighting:
@@ -85,6 +89,19 @@ class Eye:
         image = rgb.astype(np.float32) / 255.0 if rgb.dtype == np.uint8 else rgb.astype(np.float32)
         small = cv2.resize(image, (cols, rows), interpolation=cv2.INTER_AREA)
         return torch.from_numpy(np.ascontiguousarray(small)).permute(2, 0, 1).clamp(0.0, 1.0)
+
+
+def what_activity(vision: VisionModel, images: torch.Tensor, what_input: str) -> torch.Tensor:
+    """The what activity ``what_input`` (drive | onoff | code) of a vision model for RGB images."""
+    if what_input == "code":
+        return vision.encode(images)
+    drive = vision.drive(images)
+    return torch.cat([drive.clamp_min(0.0), (-drive).clamp_min(0.0)], 1) if what_input == "onoff" else drive
+
+
+def what_units(units: int, what_input: str) -> int:
+    """How many what units the associator reads for a what sheet of ``units``."""
+    return 2 * units if what_input == "onoff" else units
 
 
 def load_eye(path: str | Path) -> Eye:

@@ -2,10 +2,13 @@
 
 Every phase runs as it would alone, each into its own sub-folder of the job's run folder (``vision/``,
 ``where/``, ``rl/``: each a complete run with its resolved config, TensorBoard events, checkpoints and
-figures); the where phase starts from this job's vision checkpoint. Then ``loop/`` holds a closed-loop
-evaluation in the simulator: camera -> eye -> motor units on the rl phase's evaluation starts, beside
-the paper's shortcut on the same starts (the rl phase's own evaluation). ``summary.json`` gathers the
-figures of all of it. ``python train.py resume=<job folder>`` continues an interrupted job in place.
+figures); the where phase starts from this job's vision checkpoint. Then ``loop/`` holds the closed-loop
+evaluations in the simulator: camera -> eye -> motor units on the rl phase's evaluation starts, beside
+the paper's shortcut on the same starts (the rl phase's own evaluation), in unseen scenes: one run for
+each test photo (which neither the vision nor the where phase saw) as table and floor at each of
+``phase.loop.texture_contrasts``, into ``loop/<photo>_contrast<c>/``. ``summary.json`` gathers the
+figures of all of it: ``vision_success`` is the mean over those scenes, ``vision_success_worst`` the
+worst scene's. ``python train.py resume=<job folder>`` continues an interrupted job in place.
 """
 
 from __future__ import annotations
@@ -19,6 +22,7 @@ from omegaconf import DictConfig, OmegaConf
 
 from dockbot.checkpoint import LAST
 from dockbot.config import whole_number
+from dockbot.data.photos import DataConfig, load_photo_sets
 from dockbot.errors import DockbotError
 from dockbot.phases.common import prepare_run_dir
 
@@ -74,7 +78,8 @@ def train_all(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
     seconds["total"] = round(time.perf_counter() - started, 1)
     summary = _summary(run_dir, results, loop, seconds)
     (run_dir / SUMMARY).write_text(json.dumps(summary, indent=2) + "\n")
-    print(f"main job: {json.dumps({k: summary[k] for k in ('oracle_success', 'vision_success', 'seconds')})}")
+    shown = ("oracle_success", "vision_success", "vision_success_worst", "seconds")
+    print(f"main job: {json.dumps({k: summary[k] for k in shown})}")
     return summary
 
 
@@ -106,43 +111,64 @@ def _run_phase(cfg: DictConfig, run_dir: Path, name: str) -> dict[str, Any]:
         raise
 
 
-def _closed_loop(cfg: DictConfig, run_dir: Path) -> dict[str, Any]:
-    """The trained eye and motor units in the simulator on the rl evaluation's starts (``loop/``)."""
+def _closed_loop(cfg: DictConfig, run_dir: Path) -> dict[str, dict[str, Any]]:
+    """The trained eye and motor units on the rl evaluation's starts in each unseen scene (``loop/<scene>/``)."""
     from dockbot.robots.sim import deploy_sim
 
     loop = cfg.phase.loop
     videos = whole_number(loop, "videos", 0)
-    deploy_cfg = OmegaConf.create({
-        "checkpoint": str(run_dir / "rl" / "checkpoints" / LAST),
-        "eye": str(run_dir / "where" / "checkpoints" / LAST),
-        "perception": "vision",
-        "episodes": whole_number(loop, "episodes", 1),
-        "seed": whole_number(loop, "seed", 0),
-        "starts": None,
-        "greedy": True,
-        "video": videos > 0,
-        "video_episodes": videos,
-        **{key: loop[key] for key in loop if key not in ("episodes", "seed", "videos")},
-    })  # fmt: skip
-    folder = run_dir / "loop"
-    folder.mkdir(parents=True, exist_ok=True)
-    OmegaConf.save(deploy_cfg, folder / "resolved_config.yaml")
-    return deploy_sim(deploy_cfg, folder)
+    split = load_photo_sets(DataConfig.from_mapping(cfg.vision.data))
+    contrasts = [float(c) for c in loop.texture_contrasts]
+    if not contrasts:
+        raise DockbotError("phase.loop.texture_contrasts names no contrast; the loop needs at least one scene")
+    settings = {key: loop[key] for key in loop if key not in ("episodes", "seed", "videos", "texture_contrasts")}
+    results: dict[str, dict[str, Any]] = {}
+    for name in split.test.names:
+        for contrast in contrasts:
+            scene = f"{Path(name).stem}_contrast{contrast:g}"
+            photo = str(split.paths[name])
+            camera = {**OmegaConf.to_container(loop.camera, resolve=True), "table_photo": photo,
+                      "floor_photo": photo, "texture_contrast": contrast}  # fmt: skip
+            deploy_cfg = OmegaConf.create({
+                **settings,
+                "checkpoint": str(run_dir / "rl" / "checkpoints" / LAST),
+                "eye": str(run_dir / "where" / "checkpoints" / LAST),
+                "perception": "vision",
+                "episodes": whole_number(loop, "episodes", 1),
+                "seed": whole_number(loop, "seed", 0),
+                "starts": None,
+                "greedy": True,
+                "video": videos > 0 and not results,  # movies of the first scene only
+                "video_episodes": videos,
+                "camera": camera,
+            })  # fmt: skip
+            folder = run_dir / "loop" / scene
+            folder.mkdir(parents=True, exist_ok=True)
+            OmegaConf.save(deploy_cfg, folder / "resolved_config.yaml")
+            print(f"main job: the closed loop in the unseen scene {scene}")
+            results[scene] = deploy_sim(deploy_cfg, folder)
+    return results
 
 
-def _summary(run_dir: Path, results: dict[str, Any], loop: dict[str, Any], seconds: dict[str, float]) -> dict:
-    """The job's summary: each phase's evaluation, the loop beside the shortcut, timings, figure files."""
+def _summary(run_dir: Path, results: dict[str, Any], loop: dict[str, dict[str, Any]],
+             seconds: dict[str, float]) -> dict:  # fmt: skip
+    """The job's summary: each phase's evaluation, the loop in each scene beside the shortcut, timings, files."""
     figures = {key: path for key, path in FIGURES.items() if (run_dir / path).is_file()}
     figures["fig7_top_views"] = sorted(str(p.relative_to(run_dir)) for p in run_dir.glob("rl/top_view_*.png"))
-    figures["loop_top_views"] = sorted(str(p.relative_to(run_dir)) for p in run_dir.glob("loop/top_view_*.png"))
-    figures["movies"] = sorted(str(p.relative_to(run_dir)) for p in run_dir.glob("loop/movies/*.mp4"))
-    oracle, vision = results["rl"]["success_rate"], loop["success_rate"]
+    figures["loop_top_views"] = sorted(str(p.relative_to(run_dir)) for p in run_dir.glob("loop/*/top_view_*.png"))
+    figures["movies"] = sorted(str(p.relative_to(run_dir)) for p in run_dir.glob("loop/*/movies/*.mp4"))
+    oracle = results["rl"]["success_rate"]
+    rates = {scene: summary["success_rate"] for scene, summary in loop.items()}
+    mean, worst = sum(rates.values()) / len(rates), min(rates.values())
     return {
         "oracle_success": oracle,
-        "vision_success": vision,
-        "vision_minus_oracle_points": round(100 * (vision - oracle), 2),
+        "vision_success": round(mean, 4),
+        "vision_success_worst": worst,
+        "vision_minus_oracle_points": round(100 * (mean - oracle), 2),
+        "worst_minus_oracle_points": round(100 * (worst - oracle), 2),
+        "scenes": rates,
         "phases": results,
-        "loop": json.loads((run_dir / "loop" / SUMMARY).read_text()),
+        "loop": {scene: json.loads((run_dir / "loop" / scene / SUMMARY).read_text()) for scene in loop},
         "seconds": seconds,
         "figures": figures,
         "checkpoints": {name: f"{name}/checkpoints/{LAST}" for name in PHASES},

@@ -39,8 +39,11 @@ VISION_TINY = [
     "phase.checkpoint_every_steps=150",
 ]
 
+# Tiny where runs train on plain crops: the hand-made what area of pixel_vision_run is a pixel-wise orange
+# detector, which a red disc of the default scene mix would fool (tests/test_scenes.py tests the mix).
 WHERE_TINY = [
     "phase=where",
+    "where=plain",
     "where.training.steps=200",
     "where.training.batch_size=50",
     "where.training.validation_crops=100",
@@ -54,10 +57,11 @@ WHERE_TINY = [
 def _in_main_job(overrides: list[str], phase: str) -> list[str]:
     """A phase's tiny overrides as the main job takes them: ``phase.<key>`` becomes ``phase.<phase>.<key>``."""
     return [o.replace("phase.", f"phase.{phase}.", 1) if o.startswith("phase.") else o
-            for o in overrides if not o.startswith("phase=")]  # fmt: skip
+            for o in overrides if not o.startswith("phase=") and o != "where=plain"]  # fmt: skip
 
 
-# The main job (phase=all) with every phase tiny, one short movie and a small calibration.
+# The main job (phase=all) with every phase tiny (the where phase on the default scene mix), one short movie
+# and a small calibration.
 ALL_TINY = [
     *_in_main_job(VISION_TINY, "vision"),
     *_in_main_job(WHERE_TINY, "where"),
@@ -196,7 +200,10 @@ def pixel_vision_run(tmp_path_factory) -> Path:
 
 @pytest.fixture(scope="session")
 def where_run(tmp_path_factory, pixel_vision_run) -> Path:
-    """A finished tiny where run folder, trained on the hand-made what area."""
+    """A finished tiny where run folder, trained on the hand-made what area on plain crops (``where=plain``).
+
+    The hand-made area is a pixel-wise orange detector: a red disc of the default scene mix would fool it.
+    """
     from dockbot.phases.where import train_where
 
     run_dir = tmp_path_factory.mktemp("where_run")

@@ -17,10 +17,11 @@ def test_bundled_photos_load_without_network(monkeypatch):
 
     monkeypatch.setattr(socket, "socket", no_network)
     monkeypatch.setattr(socket, "create_connection", no_network)
-    train, held = load_photo_sets(DataConfig())
-    assert len(train) + len(held) == len(bundled_photo_paths()) == 6
-    assert held.names == ["flower.jpg"] and "flower.jpg" not in train.names
-    for photo in train.photos + held.photos:
+    train, validation, held, _ = load_photo_sets(DataConfig())
+    assert len(train) + len(validation) + len(held) == len(bundled_photo_paths()) == 6
+    assert held.names == ["flower.jpg"] and validation.names == ["china.jpg"]
+    assert not {"flower.jpg", "china.jpg"} & set(train.names)
+    for photo in train.photos + validation.photos + held.photos:
         assert photo.shape[0] == 3 and min(photo.shape[1:]) == 128 and photo.min() >= 0 and photo.max() <= 1
 
 
@@ -37,7 +38,7 @@ def test_crops_are_slices_of_the_photos():
 
 
 def test_crops_are_seeded():
-    train, _ = load_photo_sets(DataConfig(short_side=48))
+    train = load_photo_sets(DataConfig(short_side=48)).train
     a = train.crops(10, torch.Generator().manual_seed(4))
     b = train.crops(10, torch.Generator().manual_seed(4))
     assert torch.equal(a, b) and not torch.equal(a, train.crops(10, torch.Generator().manual_seed(5)))
@@ -48,11 +49,15 @@ def _write(path, height, width):
 
 
 def test_own_folder_and_holdout(tmp_path):
-    for name in ("b.png", "a.jpg", "c.PNG"):
+    for name in ("b.png", "a.jpg", "c.PNG", "d.png"):
         _write(tmp_path / name, 40, 60)
     (tmp_path / "notes.txt").write_text("not a photo, and not picked up")
-    train, held = load_photo_sets(DataConfig(images_dir=str(tmp_path), short_side=None, holdout=["a.jpg"]))
-    assert train.names == ["b.png", "c.PNG"] and held.names == ["a.jpg"]
+    split = load_photo_sets(DataConfig(images_dir=str(tmp_path), short_side=None, holdout=["a.jpg"]))
+    assert split.train.names == ["b.png", "c.PNG"] and split.validation.names == ["d.png"]
+    assert split.test.names == ["a.jpg"] and split.paths["a.jpg"] == tmp_path / "a.jpg"
+    chosen = load_photo_sets(DataConfig(images_dir=str(tmp_path), holdout=["a.jpg"], validation=["b.png"]))
+    assert chosen.train.names == ["c.PNG", "d.png"] and chosen.validation.names == ["b.png"]
+    assert set(chosen.record()) == {"train", "validation", "test"}
     rgb = load_photo(tmp_path / "b.png")
     bgr = cv2.imread(str(tmp_path / "b.png"))
     assert torch.allclose(rgb[0], torch.from_numpy(bgr[:, :, 2] / 255.0).float())  # channel 0 is red
@@ -83,7 +88,10 @@ def test_truncated_jpeg(tmp_path):
     [
         (lambda d: None, r"no photos \(png/jpg\) in"),
         (lambda d: (d / "broken.png").write_bytes(b"not an image"), "cannot read"),
-        (lambda d: (_write(d / "big.png", 40, 60), _write(d / "small.png", 10, 12)), "small.png"),
+        (
+            lambda d: [_write(d / f"big{i}.png", 40, 60) for i in range(2)] + [_write(d / "small.png", 10, 12)],
+            "small.png",
+        ),
     ],
     ids=["empty", "not-an-image", "too-small"],
 )
@@ -96,11 +104,17 @@ def test_folder_errors_name_the_problem(tmp_path, setup, message):
 def test_config_errors(tmp_path):
     with pytest.raises(DockbotError, match="not a folder"):
         load_photo_sets(DataConfig(images_dir=str(tmp_path / "missing")))
-    _write(tmp_path / "only.png", 40, 60)
-    with pytest.raises(DockbotError, match="at least one held-out photo"):
+    _write(tmp_path / "one.png", 40, 60)
+    _write(tmp_path / "two.png", 40, 60)
+    with pytest.raises(DockbotError, match=r"at least 3 photos .* has 2"):  # a folder too small to split
         load_photo_sets(DataConfig(images_dir=str(tmp_path)))
     with pytest.raises(DockbotError, match="not among the photos"):
         load_photo_sets(DataConfig(holdout=["nope.png"]))
+    with pytest.raises(DockbotError, match="both name"):
+        load_photo_sets(DataConfig(holdout=["china.jpg"], validation=["china.jpg"]))
+    with pytest.raises(DockbotError, match="keep one for training"):
+        names = [p.name for p in bundled_photo_paths()]
+        load_photo_sets(DataConfig(holdout=names[:3], validation=names[3:]))
     assert DataConfig.from_mapping({"holdout": "a.jpg"}).holdout == ["a.jpg"]
     with pytest.raises(DockbotError, match="vision.data.holdout must be of type list"):
         DataConfig.from_mapping({"holdout": 3})

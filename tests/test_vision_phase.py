@@ -41,7 +41,7 @@ def test_checkpoint_round_trip_and_phase_check(vision_run):
     again = load_vision_model(vision_run / "checkpoints" / "last.pt")
     cfg = compose_vision()
     crops = eval_crops(
-        load_photo_sets(DataConfig.from_mapping(cfg.vision.data))[1], DataConfig.from_mapping(cfg.vision.data)
+        load_photo_sets(DataConfig.from_mapping(cfg.vision.data)).test, DataConfig.from_mapping(cfg.vision.data)
     )
     assert torch.equal(model.encode(crops), again.encode(crops))
     assert model.encode(crops).shape == (100, 36)
@@ -69,8 +69,9 @@ def test_resume_refuses_other_photos(vision_run, tmp_path, monkeypatch):
     import dockbot.phases.vision as vision
 
     def fewer_photos(data):
-        train, held = load_photo_sets(data)
-        return type(train)(train.photos[1:], train.names[1:], train.crop_rows, train.crop_cols), held
+        split = load_photo_sets(data)
+        train = split.train
+        return split._replace(train=type(train)(train.photos[1:], train.names[1:], train.crop_rows, train.crop_cols))
 
     monkeypatch.setattr(vision, "load_photo_sets", fewer_photos)
     with pytest.raises(DockbotError, match="the photos differ"):

@@ -168,8 +168,9 @@ def test_resume_refuses_a_broken_state_and_other_photos(where_run, pixel_vision_
     from dockbot.data.photos import load_photo_sets
 
     def fewer_photos(data):
-        train, held = load_photo_sets(data)
-        return type(train)(train.photos[1:], train.names[1:], train.crop_rows, train.crop_cols), held
+        split = load_photo_sets(data)
+        train = split.train
+        return split._replace(train=type(train)(train.photos[1:], train.names[1:], train.crop_rows, train.crop_cols))
 
     monkeypatch.setattr(where, "load_photo_sets", fewer_photos)
     with pytest.raises(DockbotError, match="the photos differ"):
@@ -184,7 +185,7 @@ def test_no_orange_found_reports_no_error(where_run):
     eye = load_eye(where_run)
     eye.threshold = 1e9
     payload = load_checkpoint(where_run, "where")
-    _, held = load_photo_sets(DataConfig.from_mapping(payload["state"]["vision"]["config"]["vision"]["data"]))
+    held = load_photo_sets(DataConfig.from_mapping(payload["state"]["vision"]["config"]["vision"]["data"])).test
     summary = evaluate_eye(eye, held, OrangeCompositor(OrangeConfig()), 1.0, WhereTrainingConfig(), 0, count=50)
     assert summary["median_px_last"] is None and summary["missed_rate"] == 1.0
 

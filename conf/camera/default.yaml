@@ -1,6 +1,8 @@
 # The simulated camera (dockbot/world/camera.py): what the eye sees with perception=vision.
-table_photo: coffee.png      # a bundled photo (file name) or a path; null: a plain table
-floor_photo: rocket.jpg
+# The default scene is the default test photo, which neither the vision nor the where phase sees (README,
+# "The protocol"); deploy.py warns when a texture is a photo the eye trained or validated on.
+table_photo: flower.jpg      # a bundled photo (file name) or a path; null: a plain table
+floor_photo: flower.jpg
 texels_per_pixel: 2.0        # photo pixels per pixel of the visual field
 table_colour: [0.55, 0.42, 0.3]
 floor_colour: [0.35, 0.35, 0.38]

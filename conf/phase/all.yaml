@@ -18,6 +18,8 @@ loop:                            # as deploy.py perception=vision (conf/deploy.y
   calibration_frames: 2000
   calibration_degree: 2
   calibration_seed: 1
+  calibration_scene: validation  # the read-out is calibrated in a scene of the eye's validation photo
+  texture_contrasts: [0.5, 1.0]  # one loop per test photo (as table and floor) and contrast: the unseen scenes
   top_views: 3
   videos: 3                      # movies of the first episodes (loop/movies/); 0: none
   video_fps: 4

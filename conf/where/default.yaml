@@ -9,6 +9,17 @@ orange:                      # the simulated orange; each [low, high] is drawn u
   light_deg: [0.0, 360.0]    # direction of the light in the image plane
   shading: 0.5               # how much darker the side away from the light is (0: flat disc)
   absent_share: 0.2          # share of training images without an orange (target: all-zero where code)
+scenes:                      # what the eye trains on besides plain crops (dockbot/data/scenes.py); shares per image
+  leaves_share: 0.25         # dead-leaves scenes coloured with the training photos' pixels
+  camera_share: 0.25         # simulated camera frames at random poses, textured with the training photos
+  photo_scales: [0.5, 1.0, 2.0]  # photo crops come from the photos rescaled by these factors
+  flip: true                 # random left-right and up-down flips of photo crops and leaves
+  colour_shuffle: 0.5        # share of photo crops and leaves with permuted, jittered colour channels
+  negatives_share: 0.5       # share of images with hard negatives: orange bars and blobs, red/yellow discs, ...
+  gain: [0.6, 1.3]           # lighting gain per image
+  gradient: 0.4              # lighting gradient across an image, up to this much
+  noise: 0.04                # sensor noise std, drawn per image from [0, noise]
+  max_tilt: 0.5              # camera frames: perspective drawn from [0, max_tilt]
 network:
   blocks: [what_to_where, where_to_where]  # also possible: where_to_what, what_to_what
   transfer: relu             # relu | clip (within [0, 1]) | linear
@@ -18,7 +29,7 @@ network:
   init_scale: 0.01           # small random initial weights (a freely relaxing area needs them to learn)
 readout:
   window: 2                  # fit the peak on the 5x5 units around the strongest one
-  threshold: null            # strength below which there is no orange (null: chosen on training crops)
+  threshold: null            # strength below which there is no orange (null: chosen on validation scenes)
   calibration_crops: 2000
 training:
   steps: 10000

@@ -4,6 +4,10 @@ The default photos are files that installed wheels ship (nothing is downloaded):
 scikit-image's ``skimage/data`` (public domain or CC0) and scikit-learn's ``china.jpg`` and
 ``flower.jpg`` (CC BY 2.0, see the README). ``images_dir`` names a folder of the user's own photos.
 Every problem with a photo is one :class:`DockbotError` naming the file.
+
+The photos are split three ways (:func:`load_photo_sets`): the phases train on ``train``; the where phase
+chooses its decisions (the "no orange" threshold) on ``validation``; every figure of the eye is measured
+on ``test`` (``vision.data.holdout``), which no phase trains or chooses anything on.
 """
 
 from __future__ import annotations
@@ -11,7 +15,7 @@ from __future__ import annotations
 import importlib.util
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import cv2
 import numpy as np
@@ -30,6 +34,7 @@ BUNDLED_PHOTOS: tuple[tuple[str, str], ...] = (
     ("sklearn", "datasets/images/flower.jpg"),
 )
 IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg")
+MIN_PHOTOS = 3  # one each to train on, to validate the eye's decisions on, and to test on
 
 
 @dataclass(frozen=True)
@@ -40,7 +45,8 @@ class DataConfig:
     short_side: int | None = 128  # rescale each photo so its shorter side has this many pixels (null: as is)
     crop_rows: int = 16
     crop_cols: int = 24
-    holdout: list | None = None  # file names held out of training for evaluation (null: the last photo listed)
+    holdout: list | None = None  # test photos, held out of everything (null: the last photo listed)
+    validation: list | None = None  # photos that choose the eye's decisions (null: the last listed of the rest)
     eval_crops: int = 2000  # held-out crops that the end-of-run evaluation uses
     eval_seed: int = 54321
 
@@ -48,11 +54,12 @@ class DataConfig:
     def from_mapping(cls, values: Any) -> DataConfig:
         """Build from ``vision.data``, checking the sizes."""
         values = dict(values)
-        holdout = values.get("holdout")
-        if isinstance(holdout, str):  # holdout=flower.jpg on the command line means one name
-            values["holdout"] = [holdout]
-        elif holdout is not None and not isinstance(holdout, int | float | bool):
-            values["holdout"] = [str(name) for name in holdout]
+        for key in ("holdout", "validation"):
+            names = values.get(key)
+            if isinstance(names, str):  # holdout=flower.jpg on the command line means one name
+                values[key] = [names]
+            elif names is not None and not isinstance(names, int | float | bool):
+                values[key] = [str(name) for name in names]
         data = build_section(cls, values, "vision.data")
         if data.crop_rows < 2 or data.crop_cols < 2:
             raise DockbotError(f"vision.data crops must be at least 2x2 pixels, got {data.crop_rows}x{data.crop_cols}")
@@ -140,21 +147,53 @@ class PhotoSet:
         return out
 
 
-def load_photo_sets(data: DataConfig) -> tuple[PhotoSet, PhotoSet]:
-    """The training and held-out photo sets of ``data`` (bundled photos or ``images_dir``)."""
+class PhotoSplit(NamedTuple):
+    """The three disjoint photo sets of a run (see the module docstring)."""
+
+    train: PhotoSet
+    validation: PhotoSet
+    test: PhotoSet
+    paths: dict[str, Path]  # every photo's file, by name
+
+    def record(self) -> dict[str, list]:
+        """Names and sizes of the photos, so a resumed run (of any phase) can check it crops from the same ones."""
+        sets = (("train", self.train), ("validation", self.validation), ("test", self.test))
+        return {name: [[n, list(p.shape)] for n, p in zip(s.names, s.photos, strict=True)] for name, s in sets}
+
+
+def split_names(names: list[str], holdout: list[str] | None, validation: list[str] | None,
+                source: str = "the photos") -> tuple[list[str], list[str], list[str]]:  # fmt: skip
+    """``(train, validation, test)`` names; defaults: test the last listed, validation the last of the rest."""
+    if len(names) < MIN_PHOTOS:
+        raise DockbotError(f"vision.data needs at least {MIN_PHOTOS} photos (to train on, to validate the eye's "
+                           f"decisions on, to test on), but {source} has {len(names)}: {names}")  # fmt: skip
+    test = list(holdout) if holdout is not None else [names[-1]]
+    rest = [n for n in names if n not in test]
+    valid = list(validation) if validation is not None else rest[-1:]
+    for key, chosen in (("holdout", test), ("validation", valid)):
+        unknown = sorted(set(chosen) - set(names))
+        if unknown:
+            raise DockbotError(f"vision.data.{key} names {unknown}, which are not among the photos {names}")
+        if not chosen:
+            raise DockbotError(f"vision.data.{key} names no photo; it needs at least one of {names}")
+    both = sorted(set(test) & set(valid))
+    if both:
+        raise DockbotError(f"vision.data.holdout and vision.data.validation both name {both}; they must differ")
+    train = [n for n in names if n not in test and n not in valid]
+    if not train:
+        raise DockbotError(f"vision.data.holdout and validation take every photo {names}; keep one for training")
+    return train, valid, test
+
+
+def load_photo_sets(data: DataConfig) -> PhotoSplit:
+    """The training, validation and test photo sets of ``data`` (bundled photos or ``images_dir``)."""
     paths = bundled_photo_paths() if data.images_dir is None else folder_photo_paths(data.images_dir)
     names = [p.name for p in paths]
+    source = "the bundled set" if data.images_dir is None else str(data.images_dir)
     photos = {p.name: load_photo(p, data.short_side) for p in paths}  # every file's problem first
-    held = list(data.holdout) if data.holdout is not None else [names[-1]] if len(names) > 1 else []
-    unknown = sorted(set(held) - set(names))
-    if unknown:
-        raise DockbotError(f"vision.data.holdout names {unknown}, which are not among the photos {names}")
-    if not held:
-        raise DockbotError("vision.data needs at least one held-out photo (and so at least two photos)")
-    if len(set(held)) >= len(names):
-        raise DockbotError(f"vision.data.holdout holds out every photo {names}; keep at least one for training")
+    train, valid, test = split_names(names, data.holdout, data.validation, source)
 
     def photo_set(chosen: list[str]) -> PhotoSet:
         return PhotoSet([photos[n] for n in chosen], chosen, data.crop_rows, data.crop_cols)
 
-    return photo_set([n for n in names if n not in held]), photo_set(held)
+    return PhotoSplit(photo_set(train), photo_set(valid), photo_set(test), {p.name: p for p in paths})

@@ -159,4 +159,5 @@ class ConfigGroup:
         unknown = sorted(set(cfg[cls.GROUP]) - known)
         if unknown:
             raise DockbotError(f"unknown {cls.GROUP} section(s) {unknown}; known: {sorted(known)}")
-        return cls(*(hints[name].from_mapping(cfg[cls.GROUP][name]) for name in sections))
+        # A section missing from the config (one written before the section existed) takes its defaults.
+        return cls(*(hints[name].from_mapping(cfg[cls.GROUP].get(name) or {}) for name in sections))

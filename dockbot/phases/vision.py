@@ -212,13 +212,14 @@ def train_vision(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
     cfg, resumed = resume_config(cfg, PHASE, "steps")
     configs = VisionConfigs.from_config(cfg)
     training = configs.training
-    train_set, held_out = load_photo_sets(configs.data)
+    split = load_photo_sets(configs.data)
+    train_set, held_out = split.train, split.test
     config = prepare_run_dir(cfg, run_dir)
     seed = whole_number(cfg, "seed", 0)
     preprocessor, network, generator = _build(configs, seed)
     model = VisionModel(preprocessor, network, config)
     counters = {"steps": 0, "crops": 0}
-    photos = photo_record(train_set, held_out)
+    photos = split.record()
     if resumed and resumed.get("photos") != photos:
         raise DockbotError(f"the photos differ from those the checkpoint was trained on ({resumed.get('photos')}); "
                            "a resumed run must see the same photos")  # fmt: skip
@@ -279,6 +280,7 @@ def train_vision(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
         figure = _log_fields(writer, model, counters["steps"])
         save_rgb_png(run_dir / "receptive_fields.png", figure)
         summary = {**evaluate_vision(model, eval_crops(held_out, configs.data)), "held_out": held_out.names,
+                   "validation": split.validation.names, "trained_on": train_set.names,
                    "train_seconds": round(train_seconds, 2), **counters,
                    "crops_per_second": round((counters["steps"] - start_steps) * training.batch_size
                                              / max(train_seconds, 1e-9), 1)}  # fmt: skip
@@ -291,12 +293,6 @@ def train_vision(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
     finally:
         close_run(interrupt, bar, writer)
     return summary
-
-
-def photo_record(train_set: PhotoSet, held_out: PhotoSet) -> dict[str, list]:
-    """Names and sizes of the photos, so a resumed run (of any phase) can check it crops from the same ones."""
-    return {name: [[n, list(p.shape)] for n, p in zip(s.names, s.photos, strict=True)]
-            for name, s in (("train", train_set), ("held_out", held_out))}  # fmt: skip
 
 
 def _batch_source(

@@ -1,10 +1,12 @@
 """Phase where (Section 2.2): lateral weights W^lat learn to complete the orange's location on the where area.
 
 ``train_where(cfg, run_dir)`` is the whole program behind ``python train.py phase=where``: it loads a
-trained vision checkpoint, composites simulated oranges onto crops of the training photos, trains the
-associator with the attractor rule to the step budget with a progress bar, logs to TensorBoard
-(errors, figures 4b/c and 5), chooses the "no orange" threshold on training crops, writes checkpoints
-that carry the vision weights, and ends with an evaluation on crops of the held-out photos.
+trained vision checkpoint, draws training scenes from the training photos (:mod:`dockbot.data.scenes`:
+augmented photo crops, dead-leaves scenes, simulated camera frames, hard negatives) with simulated
+oranges, trains the associator with the attractor rule to the step budget with a progress bar, logs to
+TensorBoard (errors, figures 4b/c and 5), chooses the "no orange" threshold on scenes of the validation
+photos, writes checkpoints that carry the vision weights, and ends with an evaluation on crops of the
+test photos, which no phase saw.
 """
 
 from __future__ import annotations
@@ -24,8 +26,9 @@ from dockbot.checkpoint import LAST, load_checkpoint, newest_checkpoint, save_ch
 from dockbot.config import build_section, whole_number
 from dockbot.data.orange import OrangeCompositor, OrangeConfig, Oranges
 from dockbot.data.photos import DataConfig, PhotoSet, load_photo_sets
+from dockbot.data.scenes import SceneConfig, SceneMix
 from dockbot.errors import DockbotError, TrainingDiverged
-from dockbot.eye import PHASE, Eye
+from dockbot.eye import PHASE, Eye, what_units
 from dockbot.figures import lateral_field_figure, relaxation_figure, save_rgb_png
 from dockbot.networks.associator import BLOCKS, WHERE_TRANSFERS, Associator
 from dockbot.perception import gaussian_at
@@ -41,10 +44,11 @@ from dockbot.phases.common import (
     save_periodic,
     save_summary,
 )
-from dockbot.phases.vision import VisionModel, photo_record, vision_model_from_state
+from dockbot.phases.vision import VisionModel, vision_model_from_state
+from dockbot.world.docking import WorldConfig
 
 STARTS = ("target", "what")
-WHAT_INPUTS = ("code", "drive")
+WHAT_INPUTS = ("code", "drive", "onoff")
 CALIBRATION_SEED_OFFSET = 104729  # the threshold's calibration crops are drawn apart from training
 
 
@@ -57,7 +61,7 @@ class WhereNetworkConfig:
     where_sigma: float = 1.0  # width (px) of the Gaussian target p^L on the where area
     relax_steps: int = 3  # relaxation steps at performance time (u clamped, p from zero)
     init_scale: float = 0.01  # initial random weights (see Associator)
-    what_input: str = "drive"  # drive: W^bu I before the threshold | code: the sparse what code u (the paper)
+    what_input: str = "drive"  # drive: W^bu I | onoff: its rectified halves | code: the sparse code u (the paper)
 
     @classmethod
     def from_mapping(cls, values: Any) -> WhereNetworkConfig:
@@ -78,7 +82,8 @@ class WhereNetworkConfig:
     def build(self, vision: VisionModel, generator: torch.Generator | None = None) -> Associator:
         """An untrained associator over the vision model's what sheet and a where area of its input size."""
         _, rows, cols = vision.preprocessor.shape
-        return Associator(vision.network.units, (rows, cols), blocks=tuple(self.blocks), transfer=self.transfer,
+        units = what_units(vision.network.units, self.what_input)
+        return Associator(units, (rows, cols), blocks=tuple(self.blocks), transfer=self.transfer,
                           init_scale=self.init_scale, generator=generator)  # fmt: skip
 
 
@@ -87,8 +92,8 @@ class ReadoutConfig:
     """``where.readout``: the sub-pixel read-out and the "no orange in view" decision."""
 
     window: int = 2  # the peak is fitted on the (2 window + 1)^2 units around the strongest one
-    threshold: float | None = None  # strength below which there is no orange (null: chosen on training crops)
-    calibration_crops: int = 2000  # training crops (half without an orange) that choose the threshold
+    threshold: float | None = None  # strength below which there is no orange (null: chosen on validation scenes)
+    calibration_crops: int = 2000  # validation scenes (half without an orange) that choose the threshold
 
     @classmethod
     def from_mapping(cls, values: Any) -> ReadoutConfig:
@@ -136,6 +141,7 @@ class WhereConfigs(ConfigGroup):
     """The typed sections of a resolved where config."""
 
     orange: OrangeConfig
+    scenes: SceneConfig
     network: WhereNetworkConfig
     readout: ReadoutConfig
     training: WhereTrainingConfig
@@ -189,16 +195,22 @@ def train_where(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
     else:
         source = load_checkpoint(resolve_vision(cfg), "vision")
         vision_record = {"path": source["path"], "config": source["config"],
-                         "state": {k: source["state"][k] for k in ("preprocessor", "network")}}  # fmt: skip
+                         "state": {k: source["state"][k] for k in ("preprocessor", "network")},
+                        "photos": source["state"].get("photos")}  # fmt: skip
     vision = vision_model_from_state(vision_record["config"], vision_record["state"], vision_record["path"])
-    train_set, held_out = load_photo_sets(DataConfig.from_mapping(vision_record["config"]["vision"]["data"]))
-    photos = photo_record(train_set, held_out)
+    split = load_photo_sets(DataConfig.from_mapping(vision_record["config"]["vision"]["data"]))
+    train_set, held_out = split.train, split.test
+    _check_unseen(vision_record, split.validation.names + held_out.names)
+    photos = split.record()
     cfg.vision = vision_record["config"]["vision"]  # the run's config names the vision it really uses
     config = prepare_run_dir(cfg, run_dir)
     seed = whole_number(cfg, "seed", 0)
     generator = torch.Generator().manual_seed(seed)
     associator = configs.network.build(vision, generator)
     compositor = OrangeCompositor(configs.orange)
+    world = WorldConfig.from_mapping(cfg.world)
+    scenes = SceneMix(configs.scenes, train_set, compositor, world)
+    validation_scenes = SceneMix(configs.scenes, split.validation, compositor, world)
     counters = {"steps": 0, "images": 0}
     threshold = readout.threshold if readout.threshold is not None else math.inf
     if resumed:
@@ -213,7 +225,7 @@ def train_where(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
             raise DockbotError(f"checkpoint {cfg.resume} does not match its config: {error}") from None
     eye = Eye(vision, associator, configs.network.relax_steps, readout.window, threshold, configs.network.what_input)
     shape = associator.where_shape
-    validation = _validation_set(held_out, compositor, training.validation_crops, seed)
+    validation = _validation_set(split.validation, compositor, training.validation_crops, seed)
     checkpoints = run_dir / "checkpoints"
 
     calibrated_at = {"steps": -1}
@@ -222,7 +234,7 @@ def train_where(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
         # Every checkpoint is a usable eye: an unfinished run's threshold is chosen on its weights of now
         # (once per weights: the numbered checkpoint and last.pt share it).
         if readout.threshold is None and calibrated_at["steps"] != counters["steps"]:
-            eye.threshold = _calibrate(eye, train_set, compositor, readout.calibration_crops, seed)
+            eye.threshold = _calibrate(eye, validation_scenes, readout.calibration_crops, seed)
             calibrated_at["steps"] = counters["steps"]
         state = {"associator": associator.state_dict(), "vision": vision_record, "threshold": eye.threshold,
                  "generator": generator.get_state(), "counters": dict(counters), "photos": photos}  # fmt: skip
@@ -239,7 +251,7 @@ def train_where(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
             if interrupt.requested:  # Ctrl-C: keep what was learnt, between two whole steps
                 checkpoint(LAST)
                 interrupt.stop(checkpoints, f"step {counters['steps']}")
-            images, oranges = compositor(train_set.crops(training.batch_size, generator), generator)
+            images, oranges = scenes(training.batch_size, generator)
             target = targets(oranges, shape, configs.network.where_sigma)
             stats = associator.learn(
                 eye.what(images),
@@ -273,6 +285,7 @@ def train_where(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
         save_rgb_png(run_dir / "where_fields.png", figures["fields"], zoom=3)
         summary = {**evaluate_eye(eye, held_out, compositor, configs.network.where_sigma, training, seed),
                    "threshold": round(eye.threshold, 5), "held_out": held_out.names,
+                   "validation": split.validation.names, "trained_on": train_set.names,
                    "vision_checkpoint": vision_record["path"], "train_seconds": round(train_seconds, 2), **counters,
                    "images_per_second": round((counters["steps"] - start_steps) * training.batch_size
                                               / max(train_seconds, 1e-9), 1)}  # fmt: skip
@@ -319,15 +332,25 @@ def evaluate_eye(eye: Eye, photos: PhotoSet, compositor: OrangeCompositor, sigma
     return summary
 
 
-def _validation_set(held_out: PhotoSet, compositor: OrangeCompositor, count: int, seed: int) -> tuple:
+def _check_unseen(vision_record: dict, names: list[str]) -> None:
+    """Refuse a vision checkpoint that trained on photos this run validates or tests on."""
+    trained = {name for name, _ in (vision_record.get("photos") or {}).get("train", [])}
+    seen = sorted(trained & set(names))
+    if seen:
+        raise DockbotError(f"the vision checkpoint {vision_record['path']} trained on {seen}, which this where run "
+                           "validates or tests on; train phase vision again with this data split")  # fmt: skip
+
+
+def _validation_set(photos: PhotoSet, compositor: OrangeCompositor, count: int, seed: int) -> tuple:
+    """Crops of the validation photos, each with an orange: the logged localisation error."""
     generator = torch.Generator().manual_seed(seed + 2)
-    return compositor(held_out.crops(count, generator), generator, absent_share=0.0)
+    return compositor(photos.crops(count, generator), generator, absent_share=0.0)
 
 
-def _calibrate(eye: Eye, photos: PhotoSet, compositor: OrangeCompositor, count: int, seed: int) -> float:
-    """Choose the "no orange" threshold on training crops, half of them without an orange."""
+def _calibrate(eye: Eye, scenes: SceneMix, count: int, seed: int) -> float:
+    """Choose the "no orange" threshold on scenes of the validation photos, half of them without an orange."""
     generator = torch.Generator().manual_seed(seed + CALIBRATION_SEED_OFFSET)
-    images, oranges = compositor(photos.crops(count, generator), generator, absent_share=0.5)
+    images, oranges = scenes(count, generator, absent_share=0.5)
     return choose_threshold(eye.read(eye.relax(images)[1][-1]).strength, oranges.present)
 
 
@@ -346,10 +369,14 @@ def _log_window(writer: SummaryWriter, window: dict, eye: Eye, validation: tuple
 def _log_figures(writer: SummaryWriter, eye: Eye, validation: tuple, step: int, examples: int = 6) -> dict:
     images = validation[0][:examples]
     what, trajectory = eye.relax(images)
+    what_to_where = eye.associator.block("what_to_where")
+    if eye.what_input == "onoff":  # on the sheet: the drive (ON - OFF), and each weight to it (ON - OFF)
+        units = eye.vision.network.units
+        what, what_to_where = what[:, :units] - what[:, units:], what_to_where[:, :units] - what_to_where[:, units:]
     figures = {
         "relaxation": relaxation_figure(images, what, eye.vision.network.sheet, trajectory[0], trajectory[-1]),
         "fields": lateral_field_figure(
-            eye.associator.block("what_to_where"),
+            what_to_where,
             eye.associator.block("where_to_where"),
             eye.vision.network.sheet,
             eye.associator.where_shape,

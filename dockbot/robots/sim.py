@@ -5,6 +5,7 @@ from __future__ import annotations
 import csv
 import json
 import sys
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -13,6 +14,7 @@ from omegaconf import DictConfig
 
 from dockbot.calibration import ReadoutCalibration, fit_calibration
 from dockbot.config import flag, whole_number
+from dockbot.data.photos import DataConfig, PhotoSplit, load_photo_sets
 from dockbot.errors import DockbotError
 from dockbot.evaluation import Episodes, fixed_starts, run_episodes
 from dockbot.eye import Eye
@@ -131,11 +133,41 @@ def _perception(cfg: DictConfig, model: RLModel, recorder: FrameRecorder | None
     if mode != "vision":
         raise DockbotError(f"perception must be oracle or vision, got {mode!r}")
     eye, where, eye_path = load_matching_eye(cfg, model)
-    camera = Camera(CameraConfig.from_mapping(cfg.camera), model.world)
-    calibration, report = _calibration(cfg, eye, camera, where)
+    config = CameraConfig.from_mapping(cfg.camera)
+    split = load_photo_sets(DataConfig.from_mapping(eye.vision.config["vision"]["data"]))
+    _warn_seen_scene(config, split)
+    camera = Camera(config, model.world)
+    calibration, report = _calibration(cfg, eye, _calibration_camera(cfg, config, split, camera), where)
     network = ChainedNetwork(eye, model.encoder, model.network, where, calibration)
     keep = whole_number(cfg, "keep_blind_steps", 0)
-    return network.perception(camera, recorder), keep, {"eye": str(eye_path), "calibration": report}
+    scene = {"table_photo": config.table_photo, "floor_photo": config.floor_photo,
+             "texture_contrast": config.texture_contrast}  # fmt: skip
+    return network.perception(camera, recorder), keep, {"eye": str(eye_path), "calibration": report, "scene": scene}
+
+
+def _warn_seen_scene(config: CameraConfig, split: PhotoSplit) -> None:
+    """Say so when the camera's textures are photos the eye trained or chose its threshold on."""
+    seen = set(split.train.names) | set(split.validation.names)
+    for key in ("table_photo", "floor_photo"):
+        photo = getattr(config, key)
+        if photo is not None and Path(photo).name in seen:
+            print(f"warning: camera.{key}={photo} is a photo the eye trained or validated on; this is not an "
+                  f"unseen scene (its test photos: {split.test.names})", file=sys.stderr)  # fmt: skip
+
+
+def _calibration_camera(cfg: DictConfig, config: CameraConfig, split: PhotoSplit, camera: Camera) -> Camera:
+    """The camera the read-out is calibrated with (``calibration_scene``).
+
+    ``validation`` textures it with the eye's validation photo, so nothing is fitted in the test scene;
+    ``camera`` is the deployed camera itself.
+    """
+    scene = cfg.get("calibration_scene", "validation")
+    if scene == "camera":
+        return camera
+    if scene != "validation":
+        raise DockbotError(f"calibration_scene must be validation or camera, got {scene!r}")
+    photo = str(split.paths[split.validation.names[0]])
+    return Camera(replace(config, table_photo=photo, floor_photo=photo), camera.world)
 
 
 def _calibration(

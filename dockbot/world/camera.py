@@ -34,8 +34,8 @@ from dockbot.world.docking import WorldConfig, target_in_view
 class CameraConfig:
     """``camera``: how the simulated camera image is rendered."""
 
-    table_photo: str | None = "coffee.png"  # a bundled photo (file name) or a path; null: a plain table
-    floor_photo: str | None = "rocket.jpg"  # the same for the floor
+    table_photo: str | None = "flower.jpg"  # a bundled photo (file name) or a path; null: a plain table
+    floor_photo: str | None = "flower.jpg"  # the same for the floor (default: the default test photo)
     texels_per_pixel: float = 2.0  # photo pixels per pixel of the visual field (larger: finer texture)
     table_colour: list = (0.55, 0.42, 0.3)  # RGB of a plain table, and the tint a textured one is blended with
     floor_colour: list = (0.35, 0.35, 0.38)
@@ -101,18 +101,25 @@ def image_position(fwd: torch.Tensor, lat: torch.Tensor, world: WorldConfig,
 class Camera:
     """Renders camera images ``(B, 3, H, W)`` in [0, 1] of the world from robot poses."""
 
-    def __init__(self, config: CameraConfig, world: WorldConfig) -> None:
-        """Load the texture photos (bundled name or path) once."""
+    def __init__(self, config: CameraConfig, world: WorldConfig, table: torch.Tensor | None = None,
+                 floor: torch.Tensor | None = None) -> None:  # fmt: skip
+        """Load the texture photos (bundled name or path) once; ``table``/``floor`` ``(3, h, w)`` replace them."""
         self.config, self.world = config, world
-        self.table = _texture(config.table_photo, config.table_colour, config.texture_contrast)
-        self.floor = _texture(config.floor_photo, config.floor_colour, config.texture_contrast)
+        self.table = texture(_photo(config.table_photo) if table is None else table, config.table_colour,
+                             config.texture_contrast)  # fmt: skip
+        self.floor = texture(_photo(config.floor_photo) if floor is None else floor, config.floor_colour,
+                             config.texture_contrast)  # fmt: skip
 
     def render(self, x: torch.Tensor, y: torch.Tensor, phi: torch.Tensor,
                generator: torch.Generator | None = None) -> torch.Tensor:  # fmt: skip
         """The images seen from poses ``(B,)`` each; ``generator`` draws lighting and noise (if any)."""
+        image = self._paint_orange(self.background(x, y, phi), x, y, phi)
+        return self._expose(image, x.shape[0], generator)
+
+    def background(self, x: torch.Tensor, y: torch.Tensor, phi: torch.Tensor) -> torch.Tensor:
+        """The table and the floor seen from poses ``(B,)``, without the orange, lighting or noise."""
         cfg, world = self.config, self.world
         height, width, n = world.field_height, world.field_width, cfg.supersampling
-        batch = x.shape[0]
         offsets = (torch.arange(n, dtype=torch.float32) + 0.5) / n
         rows = (torch.arange(height, dtype=torch.float32)[:, None] + offsets).flatten()  # (H n)
         cols = (torch.arange(width, dtype=torch.float32)[:, None] + offsets).flatten()  # (W n)
@@ -127,9 +134,7 @@ class Camera:
         edge = ((px < 0) & (px > -cfg.edge_width)).float()[:, None]
         image = table * on_table + floor * (1 - on_table)
         image = image * (1 - 0.5 * edge)
-        image = F.avg_pool2d(image, n)  # the supersampled picture to one value per pixel
-        image = self._paint_orange(image, x, y, phi)
-        return self._expose(image, batch, generator)
+        return F.avg_pool2d(image, n)  # the supersampled picture to one value per pixel
 
     def target_position(self, x: torch.Tensor, y: torch.Tensor, phi: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """Where the orange's centre is in the image (col, row in px), for checking the eye against the world."""
@@ -171,18 +176,27 @@ class Camera:
         return image.clamp(0.0, 1.0)
 
 
-def _texture(photo: str | None, colour: list, contrast: float) -> torch.Tensor:
-    """A ``(3, h, w)`` texture: the photo's detail (its deviation from its mean) around ``colour``."""
-    base = torch.tensor([float(c) for c in colour])[:, None, None]
+def _photo(photo: str | None) -> torch.Tensor | None:
+    """A camera photo setting (a bundled photo's name, a path, or None for a plain surface) loaded."""
     if photo is None:
-        return base.expand(3, 2, 2).clone()
+        return None
     bundled = {p.name: p for p in bundled_photo_paths()}
     path = bundled.get(photo)
     if path is None:
         path = Path(photo).expanduser()
         if not path.is_file():
             raise DockbotError(f"camera photo {photo!r} is neither a bundled photo {sorted(bundled)} nor a file")
-    image = load_photo(path)
+    return load_photo(path)
+
+
+def texture(image: torch.Tensor | None, colour: list, contrast: float) -> torch.Tensor:
+    """A ``(3, h, w)`` texture: the photo's detail (its deviation from its mean) around ``colour``.
+
+    ``image`` None is a plain surface of ``colour``.
+    """
+    base = torch.tensor([float(c) for c in colour])[:, None, None]
+    if image is None:
+        return base.expand(3, 2, 2).clone()
     return (base + contrast * (image - image.mean((1, 2), keepdim=True))).clamp(0.0, 1.0)
 
 
