@@ -71,12 +71,14 @@ def run_episodes(
     record_path: bool = False,
     perceive: Callable | None = None,
     keep_blind_steps: int = 0,
+    on_action: Callable[[torch.Tensor], None] | None = None,
 ) -> Episodes:
     """Run one episode from each start (``(B, 3)``) until every robot's trial has ended.
 
     ``perceive(x, y, phi, generator) -> (f, seen)`` replaces the paper's shortcut (f from the pose). A
     robot whose perception sees no orange repeats its last action for up to ``keep_blind_steps`` steps
     (0: none) and then stops: its episode ends as ``stopped``. ``Episodes.blind_steps`` counts them.
+    ``on_action(action)`` hears every step's actions ``(B,)`` before the move (a perception's tracker).
     """
     world = DockingWorld(cfg, starts.shape[0], torch.Generator().manual_seed(0))
     world.set_poses(starts[:, 0], starts[:, 1], starts[:, 2])
@@ -103,6 +105,8 @@ def run_episodes(
             outcome[stop], steps[stop], final[stop] = int(Outcome.STOPPED), world.steps[stop], here[stop]
             running &= ~stop
             last_action = torch.where(seen, action, last_action)
+        if on_action is not None:
+            on_action(torch.where(running, action, -1))
         _, step_outcome = world.step(action)
         now = torch.stack([world.x, world.y, world.phi], dim=1)
         ended = running & (step_outcome != Outcome.RUNNING)

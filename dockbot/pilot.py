@@ -19,6 +19,7 @@ from dockbot.calibration import ReadoutCalibration
 from dockbot.eye import Eye, Sighting
 from dockbot.networks.actor_critic import ActorCritic
 from dockbot.perception import PerceptEncoder, camera_where_to_world, where_code
+from dockbot.tracking import TargetTracker
 from dockbot.world.camera import Camera
 
 WHERE_CODES: tuple[str, ...] = ("decoded", "relaxed")
@@ -83,8 +84,25 @@ class ChainedNetwork:
         where, sighting = self.where(images)
         return self.encoder.from_where(where, phi), sighting
 
-    def perception(self, camera: Camera, record: Recorder | None = None) -> Perception:
-        """A perception for :func:`dockbot.evaluation.run_episodes`: render, see, encode (and ``record``)."""
+    def tracked_where(self, sighting: Sighting, tracker: TargetTracker) -> tuple[torch.Tensor, torch.Tensor]:
+        """The decoded where code of the sighting, or of the tracker's prediction where the eye saw nothing.
+
+        Returns the code ``(B, H, W)`` (zero where the target is not known) and whether it is known ``(B,)``.
+        """
+        if self.where_mode != "decoded":
+            raise ValueError("tracking the target needs where='decoded' (a position to move with the robot)")
+        fwd, lat, known = tracker.observe(sighting.found, *self.floor_position(sighting))
+        world = self.encoder.world
+        where = where_code(fwd, lat, world.field_width, world.field_height, self.encoder.percept.where_sigma)
+        return torch.nan_to_num(where) * known[:, None, None], known
+
+    def perception(self, camera: Camera, record: Recorder | None = None,
+                   tracker: TargetTracker | None = None) -> Perception:  # fmt: skip
+        """A perception for :func:`dockbot.evaluation.run_episodes`: render, see, encode (and ``record``).
+
+        With a ``tracker`` (which must hear every action: ``run_episodes(on_action=tracker.moved)``), a frame
+        without a sighting is perceived as the tracker's prediction while it has one.
+        """
 
         @torch.no_grad()
         def perceive(x: torch.Tensor, y: torch.Tensor, phi: torch.Tensor,
@@ -93,7 +111,10 @@ class ChainedNetwork:
             where, sighting, relaxed = self.look(images)
             if record is not None:
                 record(images, relaxed, sighting.found)
-            return self.encoder.from_where(where, phi), sighting.found
+            if tracker is None:
+                return self.encoder.from_where(where, phi), sighting.found
+            where, known = self.tracked_where(sighting, tracker)
+            return self.encoder.from_where(where, phi), known
 
         return perceive
 

@@ -21,9 +21,16 @@ def test_the_job_runs_every_phase_and_the_loop(job):
     summary = json.loads((job / "summary.json").read_text())
     assert set(summary["phases"]) == {"vision", "where", "rl"}
     assert summary["oracle_success"] == summary["phases"]["rl"]["success_rate"]
-    assert summary["vision_success"] == summary["loop"]["success_rate"]
-    assert summary["loop"]["perception"] == "vision" and summary["loop"]["episodes"] == 20  # the rl eval's starts
-    assert summary["loop"]["calibration"]  # a fit, or the reason it was skipped
+    scenes = ["flower_contrast0.5", "flower_contrast1"]  # the held-out test photo as table and floor
+    assert list(summary["loop"]) == list(summary["scenes"]) == scenes
+    rates = [summary["loop"][scene]["success_rate"] for scene in scenes]
+    assert summary["vision_success"] == round(sum(rates) / 2, 4) and summary["vision_success_worst"] == min(rates)
+    for scene, contrast in zip(scenes, (0.5, 1.0), strict=True):
+        loop = summary["loop"][scene]
+        assert loop["perception"] == "vision" and loop["episodes"] == 20  # the rl eval's starts
+        assert loop["calibration"]  # a fit (in the validation photo's scene), or the reason it was skipped
+        assert loop["scene"]["table_photo"].endswith("flower.jpg") and loop["scene"]["texture_contrast"] == contrast
+        assert loop["track_steps"] == 5
     assert set(summary["seconds"]) == {"vision", "where", "rl", "loop", "total"}
     for name in ("vision", "where", "rl"):
         assert load_checkpoint(job / summary["checkpoints"][name], name)["phase"] == name
@@ -33,7 +40,7 @@ def test_the_job_runs_every_phase_and_the_loop(job):
     for key in FIGURES:
         assert (job / summary["figures"][key]).is_file(), key
     assert summary["figures"]["fig7_top_views"] == ["rl/top_view_0.png"]
-    assert summary["figures"]["movies"] == ["loop/movies/episode_0000.mp4"]
+    assert summary["figures"]["movies"] == ["loop/flower_contrast0.5/movies/episode_0000.mp4"]  # the first scene
 
 
 def test_the_where_phase_starts_from_the_job_s_vision(job):

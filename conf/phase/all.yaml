@@ -14,6 +14,7 @@ loop:                            # as deploy.py perception=vision (conf/deploy.y
   episodes: ${phase.rl.eval.episodes}  # the rl evaluation's starts, so the shortcut's success is the baseline
   seed: ${phase.rl.eval.seed}
   where_code: decoded
+  track_steps: 5
   keep_blind_steps: 0
   calibration_frames: 2000
   calibration_degree: 2

@@ -12,6 +12,8 @@ gripper_value: true
 rate_hz: 10.0                             # commands a second (rosaria stops after 600 ms without one)
 sensor_timeout_s: 0.5                     # zero command while the camera or the odometry is silent longer
 max_run_s: 120.0                          # then a zero command and the run ends (outcome timeout)
+track_steps: 5                            # the eye lost the orange: decide on where the commanded moves put
+                                          # the last sighting, up to this many decisions, then stop; 0: stop
 crop:                                     # shares of the camera frame cut off before the 24x16 input
   top: 0.0
   bottom: 0.0

@@ -84,7 +84,8 @@ def shuffle_colours(images: torch.Tensor, share: float, generator: torch.Generat
     gains = torch.where(chosen[:, None], _uniform(batch * 3, 0.75, 1.25, generator).reshape(batch, 3), 1.0)
     contrast = torch.where(chosen, _uniform(batch, 0.6, 1.6, generator), 1.0)[:, None, None, None]
     mean = shuffled.mean((1, 2, 3), keepdim=True)
-    return (mean + contrast * (shuffled * gains[:, :, None, None] - mean)).clamp(0.0, 1.0)
+    jittered = (mean + contrast * (shuffled * gains[:, :, None, None] - mean)).clamp(0.0, 1.0)
+    return torch.where(chosen[:, None, None, None], jittered, images)
 
 
 def flip(images: torch.Tensor, generator: torch.Generator) -> torch.Tensor:
@@ -129,7 +130,10 @@ def _shape_alpha(kind: torch.Tensor, dx: torch.Tensor, dy: torch.Tensor, half_lo
     u, v = dx * c + dy * s, -dx * s + dy * c
     a, b = half_long[:, None, None], half_short[:, None, None]
     box = (a - u.abs() + 0.5).clamp(0, 1) * (b - v.abs() + 0.5).clamp(0, 1)
-    ellipse = ((1 - torch.sqrt((u / a) ** 2 + (v / b) ** 2)) * b + 0.5).clamp(0, 1)
+    # The ellipse's signed distance to first order, (1 - rho) / |grad rho|, so its rim is one pixel wide everywhere.
+    rho = torch.sqrt((u / a) ** 2 + (v / b) ** 2).clamp_min(1e-6)
+    gradient = torch.sqrt((u / a**2) ** 2 + (v / b**2) ** 2) / rho
+    ellipse = ((1 - rho) / gradient.clamp_min(1e-6) + 0.5).clamp(0, 1)
     return torch.where(kind[:, None, None] == 0, box, ellipse)
 
 
@@ -163,7 +167,10 @@ def paint_negatives(images: torch.Tensor, oranges: Oranges, share: float, hue_ra
         disc_radius = _uniform(batch, 1.4, 2.6, generator)
         half_long = torch.where((kind == 3) | (kind == 4), disc_radius, half_long)
         half_long = torch.where(kind == 5, _uniform(batch, 0.6, 1.3, generator), half_long)
-        extent = torch.where(kind == 2, torch.zeros(batch), half_long)  # blobs may lie under the orange
+        # How far a shape reaches from its centre (a box's corner; the anti-aliased rim); blobs may lie under
+        # the orange.
+        reach = torch.where(kind == 0, torch.hypot(half_long, half_short), half_long) + 0.5
+        extent = torch.where(kind == 2, torch.zeros(batch), reach)
         col, row = _uniform(batch, 0, width, generator), _uniform(batch, 0, height, generator)
         for _ in range(30):  # redraw small negatives that would touch the orange
             close = oranges.present & (

@@ -10,6 +10,7 @@ from typing import TYPE_CHECKING
 from omegaconf import DictConfig
 
 from dockbot.checkpoint import newest_checkpoint
+from dockbot.config import whole_number
 from dockbot.errors import DockbotError
 from dockbot.eye import Eye, load_eye
 from dockbot.phases.rl import RLModel, load_rl_model
@@ -82,4 +83,8 @@ def load_controller(cfg: DictConfig) -> tuple[DockingController, Path, Path]:
     eye, where, eye_path = load_matching_eye(cfg, model)
     network = ChainedNetwork(eye, model.encoder, model.network, where)
     drive = DriveConfig.from_mapping(cfg.robot.drive)
-    return DockingController(network, drive, FrameCrop.from_mapping(cfg.robot.crop, "robot.crop")), rl_path, eye_path
+    crop = FrameCrop.from_mapping(cfg.robot.crop, "robot.crop")
+    track = whole_number(cfg.robot, "track_steps", 0) if "track_steps" in cfg.robot else 0
+    if track and where != "decoded":
+        raise DockbotError("robot.track_steps > 0 needs where_code=decoded; set robot.track_steps=0")
+    return DockingController(network, drive, crop, track), rl_path, eye_path

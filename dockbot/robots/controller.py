@@ -21,6 +21,7 @@ from dockbot.config import build_section
 from dockbot.errors import DockbotError
 from dockbot.pilot import ChainedNetwork
 from dockbot.robots.messages import FrameCrop
+from dockbot.tracking import TargetTracker
 from dockbot.world.docking import ACTION_NAMES
 
 STOP = "stop"
@@ -63,10 +64,10 @@ def limit_speeds(linear: float, angular: float, config: DriveConfig) -> tuple[fl
 class Decision:
     """One decision: what the eye saw, the chosen unit (or stop) and the command."""
 
-    found: bool
+    found: bool  # the eye saw the orange, or the tracker still knows where it is
     col: float  # the eye's reading in network input px (NaN where no orange was seen)
     row: float
-    fwd: float  # the perceived target in the visual field (NaN where none was seen)
+    fwd: float  # the perceived (or tracked) target in the visual field (NaN where none is known)
     lat: float
     unit: int  # -1: stop
     action: str
@@ -85,16 +86,23 @@ class Decision:
 class DockingController:
     """The trained network as a driver: one camera frame and heading in, one decision out."""
 
-    def __init__(self, network: ChainedNetwork, drive: DriveConfig, crop: FrameCrop | None = None) -> None:
-        """Drive with ``network``'s eye and motor units at ``drive``'s speeds; ``crop`` cuts each frame first."""
+    def __init__(self, network: ChainedNetwork, drive: DriveConfig, crop: FrameCrop | None = None,
+                 track_steps: int = 0) -> None:  # fmt: skip
+        """Drive with ``network``'s eye and motor units at ``drive``'s speeds; ``crop`` cuts each frame first.
+
+        ``track_steps > 0``: a frame without a sighting is decided on where the robot's own commanded moves
+        put the last sighting, for up to that many decisions in a row (:mod:`dockbot.tracking`).
+        """
         self.network, self.drive, self.crop = network, drive, crop or FrameCrop()
+        self.tracker = TargetTracker(network.encoder.world, 1, track_steps) if track_steps else None
 
     @torch.no_grad()
     def decide(self, rgb: np.ndarray, phi: float) -> Decision:
         """Decide on an RGB frame ``(H, W, 3)`` of any size and the heading φ (radians since the start).
 
-        No orange seen: stop. Docked by perception (the world's condition on the perceived target and φ):
-        stop, with ``docked`` set. Otherwise the greedy motor unit and its command.
+        No orange seen (nor tracked): stop. Docked by perception (the world's condition on a target seen in
+        this frame, never a tracked one, and φ): stop, with ``docked`` set. Otherwise the greedy motor unit
+        and its command.
         """
         if not math.isfinite(phi):
             raise DockbotError(f"heading {phi} is not a number")
@@ -104,19 +112,27 @@ class DockingController:
         activity = relaxed[0].numpy()
         found = bool(sighting.found[0])
         col, row = float(sighting.col[0]), float(sighting.row[0])
-        fwd, lat = self.network.floor_position(sighting)
-        fwd, lat = float(fwd[0]), float(lat[0])
-        if not found:
-            nan = math.nan
+        if self.tracker is not None:
+            where, known = self.network.tracked_where(sighting, self.tracker)
+            fwd, lat, known = float(self.tracker.fwd[0]), float(self.tracker.lat[0]), bool(known[0])
+        else:
+            fwd, lat = (float(v[0]) for v in self.network.floor_position(sighting))
+            known = found
+        nan = math.nan
+        if not known:
             return Decision(False, nan, nan, nan, nan, -1, STOP, 1.0, False, 0.0, 0.0, activity)
+        if not found:
+            col = row = nan
         world = self.network.encoder.world
-        docked = (abs(phi) < math.radians(world.dock_max_abs_phi_deg) and 0 <= fwd < world.dock_max_fwd
-                  and abs(lat) < world.dock_max_abs_lat)  # fmt: skip
+        docked = found and (abs(phi) < math.radians(world.dock_max_abs_phi_deg) and 0 <= fwd < world.dock_max_fwd
+                            and abs(lat) < world.dock_max_abs_lat)  # fmt: skip
         if docked:
             return Decision(True, col, row, fwd, lat, -1, STOP, 1.0, True, 0.0, 0.0, activity)
         f = self.network.encoder.from_where(where, heading)
         action, probabilities, _ = self.network.motor.act(f, greedy=True)
         unit = int(action[0])
+        if self.tracker is not None:
+            self.tracker.moved(action)
         linear, angular = self.drive.speeds(unit)
         return Decision(True, col, row, fwd, lat, unit, ACTION_NAMES[unit], float(probabilities[0, unit]), False,
                         linear, angular, activity)  # fmt: skip

@@ -5,7 +5,7 @@ from __future__ import annotations
 import csv
 import json
 import sys
-from dataclasses import replace
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -23,6 +23,7 @@ from dockbot.movies import FrameRecorder, episode_frames, write_movie
 from dockbot.phases.rl import RLModel, greedy_policy, sampled_policy
 from dockbot.pilot import ChainedNetwork, Perception, oracle_perception
 from dockbot.robots.common import load_matching_eye, load_motor_units, read_number_table
+from dockbot.tracking import TargetTracker
 from dockbot.world.camera import Camera, CameraConfig
 from dockbot.world.docking import OUTCOME_NAMES, Outcome, WorldConfig, classify
 
@@ -78,8 +79,10 @@ def deploy_sim(cfg: DictConfig, run_dir: Path) -> dict[str, Any]:
     policy = greedy_policy(model.network) if flag(cfg, "greedy") else sampled_policy(model.network)
     generator = torch.Generator().manual_seed(seed)
     recorder = _recorder(cfg, starts.shape[0])
-    perceive, keep, eye_record = _perception(cfg, model, recorder)
-    episodes = run_episodes(model.world, model.encoder, policy, starts, generator, True, perceive, keep)
+    sensing = _perception(cfg, model, recorder, starts.shape[0])
+    perceive, tracker = sensing.perceive, sensing.tracker
+    episodes = run_episodes(model.world, model.encoder, policy, starts, generator, True, perceive,
+                            sensing.keep_blind_steps, tracker.moved if tracker else None)  # fmt: skip
     write_episodes(run_dir, episodes)
     for i in range(min(top_views, starts.shape[0])):
         save_top_view(run_dir / f"top_view_{i}.png", model.world, episodes.path[: episodes.steps[i] + 1, i].numpy())
@@ -87,7 +90,9 @@ def deploy_sim(cfg: DictConfig, run_dir: Path) -> dict[str, Any]:
         fps = float(cfg.get("video_fps", 4))
         write_movies(run_dir / "movies", model.world, episodes, perceive, recorder, fps, seed)
     summary = {**episodes.summary(), "perception": cfg.get("perception", "oracle")}
-    record = {**summary, "checkpoint": str(path), **eye_record}
+    if tracker is not None:
+        summary["tracked_steps"] = tracker.tracked_steps
+    record = {**summary, "checkpoint": str(path), **sensing.record}
     (run_dir / "summary.json").write_text(json.dumps(record, indent=2) + "\n")
     print(f"checkpoint: {path}")
     print(json.dumps(summary))
@@ -118,18 +123,28 @@ def write_movies(folder: Path, world: WorldConfig, episodes: Episodes, perceive:
     return written
 
 
-def _perception(cfg: DictConfig, model: RLModel, recorder: FrameRecorder | None
-                ) -> tuple[Perception | None, int, dict]:  # fmt: skip
+@dataclass
+class SimPerception:
+    """How the simulated robots perceive: the perception (None: the shortcut), its blind-step handling, a record."""
+
+    perceive: Perception | None
+    keep_blind_steps: int = 0
+    record: dict = field(default_factory=lambda: {"eye": None})
+    tracker: TargetTracker | None = None
+
+
+def _perception(cfg: DictConfig, model: RLModel, recorder: FrameRecorder | None, robots: int) -> SimPerception:
     """``perception=oracle``: None (f from the pose; rendered for a recorder); ``vision``: camera and chain.
 
-    Also returns the blind steps to keep and what the summary records about the eye.
+    With ``vision`` and ``track_steps > 0`` a tracker of the ``robots`` keeps a lost orange for that many
+    decisions (:mod:`dockbot.tracking`); ``keep_blind_steps`` then repeats the last action after that.
     """
     mode = cfg.get("perception", "oracle")
     if mode == "oracle":
         if recorder is None:
-            return None, 0, {"eye": None}
+            return SimPerception(None)
         camera = Camera(CameraConfig.from_mapping(cfg.camera), model.world)
-        return oracle_perception(model.encoder, camera, recorder), 0, {"eye": None}
+        return SimPerception(oracle_perception(model.encoder, camera, recorder))
     if mode != "vision":
         raise DockbotError(f"perception must be oracle or vision, got {mode!r}")
     eye, where, eye_path = load_matching_eye(cfg, model)
@@ -139,10 +154,15 @@ def _perception(cfg: DictConfig, model: RLModel, recorder: FrameRecorder | None
     camera = Camera(config, model.world)
     calibration, report = _calibration(cfg, eye, _calibration_camera(cfg, config, split, camera), where)
     network = ChainedNetwork(eye, model.encoder, model.network, where, calibration)
-    keep = whole_number(cfg, "keep_blind_steps", 0)
+    keep, track = whole_number(cfg, "keep_blind_steps", 0), whole_number(cfg, "track_steps", 0)
+    if track and where != "decoded":
+        raise DockbotError("track_steps > 0 needs where_code=decoded (a position to move with the robot); "
+                           "set track_steps=0 for where_code=relaxed")  # fmt: skip
+    tracker = TargetTracker(model.world, robots, track) if track else None
     scene = {"table_photo": config.table_photo, "floor_photo": config.floor_photo,
              "texture_contrast": config.texture_contrast}  # fmt: skip
-    return network.perception(camera, recorder), keep, {"eye": str(eye_path), "calibration": report, "scene": scene}
+    record = {"eye": str(eye_path), "calibration": report, "scene": scene, "track_steps": track}
+    return SimPerception(network.perception(camera, recorder, tracker), keep, record, tracker)
 
 
 def _warn_seen_scene(config: CameraConfig, split: PhotoSplit) -> None:

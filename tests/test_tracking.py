@@ -1,0 +1,109 @@
+"""Dead reckoning of a lost orange: exact under Eq. 1, bounded in time, in the sim loop and the robot driver."""
+
+import math
+
+import numpy as np
+import pytest
+import torch
+
+from dockbot.evaluation import run_episodes
+from dockbot.eye import Sighting
+from dockbot.perception import PerceptConfig, PerceptEncoder, where_code
+from dockbot.tracking import TargetTracker
+from dockbot.world.docking import Outcome, WorldConfig, move, sample_starts, target_in_view
+
+WORLD = WorldConfig()
+
+
+def test_a_tracked_target_follows_every_move_exactly():
+    generator = torch.Generator().manual_seed(0)
+    x, y, phi = sample_starts(WORLD, 64, generator)
+    tracker = TargetTracker(WORLD, 64, max_steps=10)
+    tracker.observe(torch.ones(64, dtype=torch.bool), *target_in_view(x, y, phi))
+    for _ in range(10):
+        action = torch.randint(4, (64,), generator=generator)
+        tracker.moved(action)
+        x, y, phi = move(WORLD, x, y, phi, action)
+        fwd, lat, known = tracker.observe(torch.zeros(64, dtype=torch.bool), torch.zeros(64), torch.zeros(64))
+        true_fwd, true_lat = target_in_view(x, y, phi)
+        assert known.all() and torch.allclose(fwd, true_fwd, atol=1e-4) and torch.allclose(lat, true_lat, atol=1e-4)
+
+
+def test_the_tracker_forgets_after_its_steps_and_a_sighting_replaces_it():
+    tracker = TargetTracker(WORLD, 2, max_steps=2)
+    seen, blind = torch.tensor([True, False]), torch.zeros(2, dtype=torch.bool)
+    assert tracker.observe(seen, torch.tensor([5.0, 1.0]), torch.tensor([1.0, 1.0]))[2].tolist() == [True, False]
+    tracker.moved(torch.tensor([-1, -1]))  # stopped: nothing moves
+    knowledge = [tracker.observe(blind, torch.zeros(2), torch.zeros(2)) for _ in range(3)]
+    assert [k[2].tolist() for k in knowledge] == [[True, False], [True, False], [False, False]]
+    assert knowledge[0][0][0] == 5.0 and tracker.tracked_steps == 2
+    fwd, _, known = tracker.observe(torch.tensor([True, True]), torch.tensor([3.0, 4.0]), torch.zeros(2))
+    assert known.all() and fwd.tolist() == [3.0, 4.0]
+    with pytest.raises(ValueError, match="max_steps"):
+        TargetTracker(WORLD, 1, -1)
+
+
+def test_tracking_carries_an_approach_over_missed_frames():
+    """An eye that misses every third frame: without tracking the robot stops, with it it docks."""
+    encoder = PerceptEncoder(WORLD, PerceptConfig())
+    starts = torch.tensor([[6.0, 0.0, 0.0], [8.0, 0.0, 0.0]])  # straight ahead: forward docks
+    calls = []
+
+    def make(tracker):
+        def perceive(x, y, phi, generator):
+            calls.append(1)
+            found = torch.full((2,), len(calls) % 3 != 0)
+            fwd, lat = target_in_view(x, y, phi)
+            if tracker is None:
+                return encoder.from_pose(x, y, phi), found
+            fwd, lat, known = tracker.observe(found, fwd, lat)
+            where = where_code(fwd, lat, WORLD.field_width, WORLD.field_height, 1.0)
+            return encoder.from_where(where, phi), known
+
+        return perceive
+
+    def forward(f, generator):
+        return torch.zeros(f.shape[0], dtype=torch.int64)
+
+    blind = run_episodes(WORLD, encoder, forward, starts, perceive=make(None))
+    assert (blind.outcome == Outcome.STOPPED).all()
+    calls.clear()
+    tracker = TargetTracker(WORLD, 2, max_steps=1)
+    tracked = run_episodes(WORLD, encoder, forward, starts, perceive=make(tracker), on_action=tracker.moved)
+    assert (tracked.outcome == Outcome.DOCKED).all() and tracker.tracked_steps > 0
+
+
+def test_the_driver_decides_on_a_tracked_target_then_stops(where_run, tiny_run):
+    from dockbot.eye import load_eye
+    from dockbot.phases.rl import load_rl_model
+    from dockbot.pilot import ChainedNetwork
+    from dockbot.robots.controller import DockingController, DriveConfig
+    from dockbot.world.camera import Camera, CameraConfig
+
+    eye, rl = load_eye(where_run), load_rl_model(tiny_run)
+    chain = ChainedNetwork(eye, rl.encoder, rl.network)
+    plain = {"table_photo": None, "floor_photo": None, "table_colour": [0.5] * 3, "floor_colour": [0.3] * 3}
+    camera = Camera(CameraConfig.from_mapping(plain), WORLD)
+    frame = camera.render(torch.tensor([8.0]), torch.tensor([0.0]), torch.tensor([0.0]))[0]
+    rgb = (frame.permute(1, 2, 0).numpy() * 255).astype(np.uint8)
+    empty = np.full_like(rgb, 100)
+    driver = DockingController(chain, DriveConfig(), track_steps=2)
+    first = driver.decide(rgb, 0.0)
+    assert first.found and first.unit >= 0
+    tracked = driver.decide(empty, 0.0)
+    assert tracked.found and math.isnan(tracked.col) and tracked.unit >= 0 and not tracked.docked
+    driver.decide(empty, 0.0)
+    assert driver.decide(empty, 0.0).unit == -1  # a third blind frame: it stops
+    assert DockingController(chain, DriveConfig()).decide(empty, 0.0).unit == -1  # no tracking: stop at once
+
+
+def test_tracking_needs_a_decoded_where_code(where_run, tiny_run):
+    from dockbot.eye import load_eye
+    from dockbot.phases.rl import load_rl_model
+    from dockbot.pilot import ChainedNetwork
+
+    eye, rl = load_eye(where_run), load_rl_model(tiny_run)
+    chain = ChainedNetwork(eye, rl.encoder, rl.network, "relaxed")
+    sighting = Sighting(*(torch.zeros(1) for _ in range(4)))
+    with pytest.raises(ValueError, match="decoded"):
+        chain.tracked_where(sighting, TargetTracker(WORLD, 1, 1))
