@@ -30,7 +30,7 @@ import time
 from pathlib import Path
 
 from hydra import compose, initialize_config_dir
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import DictConfig
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
@@ -99,23 +99,26 @@ def measure_eye(where_run: Path, count: int, seed: int) -> list[dict]:
 
 
 def closed_loop(where_run: Path, rl: str, test_photo: Path, episodes: int, folder: Path) -> list[dict]:
-    """Success of the eye in the loop with the test photo as table and floor, per contrast, beside the shortcut."""
+    """Success of the eye in the loop with the test photo as table and floor, per contrast, beside the shortcut.
+
+    Everything else is ``deploy.py``'s defaults (``conf/deploy.yaml``): greedy, calibrated in the scene of the
+    fold's validation photo, the lost orange tracked for ``track_steps`` decisions.
+    """
     from dockbot.robots.sim import deploy_sim
 
-    camera = OmegaConf.to_container(OmegaConf.load(ROOT / "conf" / "camera" / "default.yaml"))
+    def deploy(*overrides: str) -> DictConfig:
+        with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
+            given = [f"checkpoint={rl}", f"eye={where_run}", f"episodes={episodes}", "top_views=0", *overrides]
+            return compose(config_name="deploy", overrides=given)
+
+    oracle = deploy_sim(deploy("perception=oracle"), _mkdir(folder / "oracle"))
     rows = []
-    common = {"checkpoint": rl, "eye": str(where_run), "episodes": episodes, "seed": 0, "starts": None,
-              "greedy": True, "top_views": 0, "where_code": "decoded", "keep_blind_steps": 0,
-              "calibration_frames": 2000, "calibration_degree": 2, "calibration_seed": 1,
-              "calibration_scene": "validation"}  # fmt: skip
-    oracle_cfg = OmegaConf.create({**common, "perception": "oracle", "camera": camera})
-    oracle = deploy_sim(oracle_cfg, _mkdir(folder / "oracle"))
     for contrast in CONTRASTS:
-        scene = {**camera, "table_photo": str(test_photo), "floor_photo": str(test_photo), "texture_contrast": contrast}
-        cfg = OmegaConf.create({**common, "perception": "vision", "camera": scene})
-        summary = deploy_sim(cfg, _mkdir(folder / f"loop_contrast{contrast:g}"))
+        scene = [f"camera.table_photo={test_photo}", f"camera.floor_photo={test_photo}",
+                 f"camera.texture_contrast={contrast}"]  # fmt: skip
+        summary = deploy_sim(deploy("perception=vision", *scene), _mkdir(folder / f"loop_contrast{contrast:g}"))
         rows.append({"contrast": contrast, "vision_success": summary["success_rate"],
-                     "oracle_success": oracle["success_rate"], "outcomes": summary.get("outcomes")})  # fmt: skip
+                     "oracle_success": oracle["success_rate"], "outcomes": summary["outcomes"]})  # fmt: skip
     return rows
 
 

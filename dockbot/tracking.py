@@ -36,6 +36,8 @@ class TargetTracker:
     def observe(self, found: torch.Tensor, fwd: torch.Tensor,
                 lat: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:  # fmt: skip
         """The target to act on: the sighting where ``found``, else the prediction; and whether it is known."""
+        if found.shape != self.fwd.shape:
+            raise ValueError(f"the tracker follows {self.fwd.shape[0]} robots, got sightings of {found.shape[0]}")
         self.fwd = torch.where(found, fwd, self.fwd)
         self.lat = torch.where(found, lat, self.lat)
         self.age = torch.where(found, 0, self.age + 1)

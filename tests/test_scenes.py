@@ -55,7 +55,10 @@ def test_hard_negatives_stay_off_the_orange():
     changed = (painted - grey).abs().amax(1) > 1e-4
     assert changed.flatten(1).any(1).float().mean() > 0.9  # nearly every image got a negative
     cols, rows = torch.arange(24) + 0.5, torch.arange(16)[:, None] + 0.5
-    near = torch.hypot(cols - oranges.col[:, None, None], rows - oranges.row[:, None, None]) < oranges.radius[:, None, None] + 1
+    near = (
+        torch.hypot(cols - oranges.col[:, None, None], rows - oranges.row[:, None, None])
+        < oranges.radius[:, None, None] + 1
+    )
     small = changed.flatten(1).sum(1) < 60  # not an edge's half-plane or a big blob, which may lie under the orange
     assert small.sum() > 100 and not (changed & near)[small].any()
 

@@ -107,3 +107,8 @@ def test_tracking_needs_a_decoded_where_code(where_run, tiny_run):
     sighting = Sighting(*(torch.zeros(1) for _ in range(4)))
     with pytest.raises(ValueError, match="decoded"):
         chain.tracked_where(sighting, TargetTracker(WORLD, 1, 1))
+
+
+def test_the_tracker_refuses_sightings_of_other_robots():
+    with pytest.raises(ValueError, match="follows 3 robots"):
+        TargetTracker(WORLD, 3, 1).observe(torch.ones(1, dtype=torch.bool), torch.zeros(1), torch.zeros(1))

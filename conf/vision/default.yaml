@@ -5,7 +5,8 @@ data:
   short_side: 128      # rescale each photo so its shorter side has this many pixels (null: as is)
   crop_rows: 16
   crop_cols: 24
-  holdout: null        # photo file names held out for evaluation (null: the last photo listed)
+  holdout: null        # test photos: held out of everything, for evaluation (null: the last photo listed)
+  validation: null     # photos that choose the eye's decisions, trained on by no phase (null: the last of the rest)
   eval_crops: 2000
   eval_seed: 54321
 preprocess:

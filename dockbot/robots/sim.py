@@ -88,7 +88,7 @@ def deploy_sim(cfg: DictConfig, run_dir: Path) -> dict[str, Any]:
         save_top_view(run_dir / f"top_view_{i}.png", model.world, episodes.path[: episodes.steps[i] + 1, i].numpy())
     if recorder is not None:
         fps = float(cfg.get("video_fps", 4))
-        write_movies(run_dir / "movies", model.world, episodes, perceive, recorder, fps, seed)
+        write_movies(run_dir / "movies", model.world, episodes, sensing.final_frames, recorder, fps, seed)
     summary = {**episodes.summary(), "perception": cfg.get("perception", "oracle")}
     if tracker is not None:
         summary["tracked_steps"] = tracker.tracked_steps
@@ -131,6 +131,12 @@ class SimPerception:
     keep_blind_steps: int = 0
     record: dict = field(default_factory=lambda: {"eye": None})
     tracker: TargetTracker | None = None
+    untracked: Perception | None = None  # the same without the tracker, for a movie's last frames
+
+    @property
+    def final_frames(self) -> Perception | None:
+        """The perception for the movies' final frames (of a few robots: no tracker state)."""
+        return self.untracked or self.perceive
 
 
 def _perception(cfg: DictConfig, model: RLModel, recorder: FrameRecorder | None, robots: int) -> SimPerception:
@@ -162,7 +168,8 @@ def _perception(cfg: DictConfig, model: RLModel, recorder: FrameRecorder | None,
     scene = {"table_photo": config.table_photo, "floor_photo": config.floor_photo,
              "texture_contrast": config.texture_contrast}  # fmt: skip
     record = {"eye": str(eye_path), "calibration": report, "scene": scene, "track_steps": track}
-    return SimPerception(network.perception(camera, recorder, tracker), keep, record, tracker)
+    untracked = network.perception(camera, recorder)
+    return SimPerception(network.perception(camera, recorder, tracker), keep, record, tracker, untracked)
 
 
 def _warn_seen_scene(config: CameraConfig, split: PhotoSplit) -> None:
