@@ -99,3 +99,14 @@ def test_oranges_record_is_unchanged_by_negatives():
     before = oranges.col.clone()
     paint_negatives(torch.zeros(2, 3, 16, 24), oranges, 1.0, (18.0, 36.0), torch.Generator().manual_seed(0))
     assert torch.equal(oranges.col, before)
+
+
+def test_plain_scenes_are_plain_crops_with_oranges():
+    """where=plain draws what the where phase drew before the mix: crops, then oranges, nothing else."""
+    compositor = OrangeCompositor(OrangeConfig())
+    images, oranges = SceneMix(SceneConfig.from_mapping(ONLY), GREY, compositor, WORLD)(
+        50, torch.Generator().manual_seed(7)
+    )
+    generator = torch.Generator().manual_seed(7)
+    expected, expected_oranges = compositor(GREY.crops(50, generator), generator)
+    assert torch.equal(images, expected) and torch.equal(oranges.col, expected_oranges.col)

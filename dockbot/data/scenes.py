@@ -222,7 +222,8 @@ class SceneMix:
         for photo, name in zip(photos.photos, photos.names, strict=True):
             for scale in config.photo_scales:
                 size = (max(round(photo.shape[1] * scale), self.height), max(round(photo.shape[2] * scale), self.width))
-                scaled.append(F.interpolate(photo[None], size=size, mode="area" if scale < 1 else "bilinear")[0])
+                mode = "area" if scale < 1 else "bilinear"
+                scaled.append(photo if scale == 1 else F.interpolate(photo[None], size=size, mode=mode)[0])
                 names.append(f"{name}@{scale}")
         self.photos = PhotoSet(scaled, names, self.height, self.width)
         self.palette = torch.cat([p.flatten(1).T for p in photos.photos])  # every pixel of every photo
@@ -232,10 +233,14 @@ class SceneMix:
                  absent_share: float | None = None) -> tuple[torch.Tensor, Oranges]:  # fmt: skip
         """``batch`` scenes ``(batch, 3, H, W)`` in [0, 1] and their oranges (see the module docstring)."""
         cfg = self.config
-        source = torch.rand(batch, generator=generator)
-        leaves = source < cfg.leaves_share
-        camera = (source >= cfg.leaves_share) & (source < cfg.leaves_share + cfg.camera_share)
-        oranges = self.compositor.draw(batch, self.height, self.width, generator, absent_share)
+        # Each step draws from the generator only when its option is on, so where=plain draws exactly what
+        # plain crops with oranges did before the mix existed.
+        no_source = torch.zeros(batch, dtype=torch.bool)
+        leaves, camera = no_source, no_source
+        if cfg.leaves_share > 0 or cfg.camera_share > 0:
+            source = torch.rand(batch, generator=generator)
+            leaves = source < cfg.leaves_share
+            camera = (source >= cfg.leaves_share) & (source < cfg.leaves_share + cfg.camera_share)
         images = torch.empty(batch, 3, self.height, self.width)
         crops = ~leaves & ~camera
         if crops.any():
@@ -243,17 +248,22 @@ class SceneMix:
         if leaves.any():
             palette = self.palette[torch.randint(len(self.palette), (4096,), generator=generator)]
             images[leaves] = dead_leaves(int(leaves.sum()), self.height, self.width, palette, generator)
+        oranges = self.compositor.draw(batch, self.height, self.width, generator, absent_share)
+        outside_camera = ~camera[:, None, None, None]
         if cfg.flip:
-            images = torch.where(camera[:, None, None, None], images, flip(images, generator))
-        shuffled = shuffle_colours(images, cfg.colour_shuffle, generator)
-        images = torch.where(camera[:, None, None, None], images, shuffled)
+            images = torch.where(outside_camera, flip(images, generator), images)
+        if cfg.colour_shuffle > 0:
+            images = torch.where(outside_camera, shuffle_colours(images, cfg.colour_shuffle, generator), images)
         if camera.any():
             chosen = camera.nonzero().squeeze(1)
             images[chosen], oranges = self._camera_frames(chosen, oranges, generator)
-        hue = tuple(self.compositor.config.hue_deg)
-        images = paint_negatives(images, oranges, cfg.negatives_share, hue, generator)
+        if cfg.negatives_share > 0:
+            hue = tuple(self.compositor.config.hue_deg)
+            images = paint_negatives(images, oranges, cfg.negatives_share, hue, generator)
         images = paint_orange(images, oranges, self.compositor.config.shading)
-        return self._light(images, generator), oranges
+        if tuple(cfg.gain) != (1.0, 1.0) or cfg.gradient > 0 or cfg.noise > 0:
+            images = self._light(images, generator)
+        return images, oranges
 
     def _camera_frames(self, chosen: torch.Tensor, oranges: Oranges,
                        generator: torch.Generator) -> tuple[torch.Tensor, Oranges]:  # fmt: skip
