@@ -78,6 +78,12 @@ def compose_train(*overrides: str, tiny: tuple[str, ...] | list[str] = TINY) -> 
         return compose(config_name="train", overrides=[*tiny, *overrides])
 
 
+def compose_deploy(*overrides: str) -> DictConfig:
+    """The deploy config as ``python deploy.py`` would compose it, with ``overrides``."""
+    with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
+        return compose(config_name="deploy", overrides=list(overrides))
+
+
 def compose_vision(*overrides: str) -> DictConfig:
     """The train config of a tiny phase vision run, with ``overrides``."""
     return compose_train(*overrides, tiny=VISION_TINY)

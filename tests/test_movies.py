@@ -6,8 +6,7 @@ import cv2
 import numpy as np
 import pytest
 import torch
-from conftest import ROOT
-from hydra import compose, initialize_config_dir
+from conftest import compose_deploy
 from test_pilot import PLAIN_OVERRIDES
 
 from dockbot.errors import DockbotError
@@ -25,11 +24,6 @@ def read_movie(path):
         frames.append(frame)
     capture.release()
     return frames
-
-
-def compose_deploy(*overrides):
-    with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
-        return compose(config_name="deploy", overrides=list(overrides))
 
 
 def test_write_movie_round_trip(tmp_path):

@@ -4,7 +4,7 @@ import json
 
 import pytest
 import torch
-from conftest import run_entry
+from conftest import compose_deploy, run_entry
 
 from dockbot.evaluation import run_episodes
 from dockbot.eye import load_eye
@@ -97,3 +97,26 @@ def test_deploy_with_the_eye_in_the_loop(where_run, tiny_run, tmp_path):
     assert bad.returncode == 2 and "of phase 'rl', expected phase 'where'" in bad.stderr
     bad = run_entry("deploy.py", f"checkpoint={tiny_run}", "perception=telepathy", f"hydra.run.dir={tmp_path / 'y'}")
     assert bad.returncode == 2 and "perception must be oracle or vision" in bad.stderr
+
+
+def test_deploy_warns_of_a_scene_the_eye_saw_and_of_photos_it_cannot_read(where_run, tiny_run, tmp_path, monkeypatch,
+                                                                         capsys):  # fmt: skip
+    import dockbot.robots.sim as sim
+    from dockbot.data.photos import load_photo_sets
+    from dockbot.errors import DockbotError
+
+    tiny = [f"checkpoint={tiny_run}", f"eye={where_run}", "perception=vision", "episodes=3", "calibration_frames=300"]
+    for folder in "abc":
+        (tmp_path / folder).mkdir()
+    seen = load_photo_sets(sim.DataConfig.from_mapping(load_eye(where_run).vision.config["vision"]["data"])).paths
+    sim.deploy_sim(compose_deploy(*tiny, f"camera.table_photo={seen['grey0.png']}"), tmp_path / "a")
+    assert "camera.table_photo" in capsys.readouterr().err  # grey0.png is one of the eye's training photos
+
+    def gone(data):
+        raise DockbotError("vision.data.images_dir is not a folder: /gone")
+
+    monkeypatch.setattr(sim, "load_photo_sets", gone)
+    summary = sim.deploy_sim(compose_deploy(*tiny, *PLAIN_OVERRIDES), tmp_path / "b")
+    assert "the eye's photos cannot be read" in capsys.readouterr().err and summary["episodes"] == 3
+    with pytest.raises(DockbotError, match="calibration_scene must be"):
+        sim.deploy_sim(compose_deploy(*tiny, "calibration_scene=test"), tmp_path / "c")

@@ -155,8 +155,9 @@ def _perception(cfg: DictConfig, model: RLModel, recorder: FrameRecorder | None,
         raise DockbotError(f"perception must be oracle or vision, got {mode!r}")
     eye, where, eye_path = load_matching_eye(cfg, model)
     config = CameraConfig.from_mapping(cfg.camera)
-    split = load_photo_sets(DataConfig.from_mapping(eye.vision.config["vision"]["data"]))
-    _warn_seen_scene(config, split)
+    split = _eye_photos(eye)
+    if split is not None:
+        _warn_seen_scene(config, split)
     camera = Camera(config, model.world)
     calibration, report = _calibration(cfg, eye, _calibration_camera(cfg, config, split, camera), where)
     network = ChainedNetwork(eye, model.encoder, model.network, where, calibration)
@@ -172,6 +173,16 @@ def _perception(cfg: DictConfig, model: RLModel, recorder: FrameRecorder | None,
     return SimPerception(network.perception(camera, recorder, tracker), keep, record, tracker, untracked)
 
 
+def _eye_photos(eye: Eye) -> PhotoSplit | None:
+    """The photos the eye was trained, validated and tested on; None (with a warning) where they cannot be read."""
+    try:
+        return load_photo_sets(DataConfig.from_mapping(eye.vision.config["vision"]["data"]))
+    except DockbotError as error:  # e.g. a checkpoint copied without its photo folder
+        print(f"warning: the eye's photos cannot be read ({error}); the scene is not checked against them, and "
+              "the read-out is calibrated in this camera's scene", file=sys.stderr)  # fmt: skip
+        return None
+
+
 def _warn_seen_scene(config: CameraConfig, split: PhotoSplit) -> None:
     """Say so when the camera's textures are photos the eye trained or chose its threshold on."""
     seen = set(split.train.names) | set(split.validation.names)
@@ -182,17 +193,17 @@ def _warn_seen_scene(config: CameraConfig, split: PhotoSplit) -> None:
                   f"unseen scene (its test photos: {split.test.names})", file=sys.stderr)  # fmt: skip
 
 
-def _calibration_camera(cfg: DictConfig, config: CameraConfig, split: PhotoSplit, camera: Camera) -> Camera:
+def _calibration_camera(cfg: DictConfig, config: CameraConfig, split: PhotoSplit | None, camera: Camera) -> Camera:
     """The camera the read-out is calibrated with (``calibration_scene``).
 
     ``validation`` textures it with the eye's validation photo, so nothing is fitted in the test scene;
-    ``camera`` is the deployed camera itself.
+    ``camera`` (or no readable photos) is the deployed camera itself.
     """
     scene = cfg.get("calibration_scene", "validation")
-    if scene == "camera":
-        return camera
-    if scene != "validation":
+    if scene not in ("validation", "camera"):
         raise DockbotError(f"calibration_scene must be validation or camera, got {scene!r}")
+    if scene == "camera" or split is None:
+        return camera
     photo = str(split.paths[split.validation.names[0]])
     return Camera(replace(config, table_photo=photo, floor_photo=photo), camera.world)
 
