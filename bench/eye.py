@@ -18,7 +18,7 @@ perception=vision`` with the fold's eye on ``--episodes`` seeded starts, the tes
 floor at texture contrasts 0.5 and 1.0, beside the paper's shortcut on the same starts.
 
 Prints a JSON line per measurement as it ends, then Markdown tables: one row per fold, then the mean and
-the worst fold of every column (the largest error or rate; the lowest success).
+the worst fold of every column (the largest error or rate, missed + false included; the lowest success).
 """
 
 from __future__ import annotations
@@ -138,7 +138,8 @@ def print_tables(eye_rows: list[dict], loop_rows: list[dict]) -> None:
                 print(_eye_line(set_name, method, row["photo"], row))
             if len(rows) > 1:
                 for label, pick in (("**mean**", _mean), ("**worst**", _worst)):
-                    print(_eye_line(set_name, method, label, {c: pick([r[c] for r in rows], c) for c in COLUMNS}))
+                    summary = {c: pick([r[c] for r in rows], c) for c in (*COLUMNS, "both")}
+                    print(_eye_line(set_name, method, label, summary))
     if loop_rows:
         print("\n| test photo | contrast | eye in the loop | shortcut | points behind |")
         print("|---|---|---|---|---|")
@@ -168,7 +169,7 @@ def _eye_line(set_name: str, method: str, photo: str, row: dict) -> str:
     def px(value: float | None) -> str:
         return "-" if value is None else f"{value:.2f}"
 
-    both = row["missed_rate"] + row["false_rate"]
+    both = row["both"]
     return (f"| {set_name} | {method} | {photo} | {px(row['median_px'])} | {px(row['p95_px'])} | "
             f"{100 * row['missed_rate']:.1f}% | {100 * row['false_rate']:.1f}% | {100 * both:.1f}% |")  # fmt: skip
 
@@ -205,7 +206,9 @@ def main() -> None:
         where_run = train_fold(folder, data, args.override, args.reuse)
         trained = time.perf_counter() - started
         for row in measure_eye(where_run, args.count, 2024):
-            eye_rows.append({"photo": test, "validation": validation, **row})
+            eye_rows.append(
+                {"photo": test, "validation": validation, **row, "both": row["missed_rate"] + row["false_rate"]}
+            )
             print(json.dumps({**eye_rows[-1], "train_seconds": round(trained, 1)}), flush=True)
         if args.rl:
             path = dict(zip(names, paths, strict=True))[test]
