@@ -31,7 +31,7 @@ class TargetTracker:
         self.fwd = torch.full((batch,), float("nan"))
         self.lat = torch.full((batch,), float("nan"))
         self.age = torch.full((batch,), max_steps + 1, dtype=torch.int64)  # decisions since the last sighting
-        self.tracked_steps = 0  # decisions made on a prediction, over all robots
+        self.tracked_steps = 0  # moves decided on a prediction, over all robots
 
     def observe(self, found: torch.Tensor, fwd: torch.Tensor,
                 lat: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:  # fmt: skip
@@ -42,11 +42,12 @@ class TargetTracker:
         self.lat = torch.where(found, lat, self.lat)
         self.age = torch.where(found, 0, self.age + 1)
         known = found | (self.age <= self.max_steps)
-        self.tracked_steps += int((known & ~found).sum())
         return self.fwd.clone(), self.lat.clone(), known
 
     def moved(self, action: torch.Tensor) -> None:
         """Move the remembered targets by each robot's move (``action`` ``(B,)``: a motor unit, -1 for none)."""
+        predicted = (self.age > 0) & (self.age <= self.max_steps)
+        self.tracked_steps += int(((action >= 0) & predicted).sum())  # robots that stopped do not count
         world = self.world
         step = world.speed * world.dt
         self.fwd = self.fwd - step * (action == FORWARD) + step * (action == BACKWARD)

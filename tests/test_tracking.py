@@ -36,7 +36,13 @@ def test_the_tracker_forgets_after_its_steps_and_a_sighting_replaces_it():
     tracker.moved(torch.tensor([-1, -1]))  # stopped: nothing moves
     knowledge = [tracker.observe(blind, torch.zeros(2), torch.zeros(2)) for _ in range(3)]
     assert [k[2].tolist() for k in knowledge] == [[True, False], [True, False], [False, False]]
-    assert knowledge[0][0][0] == 5.0 and tracker.tracked_steps == 2
+    assert knowledge[0][0][0] == 5.0 and tracker.tracked_steps == 0  # no move was decided on a prediction
+    counting = TargetTracker(WORLD, 2, max_steps=2)
+    counting.observe(torch.tensor([True, True]), torch.ones(2), torch.zeros(2))
+    counting.moved(torch.tensor([0, 0]))  # on sightings
+    counting.observe(torch.zeros(2, dtype=torch.bool), torch.zeros(2), torch.zeros(2))
+    counting.moved(torch.tensor([0, -1]))  # robot 0 moves on a prediction; robot 1 has stopped
+    assert counting.tracked_steps == 1
     fwd, _, known = tracker.observe(torch.tensor([True, True]), torch.tensor([3.0, 4.0]), torch.zeros(2))
     assert known.all() and fwd.tolist() == [3.0, 4.0]
     with pytest.raises(ValueError, match="max_steps"):
