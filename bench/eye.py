@@ -48,10 +48,10 @@ CONTRASTS = (0.5, 1.0)
 COLUMNS = ("median_px", "p95_px", "missed_rate", "false_rate")
 
 
-def compose_train(*overrides: str) -> DictConfig:
-    """The train config as ``python train.py`` composes it with ``overrides``."""
+def compose_config(name: str, *overrides: str) -> DictConfig:
+    """The config ``name`` (train, deploy) as ``python train.py`` or ``deploy.py`` composes it with ``overrides``."""
     with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
-        return compose(config_name="train", overrides=list(overrides))
+        return compose(config_name=name, overrides=list(overrides))
 
 
 def folds(names: list[str], chosen: list[str]) -> list[tuple[str, str]]:
@@ -72,7 +72,7 @@ def train_fold(folder: Path, data: list[str], overrides: list[str], reuse: bool)
         if reuse and (run / "eval.json").is_file():
             continue
         extra = [f"vision_checkpoint={folder / 'vision' / 'checkpoints' / LAST}"] if phase == "where" else []
-        cfg = compose_train(f"phase={phase}", *data, *extra, *overrides)
+        cfg = compose_config("train", f"phase={phase}", *data, *extra, *overrides)
         (train_vision if phase == "vision" else train_where)(cfg, run)
     return folder / "where"
 
@@ -107,9 +107,8 @@ def closed_loop(where_run: Path, rl: str, test_photo: Path, episodes: int, folde
     from dockbot.robots.sim import deploy_sim
 
     def deploy(*overrides: str) -> DictConfig:
-        with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
-            given = [f"checkpoint={rl}", f"eye={where_run}", f"episodes={episodes}", "top_views=0", *overrides]
-            return compose(config_name="deploy", overrides=given)
+        return compose_config("deploy", f"checkpoint={rl}", f"eye={where_run}", f"episodes={episodes}", "top_views=0",
+                              *overrides)  # fmt: skip
 
     oracle = deploy_sim(deploy("perception=oracle"), _mkdir(folder / "oracle"))
     rows = []

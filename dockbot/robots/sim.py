@@ -169,7 +169,7 @@ def _perception(cfg: DictConfig, model: RLModel, recorder: FrameRecorder | None,
     scene = {"table_photo": config.table_photo, "floor_photo": config.floor_photo,
              "texture_contrast": config.texture_contrast}  # fmt: skip
     record = {"eye": str(eye_path), "calibration": report, "scene": scene, "track_steps": track}
-    untracked = network.perception(camera, recorder)
+    untracked = network.perception(camera, recorder) if tracker else None
     return SimPerception(network.perception(camera, recorder, tracker), keep, record, tracker, untracked)
 
 
