@@ -3,6 +3,7 @@
     python bench/where.py --run outputs/where/<run>     # a trained where run (default: the newest one)
     python bench/where.py --orange radius=[2.5,3.5]     # another rendering of the orange than in training
     python bench/where.py --at-missed 0.2 0.35          # also each method at fixed missed shares (see below)
+    python bench/where.py --cnn-steps 3000              # also a small CNN trained by backprop (see below)
 
 All three methods see the same seeded crops of the held-out photos (half with an orange at a random
 place, half without) and the same stressed versions of them:
@@ -24,6 +25,13 @@ chosen: on the clean held-out crops, each method is also measured at the lowest 
 at most that share of their oranges (fewer where scores tie). That threshold is read off the test
 crops, so these rows compare methods at equal missed rates; they are not figures a method reaches on
 its own.
+
+``--cnn-steps`` adds a reference that is not dockbot's eye and breaks its rules on purpose: three 3x3
+convolution layers (32 channels, ReLU) and a 1x1 read-out, trained by backpropagation (Adam) to output
+the where run's own Gaussian targets p^L, on fresh batches of the where run's own training scene mix
+(its photos, its ``where.scenes``, its orange). It reads out and decides like the eye. It answers
+whether the data are enough to learn an eye that generalises, apart from what local rules and a
+linear what->where association can learn from them.
 """
 
 from __future__ import annotations
@@ -44,8 +52,11 @@ sys.path.insert(0, str(ROOT))
 from dockbot.checkpoint import load_checkpoint, newest_checkpoint  # noqa: E402
 from dockbot.data.orange import OrangeCompositor, OrangeConfig, Oranges, hsv_to_rgb, paint_orange  # noqa: E402
 from dockbot.data.photos import DataConfig, PhotoSet, load_photo_sets  # noqa: E402
+from dockbot.data.scenes import SceneMix  # noqa: E402
 from dockbot.eye import Eye, load_eye  # noqa: E402
-from dockbot.phases.where import choose_threshold  # noqa: E402
+from dockbot.perception import decode_where  # noqa: E402
+from dockbot.phases.where import WhereConfigs, choose_threshold, targets  # noqa: E402
+from dockbot.world.docking import WorldConfig  # noqa: E402
 
 Detector = Callable[[torch.Tensor], tuple[np.ndarray, np.ndarray, np.ndarray]]  # -> col, row, score
 
@@ -122,6 +133,35 @@ def eye_detector(eye: Eye) -> tuple[Detector, Detector]:
         return detect
 
     return at(-1), at(0)
+
+
+def cnn_detector(scenes: SceneMix, eye: Eye, sigma: float, steps: int, seed: int, batch: int = 128) -> Detector:
+    """A small CNN trained by backprop on ``scenes`` to output p^L, read out and decided like ``eye``.
+
+    p^L: Gaussians of ``sigma`` px on the eye's where area; the reference is in the module docstring.
+    """
+    with torch.random.fork_rng():  # seeds the initial weights without touching the caller's random state
+        torch.manual_seed(seed)
+        net = torch.nn.Sequential(
+            torch.nn.Conv2d(3, 32, 3, padding=1), torch.nn.ReLU(), torch.nn.Conv2d(32, 32, 3, padding=1),
+            torch.nn.ReLU(), torch.nn.Conv2d(32, 32, 3, padding=1), torch.nn.ReLU(), torch.nn.Conv2d(32, 1, 1),
+        )  # fmt: skip
+    optimiser = torch.optim.Adam(net.parameters(), lr=2e-3)
+    generator = torch.Generator().manual_seed(seed)
+    shape = eye.associator.where_shape
+    for _ in range(steps):
+        images, oranges = scenes(batch, generator)
+        loss = (net(images)[:, 0] - targets(oranges, shape, sigma)).pow(2).mean()
+        optimiser.zero_grad()
+        loss.backward()
+        optimiser.step()
+
+    def detect(images: torch.Tensor) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        with torch.no_grad():
+            col, row, strength = decode_where(net(images)[:, 0].clamp_min(0.0), eye.window)
+        return col.numpy(), row.numpy(), strength.double().numpy()
+
+    return detect
 
 
 def distractors(
@@ -221,9 +261,12 @@ def main() -> None:
         metavar="SHARE",
         help="also measure each method on the clean crops at the threshold that misses this share",
     )
+    parser.add_argument("--cnn-steps", type=int, default=0, help="also train the backprop CNN reference this long")
     args = parser.parse_args()
     if any(not 0.0 <= share < 1.0 for share in args.at_missed):
         parser.error(f"--at-missed takes shares in [0, 1), got {args.at_missed}")
+    if args.cnn_steps < 0:
+        parser.error(f"--cnn-steps takes a number of steps >= 0, got {args.cnn_steps}")
     path = Path(args.run) if args.run else newest_checkpoint(ROOT / "outputs", "where")
     payload = load_checkpoint(path, "where")
     eye = load_eye(path)
@@ -239,6 +282,13 @@ def main() -> None:
     calibration = crops_with_oranges(split.validation, OrangeCompositor(train_orange), args.count, args.seed + 1)
     others = {"dockbot eye, first step": first, "HSV threshold": hsv_detector(train_orange),
               "template": template_detector(train_orange)}  # fmt: skip
+    if args.cnn_steps:
+        configs = WhereConfigs.from_config(payload["config"])
+        world = WorldConfig.from_mapping(payload["config"]["world"])
+        scenes = SceneMix(configs.scenes, split.train, OrangeCompositor(configs.orange), world)
+        others["CNN by backprop (reference)"] = cnn_detector(
+            scenes, eye, configs.network.where_sigma, args.cnn_steps, args.seed
+        )
     for name, detect in others.items():
         methods[name] = (detect, calibrate(detect, *calibration))
     images, oranges = crops_with_oranges(held_out, OrangeCompositor(test_orange), args.count, args.seed)

@@ -203,3 +203,16 @@ def test_where_bench_measures_each_method_at_fixed_missed_shares(where_run):
     assert eye[0.5]["false_rate"] <= eye[0.25]["false_rate"]
     bad = run_entry("bench/where.py", "--run", str(where_run), "--at-missed", "1.0")
     assert bad.returncode == 2 and "--at-missed takes shares in [0, 1)" in bad.stderr
+
+
+def test_where_bench_trains_the_backprop_reference_on_the_runs_scenes(where_run):
+    result = run_entry("bench/where.py", "--run", str(where_run), "--count", "100", "--cnn-steps", "150")
+    assert result.returncode == 0, result.stderr
+    rows = [json.loads(line) for line in result.stdout.splitlines() if line.startswith("{")]
+    cnn = {row["set"]: row for row in rows if row["method"] == "CNN by backprop (reference)"}
+    assert set(cnn) == {"clean", "distractor", "contrast", "brightness", "noise"}
+    # trained, it finds and places oranges; untrained, its output would be noise around zero
+    assert cnn["clean"]["missed_rate"] + cnn["clean"]["false_rate"] < 0.6
+    assert cnn["clean"]["median_px"] < 1.5
+    bad = run_entry("bench/where.py", "--run", str(where_run), "--cnn-steps", "-1")
+    assert bad.returncode == 2 and "--cnn-steps takes" in bad.stderr
