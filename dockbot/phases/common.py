@@ -1,24 +1,20 @@
-"""What every phase's training program does the same way: resume, run folder, Ctrl-C, hparams."""
+"""What every phase's training program does the same way around its loop: resume, run folder, hparams, summary.
+
+The loop itself (schedule, progress, Ctrl-C, checkpoints) is :mod:`dockbot.phases.loop`.
+"""
 
 from __future__ import annotations
 
 import json
-import signal
-import sys
-import threading
-import time
 import typing
-from collections.abc import Callable
 from dataclasses import fields
 from pathlib import Path
 from typing import Any, ClassVar
 
 from omegaconf import DictConfig, OmegaConf
 from torch.utils.tensorboard import SummaryWriter
-from tqdm import tqdm
 
-from dockbot.checkpoint import LAST, load_checkpoint
-from dockbot.config import whole_number
+from dockbot.checkpoint import load_checkpoint
 from dockbot.errors import DockbotError
 
 
@@ -45,54 +41,6 @@ def prepare_run_dir(cfg: DictConfig, run_dir: Path) -> dict[str, Any]:
     return OmegaConf.to_container(cfg, resolve=True)
 
 
-class Schedule:
-    """Periodic events of a training loop (log, figure, checkpoint) at multiples of their intervals.
-
-    Intervals are read from the phase config as ``<event>_every_<unit>`` whole numbers. The first events
-    fall on the next multiple after ``counter``, so a resumed run logs and checkpoints where the
-    original would have.
-    """
-
-    def __init__(self, phase: Any, unit: str, counter: int) -> None:
-        self._every = {e: whole_number(phase, f"{e}_every_{unit}", 1) for e in ("log", "figure", "checkpoint")}
-        self._next = {event: (counter // n + 1) * n for event, n in self._every.items()}
-
-    def due(self, event: str, counter: int) -> bool:
-        """Whether ``event`` is due at ``counter``; if so, its next one is one interval later."""
-        if counter < self._next[event]:
-            return False
-        self._next[event] += self._every[event]
-        return True
-
-
-class Interrupt:
-    """Turns Ctrl-C (SIGINT) into a flag that a training loop checks between steps.
-
-    So a checkpoint is never written from a half-done step. Only the main thread can own signal handlers.
-    """
-
-    def __init__(self) -> None:
-        self.requested = False
-        self._previous = None
-        if threading.current_thread() is threading.main_thread():
-            self._previous = signal.signal(signal.SIGINT, self._request)
-
-    def _request(self, signum: int, frame: Any) -> None:
-        self.requested = True
-
-    def stop(self, checkpoints: Path, progress: str) -> None:
-        """Report where the run stopped and how to continue it, then exit with status 130."""
-        print(f"\ninterrupted at {progress}; continue with: python train.py resume={checkpoints / LAST}",
-              file=sys.stderr)  # fmt: skip
-        raise SystemExit(130)
-
-    def restore(self) -> None:
-        """Give Ctrl-C back its previous meaning."""
-        if self._previous is not None:
-            signal.signal(signal.SIGINT, self._previous)
-            self._previous = None
-
-
 def log_hparams(writer: SummaryWriter, config: dict, section: str, metrics: dict[str, float]) -> None:
     """Log the run's ``section`` settings and seed as hparams, with its final ``metrics``."""
     hparams = {
@@ -112,26 +60,6 @@ def flatten(tree: dict, prefix: str = "") -> dict[str, Any]:
         else:
             flat[f"{prefix}{key}"] = value
     return flat
-
-
-def save_periodic(checkpoint: Callable[[str], None], counter: int, digits: int = 8) -> None:
-    """A numbered checkpoint ``step_<counter>.pt`` and ``last.pt`` through the loop's ``checkpoint(name)``."""
-    checkpoint(f"step_{counter:0{digits}d}.pt")
-    checkpoint(LAST)
-
-
-def end_loop(interrupt: Interrupt, bar: tqdm, started: float) -> float:
-    """After the last step: Ctrl-C stops at once again (nothing left to lose); the bar closes; seconds trained."""
-    interrupt.restore()
-    bar.close()
-    return time.perf_counter() - started
-
-
-def close_run(interrupt: Interrupt, bar: tqdm, writer: SummaryWriter) -> None:
-    """Give Ctrl-C back, close the progress bar and the TensorBoard writer (every exit path of a loop)."""
-    interrupt.restore()
-    bar.close()
-    writer.close()
 
 
 def save_summary(run_dir: Path, summary: dict[str, Any], trained: str) -> None:

@@ -9,7 +9,6 @@ config, and ends with a greedy evaluation on a fixed seeded set of starts.
 from __future__ import annotations
 
 import math
-import time
 from collections import Counter
 from dataclasses import dataclass
 from pathlib import Path
@@ -18,26 +17,16 @@ from typing import Any
 import torch
 from omegaconf import DictConfig, OmegaConf
 from torch.utils.tensorboard import SummaryWriter
-from tqdm import tqdm
 
-from dockbot.checkpoint import LAST, load_checkpoint, save_checkpoint
+from dockbot.checkpoint import load_checkpoint, save_checkpoint
 from dockbot.config import build_section, whole_number
 from dockbot.errors import DockbotError
 from dockbot.evaluation import Episodes, Policy, fixed_starts, run_episodes
 from dockbot.figures import save_grey_png, save_top_view, weight_figure
 from dockbot.networks.actor_critic import ActorCritic
 from dockbot.perception import PerceptConfig, PerceptEncoder
-from dockbot.phases.common import (
-    Interrupt,
-    Schedule,
-    close_run,
-    end_loop,
-    log_hparams,
-    prepare_run_dir,
-    resume_config,
-    save_periodic,
-    save_summary,
-)
+from dockbot.phases.common import log_hparams, prepare_run_dir, resume_config, save_summary
+from dockbot.phases.loop import PhaseLoop
 from dockbot.phases.rl_learner import ActorCriticLearner, LearnerConfig
 from dockbot.world.docking import OUTCOME_NAMES, Outcome, WorldConfig
 
@@ -169,51 +158,40 @@ def train_rl(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
         state = {"learner": learner.state_dict(), "counters": dict(counters)}
         save_checkpoint(checkpoints / name, PHASE, config, state)
 
-    writer = SummaryWriter(str(run_dir / "tensorboard"))
-    window, started = _Window(), time.perf_counter()
-    # The next multiple of each interval, so a resumed run logs and checkpoints where the original would.
-    schedule = Schedule(phase, "env_steps", counters["env_steps"])
-    total = budget.env_steps if budget.env_steps else budget.trials
-    bar = tqdm(total=total, initial=counters["env_steps" if budget.env_steps else "trials"], desc="rl",
-               unit="step" if budget.env_steps else "trial", dynamic_ncols=True, mininterval=0.5)  # fmt: skip
-    interrupt = Interrupt()
-    try:
-        while budget.progress(counters["env_steps"], counters["trials"]) < 1.0:
-            if interrupt.requested:  # Ctrl-C: keep what was learnt, between two whole steps
-                checkpoint(LAST)
-                interrupt.stop(checkpoints, f"{counters['env_steps']} env steps")
+    window = _Window()
+
+    def used_up() -> bool:  # either limit of the budget ends the run
+        return budget.progress(counters["env_steps"], counters["trials"]) >= 1.0
+
+    progress = "env_steps" if budget.env_steps else "trials"
+    with PhaseLoop(PHASE, run_dir, phase, counters, "env_steps", budget.env_steps or budget.trials, checkpoint,
+                   progress=progress, finished=used_up, digits=10) as loop:  # fmt: skip
+        for _ in loop:
             report = learner.step(budget.progress(counters["env_steps"], counters["trials"]))
             counters["env_steps"] += learner_cfg.num_robots
             counters["trials"] += int(report.outcome.numel())
             counters["updates"] += 1
             window.add(report.outcome, report.length, report.abs_delta)
-            bar.update(learner_cfg.num_robots if budget.env_steps else int(report.outcome.numel()))
-            if schedule.due("log", counters["env_steps"]):
-                window.write(writer, counters["env_steps"])
-                bar.set_postfix(success=f"{window.success_rate():.2f}", trials=counters["trials"], refresh=False)
+            if loop.due("log"):
+                window.write(loop.writer, counters["env_steps"])
+                loop.show(success=f"{window.success_rate():.2f}", trials=counters["trials"])
                 window = _Window()
-            if schedule.due("figure", counters["env_steps"]):
-                _log_weights(writer, learner, counters["env_steps"])
-            if schedule.due("checkpoint", counters["env_steps"]):
-                save_periodic(checkpoint, counters["env_steps"], digits=10)
-        train_seconds = end_loop(interrupt, bar, started)
-        checkpoint(LAST)
-        _log_weights(writer, learner, counters["env_steps"])
+            if loop.due("figure"):
+                _log_weights(loop.writer, learner, counters["env_steps"])
+        _log_weights(loop.writer, learner, counters["env_steps"])
         save_grey_png(run_dir / "weights.png", weight_figure(learner.network.weight, learner.encoder.shape))
         episodes = evaluate(world, learner.encoder, learner.network, eval_episodes, eval_seed)
-        summary = {**episodes.summary(), "train_seconds": round(train_seconds, 2), **counters,
+        summary = {**episodes.summary(), "train_seconds": round(loop.seconds, 2), **counters,
                    "env_steps_per_second": round((counters["env_steps"] - start_counters["env_steps"])
-                                                 / max(train_seconds, 1e-9), 1)}  # fmt: skip
+                                                 / max(loop.seconds, 1e-9), 1)}  # fmt: skip
         for i in range(min(top_views, episodes.outcome.numel())):
             save_top_view(run_dir / f"top_view_{i}.png", world, episodes.path[: episodes.steps[i] + 1, i].numpy())
-        _log_summary(writer, config, summary)
+        _log_summary(loop.writer, config, summary)
         save_summary(
             run_dir,
             summary,
-            f"rl: trained {counters['env_steps']} env steps ({counters['trials']} trials) in {train_seconds:.1f} s",
+            f"rl: trained {counters['env_steps']} env steps ({counters['trials']} trials) in {loop.seconds:.1f} s",
         )
-    finally:
-        close_run(interrupt, bar, writer)
     return summary
 
 

@@ -9,7 +9,6 @@ resolved config, and ends with an evaluation on crops of the held-out photos.
 from __future__ import annotations
 
 import math
-import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -18,27 +17,16 @@ from typing import Any
 import torch
 from omegaconf import DictConfig
 from torch.utils.tensorboard import SummaryWriter
-from tqdm import tqdm
 
-from dockbot.checkpoint import LAST, load_checkpoint, save_checkpoint
+from dockbot.checkpoint import load_checkpoint, save_checkpoint
 from dockbot.config import build_section, whole_number
 from dockbot.data.photos import DataConfig, PhotoSet, load_photo_sets
 from dockbot.data.preprocess import PreprocessConfig, Preprocessor
 from dockbot.errors import DockbotError, TrainingDiverged
 from dockbot.figures import receptive_field_figure, save_rgb_png
 from dockbot.networks.helmholtz import TRANSFERS, WakeSleep
-from dockbot.phases.common import (
-    ConfigGroup,
-    Interrupt,
-    Schedule,
-    close_run,
-    end_loop,
-    log_hparams,
-    prepare_run_dir,
-    resume_config,
-    save_periodic,
-    save_summary,
-)
+from dockbot.phases.common import ConfigGroup, log_hparams, prepare_run_dir, resume_config, save_summary
+from dockbot.phases.loop import PhaseLoop
 from dockbot.receptive_fields import active_share, field_shares, kurtosis
 
 PHASE = "vision"
@@ -240,17 +228,9 @@ def train_vision(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
                  "generator": generator.get_state(), "counters": dict(counters), "photos": photos}  # fmt: skip
         save_checkpoint(checkpoints / name, PHASE, config, state)
 
-    writer = SummaryWriter(str(run_dir / "tensorboard"))
-    schedule = Schedule(cfg.phase, "steps", counters["steps"])
     window = {"wake": 0.0, "sleep": 0.0, "active": 0.0, "steps": 0}
-    bar = tqdm(total=training.steps, initial=counters["steps"], desc="vision", unit="step", dynamic_ncols=True,
-               mininterval=0.5)  # fmt: skip
-    interrupt, started = Interrupt(), time.perf_counter()
-    try:
-        while counters["steps"] < training.steps:
-            if interrupt.requested:  # Ctrl-C: keep what was learnt, between two whole steps
-                checkpoint(LAST)
-                interrupt.stop(checkpoints, f"step {counters['steps']}")
+    with PhaseLoop(PHASE, run_dir, cfg.phase, counters, "steps", training.steps, checkpoint) as loop:
+        for _ in loop:
             images = draw(generator)
             share = training.rate_share(counters["steps"])
             wake = network.wake(images, training.wake_rate * share, training.threshold_rate)
@@ -266,32 +246,25 @@ def train_vision(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
             for key, value in (("wake", wake.error), ("sleep", sleep.error), ("active", wake.active_share)):
                 window[key] += value
             window["steps"] += 1
-            bar.update()
-            if schedule.due("log", counters["steps"]):
-                _log_window(writer, window, network, validation, counters["steps"])
-                bar.set_postfix(wake=f"{window['wake'] / window['steps']:.3f}", refresh=False)
+            if loop.due("log"):
+                _log_window(loop.writer, window, network, validation, counters["steps"])
+                loop.show(wake=f"{window['wake'] / window['steps']:.3f}")
                 window = dict.fromkeys(window, 0.0)
-            if schedule.due("figure", counters["steps"]):
-                _log_fields(writer, model, counters["steps"])
-            if schedule.due("checkpoint", counters["steps"]):
-                save_periodic(checkpoint, counters["steps"])
-        train_seconds = end_loop(interrupt, bar, started)
-        checkpoint(LAST)
-        figure = _log_fields(writer, model, counters["steps"])
+            if loop.due("figure"):
+                _log_fields(loop.writer, model, counters["steps"])
+        figure = _log_fields(loop.writer, model, counters["steps"])
         save_rgb_png(run_dir / "receptive_fields.png", figure)
         summary = {**evaluate_vision(model, eval_crops(held_out, configs.data)), "held_out": held_out.names,
                    "validation": split.validation.names, "trained_on": train_set.names,
-                   "train_seconds": round(train_seconds, 2), **counters,
+                   "train_seconds": round(loop.seconds, 2), **counters,
                    "crops_per_second": round((counters["steps"] - start_steps) * training.batch_size
-                                             / max(train_seconds, 1e-9), 1)}  # fmt: skip
-        _log_summary(writer, config, summary)
+                                             / max(loop.seconds, 1e-9), 1)}  # fmt: skip
+        _log_summary(loop.writer, config, summary)
         save_summary(
             run_dir,
             summary,
-            f"vision: trained {counters['steps']} steps ({counters['crops']} crops) in {train_seconds:.1f} s",
+            f"vision: trained {counters['steps']} steps ({counters['crops']} crops) in {loop.seconds:.1f} s",
         )
-    finally:
-        close_run(interrupt, bar, writer)
     return summary
 
 

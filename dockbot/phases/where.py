@@ -12,7 +12,6 @@ test photos, which no phase saw.
 from __future__ import annotations
 
 import math
-import time
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -20,9 +19,8 @@ from typing import Any
 import torch
 from omegaconf import DictConfig
 from torch.utils.tensorboard import SummaryWriter
-from tqdm import tqdm
 
-from dockbot.checkpoint import LAST, load_checkpoint, newest_checkpoint, save_checkpoint
+from dockbot.checkpoint import load_checkpoint, newest_checkpoint, save_checkpoint
 from dockbot.config import build_section, whole_number
 from dockbot.data.orange import OrangeCompositor, OrangeConfig, Oranges
 from dockbot.data.photos import DataConfig, PhotoSet, load_photo_sets
@@ -32,18 +30,8 @@ from dockbot.eye import PHASE, Eye, what_units
 from dockbot.figures import lateral_field_figure, relaxation_figure, save_rgb_png
 from dockbot.networks.associator import BLOCKS, WHERE_TRANSFERS, Associator
 from dockbot.perception import gaussian_at
-from dockbot.phases.common import (
-    ConfigGroup,
-    Interrupt,
-    Schedule,
-    close_run,
-    end_loop,
-    log_hparams,
-    prepare_run_dir,
-    resume_config,
-    save_periodic,
-    save_summary,
-)
+from dockbot.phases.common import ConfigGroup, log_hparams, prepare_run_dir, resume_config, save_summary
+from dockbot.phases.loop import PhaseLoop
 from dockbot.phases.vision import VisionModel, vision_model_from_state
 from dockbot.world.docking import WorldConfig
 
@@ -240,17 +228,10 @@ def train_where(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
                  "generator": generator.get_state(), "counters": dict(counters), "photos": photos}  # fmt: skip
         save_checkpoint(checkpoints / name, PHASE, config, state)
 
-    writer = SummaryWriter(str(run_dir / "tensorboard"))
-    schedule = Schedule(cfg.phase, "steps", counters["steps"])
     window = {"where": 0.0, "joint": 0.0, "steps": 0}
-    bar = tqdm(total=training.steps, initial=counters["steps"], desc="where", unit="step", dynamic_ncols=True,
-               mininterval=0.5)  # fmt: skip
-    interrupt, started, start_steps = Interrupt(), time.perf_counter(), counters["steps"]
-    try:
-        while counters["steps"] < training.steps:
-            if interrupt.requested:  # Ctrl-C: keep what was learnt, between two whole steps
-                checkpoint(LAST)
-                interrupt.stop(checkpoints, f"step {counters['steps']}")
+    start_steps = counters["steps"]
+    with PhaseLoop(PHASE, run_dir, cfg.phase, counters, "steps", training.steps, checkpoint) as loop:
+        for _ in loop:
             images, oranges = scenes(training.batch_size, generator)
             target = targets(oranges, shape, configs.network.where_sigma)
             stats = associator.learn(
@@ -269,34 +250,27 @@ def train_where(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
             window["where"] += stats.where_error
             window["joint"] += stats.error
             window["steps"] += 1
-            bar.update()
-            if schedule.due("log", counters["steps"]):
-                errors = _log_window(writer, window, eye, validation, counters["steps"])
-                bar.set_postfix(median_px=f"{errors['last'].median():.2f}", refresh=False)
+            if loop.due("log"):
+                errors = _log_window(loop.writer, window, eye, validation, counters["steps"])
+                loop.show(median_px=f"{errors['last'].median():.2f}")
                 window = dict.fromkeys(window, 0.0)
-            if schedule.due("figure", counters["steps"]):
-                _log_figures(writer, eye, validation, counters["steps"])
-            if schedule.due("checkpoint", counters["steps"]):
-                save_periodic(checkpoint, counters["steps"])
-        train_seconds = end_loop(interrupt, bar, started)
-        checkpoint(LAST)
-        figures = _log_figures(writer, eye, validation, counters["steps"])
+            if loop.due("figure"):
+                _log_figures(loop.writer, eye, validation, counters["steps"])
+        figures = _log_figures(loop.writer, eye, validation, counters["steps"])
         save_rgb_png(run_dir / "relaxation.png", figures["relaxation"], zoom=2)
         save_rgb_png(run_dir / "where_fields.png", figures["fields"], zoom=3)
         summary = {**evaluate_eye(eye, held_out, compositor, configs.network.where_sigma, training, seed),
                    "threshold": round(eye.threshold, 5), "held_out": held_out.names,
                    "validation": split.validation.names, "trained_on": train_set.names,
-                   "vision_checkpoint": vision_record["path"], "train_seconds": round(train_seconds, 2), **counters,
+                   "vision_checkpoint": vision_record["path"], "train_seconds": round(loop.seconds, 2), **counters,
                    "images_per_second": round((counters["steps"] - start_steps) * training.batch_size
-                                              / max(train_seconds, 1e-9), 1)}  # fmt: skip
-        _log_summary(writer, config, summary)
+                                              / max(loop.seconds, 1e-9), 1)}  # fmt: skip
+        _log_summary(loop.writer, config, summary)
         save_summary(
             run_dir,
             summary,
-            f"where: trained {counters['steps']} steps ({counters['images']} images) in {train_seconds:.1f} s",
+            f"where: trained {counters['steps']} steps ({counters['images']} images) in {loop.seconds:.1f} s",
         )
-    finally:
-        close_run(interrupt, bar, writer)
     return summary
 
 

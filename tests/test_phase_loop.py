@@ -1,0 +1,83 @@
+"""The training loop that every phase runs in (dockbot.phases.loop), apart from any phase."""
+
+import io
+import signal
+
+import pytest
+from omegaconf import OmegaConf
+
+from dockbot.phases.loop import LineProgress, PhaseLoop, progress_bar
+
+PHASE = OmegaConf.create({"log_every_steps": 3, "figure_every_steps": 4, "checkpoint_every_steps": 5})
+
+
+def run_loop(tmp_path, counters, total, on_step=None):
+    saved, logged = [], []
+    with PhaseLoop("test", tmp_path, PHASE, counters, "steps", total, saved.append) as loop:
+        for _ in loop:
+            counters["steps"] += 1
+            if on_step:
+                on_step(counters["steps"])
+            if loop.due("log"):
+                logged.append(counters["steps"])
+    return saved, logged, loop
+
+
+def test_the_loop_runs_to_the_budget_and_checkpoints_on_schedule(tmp_path):
+    saved, logged, loop = run_loop(tmp_path, {"steps": 0}, 12)
+    assert logged == [3, 6, 9, 12]
+    assert saved == ["step_00000005.pt", "last.pt", "step_00000010.pt", "last.pt", "last.pt"]
+    assert loop.seconds > 0 and (tmp_path / "tensorboard").is_dir()
+
+
+def test_a_resumed_loop_keeps_the_schedule_of_the_original(tmp_path):
+    saved, logged, _ = run_loop(tmp_path, {"steps": 7}, 12)  # as if resumed from step 7
+    assert logged == [9, 12] and saved == ["step_00000010.pt", "last.pt", "last.pt"]
+
+
+def test_ctrl_c_checkpoints_between_steps_exits_130_and_gives_the_handler_back(tmp_path, capsys):
+    handler = signal.getsignal(signal.SIGINT)
+    with pytest.raises(SystemExit) as stopped:
+        run_loop(tmp_path, {"steps": 0}, 12, on_step=lambda step: step == 2 and signal.raise_signal(signal.SIGINT))
+    assert stopped.value.code == 130
+    assert "interrupted at 2 steps; continue with: python train.py resume=" in capsys.readouterr().err
+    assert signal.getsignal(signal.SIGINT) is handler
+
+
+def test_an_error_in_a_step_closes_the_loop(tmp_path):
+    handler = signal.getsignal(signal.SIGINT)
+
+    def fail(step):
+        if step == 4:
+            raise RuntimeError("boom")
+
+    with pytest.raises(RuntimeError, match="boom"):
+        run_loop(tmp_path, {"steps": 0}, 12, on_step=fail)
+    assert signal.getsignal(signal.SIGINT) is handler
+
+
+def test_progress_to_a_file_is_a_line_every_few_seconds_not_a_bar():
+    stream = io.StringIO()
+    bar = progress_bar(100, 10, "vision", "step", stream)
+    assert isinstance(bar, LineProgress)
+    for _ in range(90):
+        bar.update()
+    bar.set_postfix(wake="0.5")
+    bar.close()
+    bar.close()
+    lines = stream.getvalue().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("vision: 100/100 step (") and lines[0].endswith(" wake=0.5")
+    often = LineProgress(10, 0, "rl", "step", stream := io.StringIO(), seconds=0.0)
+    often.update(4)
+    often.update(6)
+    assert [line.split(" (")[0] for line in stream.getvalue().splitlines()] == ["rl: 4/10 step", "rl: 10/10 step"]
+
+
+def test_progress_on_a_terminal_is_a_tqdm_bar():
+    class Terminal(io.StringIO):
+        def isatty(self):
+            return True
+
+    bar = progress_bar(10, 0, "where", "step", Terminal())
+    assert type(bar).__module__.startswith("tqdm")
+    bar.close()
