@@ -1,16 +1,6 @@
-"""Run trained dockbot networks: ``python deploy.py robot=sim [checkpoint=PATH] [episodes=N]`` (see README)."""
+"""Run trained dockbot networks: ``python deploy.py robot=sim [checkpoint=PATH]`` (the same as ``dockbot-deploy``)."""
 
-import hydra
-from omegaconf import DictConfig
-
-from dockbot.tasks import deploy
-
-
-@hydra.main(version_base="1.3", config_path="conf", config_name="deploy")
-def main(cfg: DictConfig) -> float:
-    """Compose the config and hand it to :func:`dockbot.tasks.deploy`."""
-    return deploy(cfg)
-
+from dockbot.cli import deploy
 
 if __name__ == "__main__":
-    main()
+    deploy()

@@ -19,20 +19,18 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import sys
 import time
 from pathlib import Path
 
 import torch
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
+from bench.rl import preset, table, train_and_evaluate
+from dockbot.envs.observations import Observer
+from dockbot.evaluation import fixed_starts, path_vs_shortest, run_episodes
+from dockbot.phases.rl import build_configs
+from dockbot.world.shortest import shortest_lengths
 
-from bench.rl import preset, table, train_and_evaluate  # noqa: E402
-from dockbot.envs.observations import Observer  # noqa: E402
-from dockbot.evaluation import fixed_starts, path_vs_shortest, run_episodes  # noqa: E402
-from dockbot.phases.rl import build_configs  # noqa: E402
-from dockbot.world.shortest import shortest_lengths  # noqa: E402
+ROOT = Path(__file__).resolve().parents[1]
 
 TARGET = 0.9
 # Observations SB3 gets standardised (VecNormalize, as the RL Zoo does for such inputs): the pose is in

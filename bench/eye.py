@@ -25,24 +25,21 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
 import time
 from pathlib import Path
 
 from hydra import compose, initialize_config_dir
 from omegaconf import DictConfig
+from where import calibrate, crops_with_oranges, eye_detector, hsv_detector, measure, stress_sets
+
+from dockbot.checkpoint import LAST
+from dockbot.conf import CONFIG_DIR
+from dockbot.data.orange import OrangeCompositor, OrangeConfig
+from dockbot.data.photos import DataConfig, bundled_photo_paths, folder_photo_paths, load_photo_sets
+from dockbot.errors import DockbotError
+from dockbot.eye import load_eye
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
-sys.path.insert(0, str(ROOT / "bench"))
-
-from where import calibrate, crops_with_oranges, eye_detector, hsv_detector, measure, stress_sets  # noqa: E402
-
-from dockbot.checkpoint import LAST  # noqa: E402
-from dockbot.data.orange import OrangeCompositor, OrangeConfig  # noqa: E402
-from dockbot.data.photos import DataConfig, bundled_photo_paths, folder_photo_paths, load_photo_sets  # noqa: E402
-from dockbot.errors import DockbotError  # noqa: E402
-from dockbot.eye import load_eye  # noqa: E402
 
 CONTRASTS = (0.5, 1.0)
 COLUMNS = ("median_px", "p95_px", "missed_rate", "false_rate")
@@ -50,7 +47,7 @@ COLUMNS = ("median_px", "p95_px", "missed_rate", "false_rate")
 
 def compose_config(name: str, *overrides: str) -> DictConfig:
     """The config ``name`` (train, deploy) as ``python train.py`` or ``deploy.py`` composes it with ``overrides``."""
-    with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
+    with initialize_config_dir(config_dir=str(CONFIG_DIR), version_base="1.3"):
         return compose(config_name=name, overrides=list(overrides))
 
 

@@ -15,24 +15,22 @@ red one the eye's reading. Prints how many frames fell in each row.
 from __future__ import annotations
 
 import argparse
-import sys
 from pathlib import Path
 
 import cv2
 import numpy as np
 import torch
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
+from dockbot.calibration import calibration_poses
+from dockbot.checkpoint import load_checkpoint
+from dockbot.data.orange import OrangeCompositor, OrangeConfig
+from dockbot.data.photos import DataConfig, load_photo_sets
+from dockbot.eye import load_eye
+from dockbot.figures import save_rgb_png
+from dockbot.world.camera import Camera, CameraConfig
+from dockbot.world.docking import WorldConfig
 
-from dockbot.calibration import calibration_poses  # noqa: E402
-from dockbot.checkpoint import load_checkpoint  # noqa: E402
-from dockbot.data.orange import OrangeCompositor, OrangeConfig  # noqa: E402
-from dockbot.data.photos import DataConfig, load_photo_sets  # noqa: E402
-from dockbot.eye import load_eye  # noqa: E402
-from dockbot.figures import save_rgb_png  # noqa: E402
-from dockbot.world.camera import Camera, CameraConfig  # noqa: E402
-from dockbot.world.docking import WorldConfig  # noqa: E402
+ROOT = Path(__file__).resolve().parents[1]
 
 ZOOM = 8
 

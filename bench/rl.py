@@ -12,27 +12,26 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
 import time
 from pathlib import Path
 
 import torch
 from hydra import compose, initialize_config_dir
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
+from dockbot.conf import CONFIG_DIR
+from dockbot.errors import DockbotError
+from dockbot.evaluation import path_vs_shortest
+from dockbot.phases.rl import build_configs, evaluate
+from dockbot.phases.rl_learner import ActorCriticLearner, LearnerConfig
+from dockbot.world.docking import Outcome
+from dockbot.world.shortest import shortest_lengths
 
-from dockbot.errors import DockbotError  # noqa: E402
-from dockbot.evaluation import path_vs_shortest  # noqa: E402
-from dockbot.phases.rl import build_configs, evaluate  # noqa: E402
-from dockbot.phases.rl_learner import ActorCriticLearner, LearnerConfig  # noqa: E402
-from dockbot.world.docking import Outcome  # noqa: E402
-from dockbot.world.shortest import shortest_lengths  # noqa: E402
+ROOT = Path(__file__).resolve().parents[1]
 
 
 def preset(name: str, *overrides: str):
     """The composed train config for ``rl=<name>``, as ``python train.py`` would build it."""
-    with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
+    with initialize_config_dir(config_dir=str(CONFIG_DIR), version_base="1.3"):
         return compose(config_name="train", overrides=["phase=rl", f"rl={name}", *overrides])
 
 

@@ -22,7 +22,6 @@ import tempfile
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
 
 DRIVE = ["robot.rate_hz=10", "robot.drive.linear_speed=0.09", "robot.drive.angular_speed=1.0",
          "robot.drive.max_angular=1.0"]  # fmt: skip

@@ -18,22 +18,20 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
 import time
 from pathlib import Path
 
 import torch
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
+from dockbot.calibration import fit_calibration
+from dockbot.checkpoint import newest_checkpoint
+from dockbot.evaluation import fixed_starts, run_episodes
+from dockbot.eye import load_eye
+from dockbot.phases.rl import greedy_policy, load_rl_model
+from dockbot.pilot import ChainedNetwork, Perception
+from dockbot.world.camera import Camera, CameraConfig
 
-from dockbot.calibration import fit_calibration  # noqa: E402
-from dockbot.checkpoint import newest_checkpoint  # noqa: E402
-from dockbot.evaluation import fixed_starts, run_episodes  # noqa: E402
-from dockbot.eye import load_eye  # noqa: E402
-from dockbot.phases.rl import greedy_policy, load_rl_model  # noqa: E402
-from dockbot.pilot import ChainedNetwork, Perception  # noqa: E402
-from dockbot.world.camera import Camera, CameraConfig  # noqa: E402
+ROOT = Path(__file__).resolve().parents[1]
 
 DISTURBANCES: dict[str, dict] = {
     "default camera": {},

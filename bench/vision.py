@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
 import tempfile
 import time
 import warnings
@@ -24,18 +23,18 @@ from pathlib import Path
 import torch
 from hydra import compose, initialize_config_dir
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
-
-from dockbot.data.photos import load_photo_sets  # noqa: E402
-from dockbot.phases.vision import (  # noqa: E402
+from dockbot.conf import CONFIG_DIR
+from dockbot.data.photos import load_photo_sets
+from dockbot.phases.vision import (
     VisionConfigs,
     eval_crops,
     evaluate_vision,
     load_vision_model,
     train_vision,
 )
-from dockbot.receptive_fields import active_share, field_shares, kurtosis  # noqa: E402
+from dockbot.receptive_fields import active_share, field_shares, kurtosis
+
+ROOT = Path(__file__).resolve().parents[1]
 
 
 def reference_row(name: str, filters: torch.Tensor, encode, decode, x: torch.Tensor, shape, seconds: float) -> dict:
@@ -60,7 +59,7 @@ def main() -> None:
     parser.add_argument("--fit-crops", type=int, default=20000, help="training crops for PCA and ICA")
     args = parser.parse_args()
     if args.run is None:
-        with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
+        with initialize_config_dir(config_dir=str(CONFIG_DIR), version_base="1.3"):
             cfg = compose(config_name="train", overrides=["phase=vision", *args.override])
         run_dir = Path(tempfile.mkdtemp(prefix="bench_vision_"))
         train_vision(cfg, run_dir)

@@ -38,7 +38,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
 from collections.abc import Callable
 from pathlib import Path
 
@@ -46,17 +45,16 @@ import cv2
 import numpy as np
 import torch
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
+from dockbot.checkpoint import load_checkpoint, newest_checkpoint
+from dockbot.data.orange import OrangeCompositor, OrangeConfig, Oranges, hsv_to_rgb, paint_orange
+from dockbot.data.photos import DataConfig, PhotoSet, load_photo_sets
+from dockbot.data.scenes import SceneMix
+from dockbot.eye import Eye, load_eye
+from dockbot.perception import decode_where
+from dockbot.phases.where import WhereConfigs, choose_threshold, targets
+from dockbot.world.docking import WorldConfig
 
-from dockbot.checkpoint import load_checkpoint, newest_checkpoint  # noqa: E402
-from dockbot.data.orange import OrangeCompositor, OrangeConfig, Oranges, hsv_to_rgb, paint_orange  # noqa: E402
-from dockbot.data.photos import DataConfig, PhotoSet, load_photo_sets  # noqa: E402
-from dockbot.data.scenes import SceneMix  # noqa: E402
-from dockbot.eye import Eye, load_eye  # noqa: E402
-from dockbot.perception import decode_where  # noqa: E402
-from dockbot.phases.where import WhereConfigs, choose_threshold, targets  # noqa: E402
-from dockbot.world.docking import WorldConfig  # noqa: E402
+ROOT = Path(__file__).resolve().parents[1]
 
 Detector = Callable[[torch.Tensor], tuple[np.ndarray, np.ndarray, np.ndarray]]  # -> col, row, score
 

@@ -79,7 +79,7 @@ def locate(cfg: DictConfig) -> float:
     return counts["found"] / max(counts["images"], 1)
 
 
-@hydra.main(version_base="1.3", config_path="../conf", config_name="locate")
+@hydra.main(version_base="1.3", config_path="conf", config_name="locate")
 def main(cfg: DictConfig) -> float:
     """Compose the config and hand it to :func:`locate`."""
     return locate(cfg)

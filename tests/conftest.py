@@ -12,6 +12,8 @@ import torch
 from hydra import compose, initialize_config_dir
 from omegaconf import DictConfig
 
+from dockbot.conf import CONFIG_DIR
+
 ROOT = Path(__file__).resolve().parents[1]
 TINY = [
     "phase=rl",
@@ -74,13 +76,13 @@ ALL_TINY = [
 
 def compose_train(*overrides: str, tiny: tuple[str, ...] | list[str] = TINY) -> DictConfig:
     """The train config as ``python train.py`` would compose it, with ``tiny`` budgets and ``overrides``."""
-    with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
+    with initialize_config_dir(config_dir=str(CONFIG_DIR), version_base="1.3"):
         return compose(config_name="train", overrides=[*tiny, *overrides])
 
 
 def compose_deploy(*overrides: str) -> DictConfig:
     """The deploy config as ``python deploy.py`` would compose it, with ``overrides``."""
-    with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
+    with initialize_config_dir(config_dir=str(CONFIG_DIR), version_base="1.3"):
         return compose(config_name="deploy", overrides=list(overrides))
 
 

@@ -8,11 +8,12 @@ from pathlib import Path
 
 import pytest
 import yaml
-from conftest import ROOT, TINY, require_extra, run_entry
+from conftest import TINY, require_extra, run_entry
 from hydra import compose, initialize_config_dir
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import OmegaConf
 
+from dockbot.conf import CONFIG_DIR
 from dockbot.tasks import launcher_share, set_threads
 
 MULTIRUN = ["hydra.mode=MULTIRUN"]  # what -m sets; launcher shares apply to sweep jobs only
@@ -22,7 +23,7 @@ SWEEP_TINY = [*TINY, "phase.eval.top_views=0"]
 
 def compose_with_hydra(*overrides: str):
     """The train config with its ``hydra`` node, as a launcher's job sees it."""
-    with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
+    with initialize_config_dir(config_dir=str(CONFIG_DIR), version_base="1.3"):
         return compose(config_name="train", overrides=list(overrides), return_hydra_config=True)
 
 
