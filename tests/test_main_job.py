@@ -56,6 +56,7 @@ def test_a_later_phase_run_alone_picks_up_the_job_s_checkpoints(job, tmp_path):
     assert load_checkpoint(tmp_path, "where")["state"]["vision"]["path"] == str(job / "vision/checkpoints/last.pt")
 
 
+@pytest.mark.slow
 def test_an_interrupted_job_continues_in_place(tmp_path, monkeypatch):
     from dockbot.networks.associator import Associator
 

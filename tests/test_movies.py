@@ -73,6 +73,7 @@ def test_recorder_keeps_the_first_robots_and_knows_an_episode_s_frames():
         recorder.episode(0, 4)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("perception", ["oracle", "vision"])
 def test_deploy_writes_one_movie_per_episode(tiny_run, where_run, tmp_path, perception):
     cfg = compose_deploy(f"checkpoint={tiny_run}", f"eye={where_run}", f"perception={perception}", "episodes=3",

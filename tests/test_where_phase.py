@@ -205,6 +205,7 @@ def test_where_bench_measures_each_method_at_fixed_missed_shares(where_run):
     assert bad.returncode == 2 and "--at-missed takes shares in [0, 1)" in bad.stderr
 
 
+@pytest.mark.slow
 def test_where_bench_trains_the_backprop_reference_on_the_runs_scenes(where_run):
     result = run_entry("bench/where.py", "--run", str(where_run), "--count", "100", "--cnn-steps", "150")
     assert result.returncode == 0, result.stderr
