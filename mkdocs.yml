@@ -99,6 +99,6 @@ nav:
       - Environments: api/envs.md
       - Phases: api/phases.md
       - Robots: api/robots.md
-      - Eye, perception, pilot, tracking: api/perception.md
+      - "Runtime: networks, eye, pilot": api/perception.md
       - Runs, checkpoints, config, errors: api/infrastructure.md
   - Changelog: changelog.md

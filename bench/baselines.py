@@ -26,9 +26,10 @@ import torch
 
 from bench.rl import preset, table, train_and_evaluate
 from dockbot.envs.observations import Observer
-from dockbot.evaluation import fixed_starts, path_vs_shortest, run_episodes
-from dockbot.phases.rl import build_configs
-from dockbot.world.shortest import shortest_lengths
+from dockbot.evaluation import path_vs_shortest, run_episodes
+from dockbot.runtime.policy import build_configs
+from dockbot.world.shortest import SEARCH_THREADS, shortest_lengths
+from dockbot.world.starts import fixed_starts
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -154,7 +155,6 @@ def main() -> None:
     parser.add_argument("--threads", type=int, default=1, help="torch threads (the README's table: 1)")
     parser.add_argument("--seed", type=int, default=0)
     args = parser.parse_args()
-    torch.set_num_threads(args.threads)
     parts = args.only or ["paper", "default", "ppo", "dqn"]
     args.overrides = [
         f"seed={args.seed}",
@@ -163,7 +163,9 @@ def main() -> None:
     ]
     base = preset("default", *args.overrides)
     world = build_configs(base)[0]
+    torch.set_num_threads(SEARCH_THREADS)
     shortest = shortest_lengths(world, fixed_starts(world, base.phase.eval.episodes, base.phase.eval.seed))
+    torch.set_num_threads(args.threads)
     summaries = []
     dockbot = ("paper", "default")  # dockbot's presets read f (percept); SB3 runs once per observation
     runs = [(part, obs) for part in parts for obs in (["percept"] if part in dockbot else args.observations)]

@@ -37,7 +37,7 @@ from dockbot.conf import CONFIG_DIR
 from dockbot.data.orange import OrangeCompositor, OrangeConfig
 from dockbot.data.photos import DataConfig, bundled_photo_paths, folder_photo_paths, load_photo_sets
 from dockbot.errors import DockbotError
-from dockbot.eye import load_eye
+from dockbot.runtime.eye import load_eye
 
 ROOT = Path(__file__).resolve().parents[1]
 

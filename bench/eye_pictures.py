@@ -21,12 +21,12 @@ import cv2
 import numpy as np
 import torch
 
-from dockbot.calibration import calibration_poses
 from dockbot.checkpoint import load_checkpoint
 from dockbot.data.orange import OrangeCompositor, OrangeConfig
 from dockbot.data.photos import DataConfig, load_photo_sets
-from dockbot.eye import load_eye
 from dockbot.figures import save_rgb_png
+from dockbot.runtime.calibration import calibration_poses
+from dockbot.runtime.eye import load_eye
 from dockbot.world.camera import Camera, CameraConfig
 from dockbot.world.docking import WorldConfig
 

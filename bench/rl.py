@@ -21,10 +21,12 @@ from hydra import compose, initialize_config_dir
 from dockbot.conf import CONFIG_DIR
 from dockbot.errors import DockbotError
 from dockbot.evaluation import path_vs_shortest
-from dockbot.phases.rl import build_configs, evaluate
-from dockbot.phases.rl_learner import ActorCriticLearner, LearnerConfig
+from dockbot.phases.rl import evaluate
+from dockbot.phases.rl_learner import ActorCriticLearner
+from dockbot.runtime.policy import LearnerConfig, build_configs
 from dockbot.world.docking import Outcome
-from dockbot.world.shortest import shortest_lengths
+from dockbot.world.shortest import SEARCH_THREADS, shortest_lengths
+from dockbot.world.starts import fixed_starts
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -109,14 +111,13 @@ def main() -> None:
     parser.add_argument("--threads", type=int, default=2)
     parser.add_argument("--seed", type=int, default=0)
     args = parser.parse_args()
-    torch.set_num_threads(args.threads)
     parts = args.only or ["default", "throughput", "paper"]
     base = preset("default", f"seed={args.seed}")
     world = build_configs(base)[0]
-    from dockbot.evaluation import fixed_starts
-
     started = time.perf_counter()
+    torch.set_num_threads(SEARCH_THREADS)
     shortest = shortest_lengths(world, fixed_starts(world, base.phase.eval.episodes, base.phase.eval.seed))
+    torch.set_num_threads(args.threads)
     print(f"shortest paths of {shortest.numel()} starts: mean {shortest[shortest > 0].float().mean():.2f} steps, "
           f"{int((shortest < 0).sum())} not found, {time.perf_counter() - started:.0f} s")  # fmt: skip
     columns = ["run", "trials", "env_steps", "train_seconds", "env_steps_per_s", "greedy_success",

@@ -50,11 +50,12 @@ def main() -> None:
     """Run the starts and the silence runs; print JSON lines and a summary table."""
     import torch
 
-    from dockbot.evaluation import fixed_starts, run_episodes
-    from dockbot.eye import load_eye
-    from dockbot.phases.rl import greedy_policy, load_rl_model
-    from dockbot.pilot import ChainedNetwork
+    from dockbot.evaluation import run_episodes
+    from dockbot.runtime.eye import load_eye
+    from dockbot.runtime.pilot import ChainedNetwork
+    from dockbot.runtime.policy import greedy_policy, load_rl_model
     from dockbot.world.camera import Camera, CameraConfig
+    from dockbot.world.starts import fixed_starts
 
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--rl", required=True)

@@ -8,7 +8,7 @@ Every row runs the same seeded starts (``phase.eval.seed`` of the rl phase, 1234
 with one disturbance each: perspective tilt, lighting (gain 0.6-1.4 and a gradient), sensor noise, and
 all three. Each camera runs twice: with the ideal camera's read-out (image rows and columns taken as the
 visual field) and with the read-out calibrated on 2000 frames of that camera at random poses
-(``dockbot/calibration.py``, as ``deploy.py`` does; its own seed, apart from the starts). Besides the
+(``dockbot/runtime/calibration.py``, as ``deploy.py`` does; its own seed, apart from the starts). Besides the
 outcomes, each vision row reports the eye on the rendered first frames of its starts: how often it sees
 the orange, and its median error and mean row bias (px, in the image) against the world's position.
 Prints a Markdown table and JSON lines.
@@ -23,13 +23,14 @@ from pathlib import Path
 
 import torch
 
-from dockbot.calibration import fit_calibration
 from dockbot.checkpoint import newest_checkpoint
-from dockbot.evaluation import fixed_starts, run_episodes
-from dockbot.eye import load_eye
-from dockbot.phases.rl import greedy_policy, load_rl_model
-from dockbot.pilot import ChainedNetwork, Perception
+from dockbot.evaluation import run_episodes
+from dockbot.runtime.calibration import fit_calibration
+from dockbot.runtime.eye import load_eye
+from dockbot.runtime.pilot import ChainedNetwork, Perception
+from dockbot.runtime.policy import greedy_policy, load_rl_model
 from dockbot.world.camera import Camera, CameraConfig
+from dockbot.world.starts import fixed_starts
 
 ROOT = Path(__file__).resolve().parents[1]
 

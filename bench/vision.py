@@ -25,14 +25,9 @@ from hydra import compose, initialize_config_dir
 
 from dockbot.conf import CONFIG_DIR
 from dockbot.data.photos import load_photo_sets
-from dockbot.phases.vision import (
-    VisionConfigs,
-    eval_crops,
-    evaluate_vision,
-    load_vision_model,
-    train_vision,
-)
+from dockbot.phases.vision import eval_crops, evaluate_vision, train_vision
 from dockbot.receptive_fields import active_share, field_shares, kurtosis
+from dockbot.runtime.vision import VisionConfigs, load_vision_model
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -49,9 +49,9 @@ from dockbot.checkpoint import load_checkpoint, newest_checkpoint
 from dockbot.data.orange import OrangeCompositor, OrangeConfig, Oranges, hsv_to_rgb, paint_orange
 from dockbot.data.photos import DataConfig, PhotoSet, load_photo_sets
 from dockbot.data.scenes import SceneMix
-from dockbot.eye import Eye, load_eye
 from dockbot.perception import decode_where
-from dockbot.phases.where import WhereConfigs, choose_threshold, targets
+from dockbot.phases.where import choose_threshold, targets
+from dockbot.runtime.eye import Eye, WhereConfigs, load_eye
 from dockbot.world.docking import WorldConfig
 
 ROOT = Path(__file__).resolve().parents[1]

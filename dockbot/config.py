@@ -9,7 +9,9 @@ import types
 import typing
 from collections.abc import Sequence
 from dataclasses import fields
-from typing import Any, TypeVar
+from typing import Any, ClassVar, TypeVar
+
+from omegaconf import DictConfig, OmegaConf
 
 from dockbot.errors import DockbotError
 
@@ -28,11 +30,16 @@ def build_section(cls: type[T], values: Any, section: str) -> T:
         raise DockbotError(f"unknown {section} key(s) {unknown}; known keys: {sorted(known)}")
     hints = typing.get_type_hints(cls)
     for key, value in data.items():
-        if list in _allowed(hints[key]) and isinstance(value, Sequence) and not isinstance(value, str):
-            data[key] = value = list(value)  # an OmegaConf ListConfig or a tuple is taken as a list
+        if _is_sequence(value):  # an OmegaConf ListConfig, a list or a tuple: as the field holds sequences
+            value = list(value) if list in _allowed(hints[key]) else tuple(value)
         if not _has_type(value, hints[key]):
             raise DockbotError(f"{section}.{key} must be of type {_type_name(hints[key])}, got {value!r}")
+        data[key] = value
     return cls(**data)
+
+
+def _is_sequence(value: Any) -> bool:
+    return isinstance(value, Sequence) and not isinstance(value, str)
 
 
 def _allowed(hint: Any) -> tuple[type, ...]:
@@ -43,15 +50,31 @@ def _allowed(hint: Any) -> tuple[type, ...]:
 
 def _has_type(value: Any, hint: Any) -> bool:
     allowed = _allowed(hint)
+    tuples = [t for t in allowed if typing.get_origin(t) is tuple]
+    if isinstance(value, tuple):  # tuple[float, float] (a pair) or tuple[str, ...] (any length)
+        return any(_items_fit(value, typing.get_args(t)) for t in tuples)
     if isinstance(value, bool):  # bool is an int in Python; accept it only where a bool is asked for
         return bool in allowed
     if isinstance(value, int) and float in allowed:
         return True
-    return isinstance(value, allowed)
+    return isinstance(value, tuple(t for t in allowed if t not in tuples))
+
+
+def _items_fit(items: tuple, args: tuple) -> bool:
+    kinds = args[:1] * len(items) if len(args) == 2 and args[1] is Ellipsis else args
+    return len(kinds) == len(items) and all(_has_type(item, kind) for item, kind in zip(items, kinds, strict=True))
 
 
 def _type_name(hint: Any) -> str:
-    return " or ".join("null" if t is type(None) else t.__name__ for t in _allowed(hint))
+    def name(t: Any) -> str:
+        if typing.get_origin(t) is tuple:
+            args = typing.get_args(t)
+            if len(args) == 2 and args[1] is Ellipsis:
+                return f"list of {name(args[0])}s"
+            return f"list of {len(args)} {' and '.join(sorted({name(a) for a in args}))}s"
+        return "null" if t is type(None) else t.__name__
+
+    return " or ".join(name(t) for t in _allowed(hint))
 
 
 def whole_number(cfg: Any, key: str, minimum: int) -> int:
@@ -72,3 +95,25 @@ def flag(cfg: Any, key: str) -> bool:
     if not isinstance(value, bool):
         raise DockbotError(f"{key} must be true or false, got {value!r}")
     return value
+
+
+class ConfigGroup:
+    """Base of a frozen dataclass holding the typed sections of one config group (``GROUP``).
+
+    Each field is a section whose type has a ``from_mapping`` classmethod; the group may also hold a ``name``.
+    """
+
+    GROUP: ClassVar[str]
+
+    @classmethod
+    def from_config(cls, cfg: DictConfig | dict) -> Any:
+        """Build from a resolved config; a section that is not a field is one clear error naming the known ones."""
+        cfg = OmegaConf.create(cfg) if isinstance(cfg, dict) else cfg
+        hints = typing.get_type_hints(cls)
+        sections = [f.name for f in fields(cls)]  # type: ignore[arg-type]
+        known = {"name", *sections}
+        unknown = sorted(set(cfg[cls.GROUP]) - known)
+        if unknown:
+            raise DockbotError(f"unknown {cls.GROUP} section(s) {unknown}; known: {sorted(known)}")
+        # A section missing from the config (one written before the section existed) takes its defaults.
+        return cls(*(hints[name].from_mapping(cfg[cls.GROUP].get(name) or {}) for name in sections))

@@ -13,7 +13,12 @@ from dataclasses import dataclass
 import torch
 
 from dockbot.perception import PerceptEncoder
-from dockbot.world.docking import OUTCOME_NAMES, DockingWorld, Outcome, WorldConfig, sample_starts
+from dockbot.world.docking import OUTCOME_NAMES, DockingWorld, Outcome, WorldConfig
+
+# How an episode can end besides the world's outcomes: no move of the world stops a robot, its driver
+# does, when the eye has seen no orange for too long (perceive=...).
+STOPPED = len(Outcome)
+EPISODE_OUTCOMES: tuple[str, ...] = (*OUTCOME_NAMES, "stopped")  # episode outcome k is EPISODE_OUTCOMES[k - 1]
 
 # A policy maps (f, generator) to the chosen motor unit of every robot.
 Policy = Callable[[torch.Tensor, torch.Generator | None], torch.Tensor]
@@ -33,7 +38,7 @@ class Episodes:
     def summary(self) -> dict:
         """The JSON-ready summary: episodes, success rate, mean steps of docked episodes, outcome counts."""
         docked = self.outcome == Outcome.DOCKED
-        counts = {name: int((self.outcome == index).sum()) for index, name in enumerate(OUTCOME_NAMES, start=1)}
+        counts = {name: int((self.outcome == index).sum()) for index, name in enumerate(EPISODE_OUTCOMES, start=1)}
         mean_steps = float(self.steps[docked].float().mean()) if docked.any() else math.nan
         return {
             "episodes": int(self.outcome.numel()),
@@ -53,12 +58,6 @@ def path_vs_shortest(episodes: Episodes, shortest: torch.Tensor) -> float:
     if not docked.any():
         return math.nan
     return float(episodes.steps[docked].sum() / shortest[docked].sum())
-
-
-def fixed_starts(cfg: WorldConfig, count: int, seed: int) -> torch.Tensor:
-    """The seeded start set used for evaluation, ``(count, 3)`` columns x, y, phi."""
-    generator = torch.Generator().manual_seed(seed)
-    return torch.stack(sample_starts(cfg, count, generator), dim=1)
 
 
 @torch.inference_mode()
@@ -102,7 +101,7 @@ def run_episodes(
             action = torch.where(keep, last_action, action)
             stop = running & ~seen & ~keep  # stops where it is, before this step's move
             here = torch.stack([world.x, world.y, world.phi], dim=1)
-            outcome[stop], steps[stop], final[stop] = int(Outcome.STOPPED), world.steps[stop], here[stop]
+            outcome[stop], steps[stop], final[stop] = STOPPED, world.steps[stop], here[stop]
             running &= ~stop
             last_action = torch.where(seen, action, last_action)
         if on_action is not None:

@@ -20,7 +20,7 @@ from omegaconf import DictConfig
 from dockbot.checkpoint import newest_checkpoint
 from dockbot.config import whole_number
 from dockbot.data.frames import frames
-from dockbot.eye import PHASE, Eye, load_eye
+from dockbot.runtime.eye import PHASE, Eye, load_eye
 from dockbot.tasks import clear_errors, run_dir, set_threads
 
 COLUMNS = ("name", "found", "col", "row", "strength")

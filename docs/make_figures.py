@@ -34,8 +34,8 @@ import torch
 
 from dockbot.errors import DockbotError
 from dockbot.figures import receptive_field_figure, save_grey_png, save_rgb_png, top_view, weight_figure
-from dockbot.phases.rl import load_rl_model
-from dockbot.phases.vision import load_vision_model
+from dockbot.runtime.policy import load_rl_model
+from dockbot.runtime.vision import load_vision_model
 
 IMAGES = Path(__file__).resolve().parent / "images"
 GAP = 12  # white pixels between the panels of a composed picture

@@ -108,10 +108,10 @@ def orange_pixel_vision(*overrides: str):
     """
     from omegaconf import OmegaConf
 
-    from dockbot.phases.vision import VisionConfigs, VisionModel, _build
+    from dockbot.runtime.vision import VisionConfigs, VisionModel, build_vision
 
     config = OmegaConf.to_container(compose_vision(*ORANGE_PIXEL_VISION, *overrides), resolve=True)
-    preprocessor, network, _ = _build(VisionConfigs.from_config(config), 0)
+    preprocessor, network, _ = build_vision(VisionConfigs.from_config(config), 0)
     pixels = torch.eye(16 * 24)
     network.w_bu.copy_(torch.cat([pixels, torch.zeros_like(pixels), -pixels], 1))  # channel-major input
     return VisionModel(preprocessor, network, config)

@@ -97,8 +97,8 @@ def test_threshold_separates_present_from_absent():
 
 def test_trained_associator_finds_an_orange_on_a_plain_background():
     from dockbot.data.orange import OrangeCompositor, OrangeConfig
-    from dockbot.eye import Eye
     from dockbot.phases.where import targets
+    from dockbot.runtime.eye import Eye
 
     vision = orange_pixel_vision()
     compositor = OrangeCompositor(OrangeConfig(absent_share=0.2))

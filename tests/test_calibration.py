@@ -4,9 +4,9 @@ import pytest
 import torch
 from test_pilot import PLAIN
 
-from dockbot.calibration import ReadoutCalibration, calibration_poses, fit_calibration, polynomial_features
 from dockbot.errors import DockbotError
-from dockbot.eye import load_eye
+from dockbot.runtime.calibration import ReadoutCalibration, calibration_poses, fit_calibration, polynomial_features
+from dockbot.runtime.eye import load_eye
 from dockbot.world.camera import Camera, CameraConfig
 from dockbot.world.docking import Outcome, WorldConfig, classify, target_in_view
 
@@ -73,8 +73,8 @@ def test_an_eye_that_sees_nothing_cannot_be_calibrated(where_run):
 
 def test_the_chain_reads_the_floor_through_its_calibration(where_run, tiny_run):
     from dockbot.perception import where_code
-    from dockbot.phases.rl import load_rl_model
-    from dockbot.pilot import ChainedNetwork
+    from dockbot.runtime.pilot import ChainedNetwork
+    from dockbot.runtime.policy import load_rl_model
 
     eye, rl = load_eye(where_run), load_rl_model(tiny_run)
     # A calibration that is the ideal camera moved 0.5 px forward and 0.25 px to the left.

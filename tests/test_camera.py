@@ -4,7 +4,7 @@ import pytest
 import torch
 
 from dockbot.errors import DockbotError
-from dockbot.eye import load_eye
+from dockbot.runtime.eye import load_eye
 from dockbot.world.camera import Camera, CameraConfig, image_position, image_to_view
 from dockbot.world.docking import WorldConfig, sample_starts
 

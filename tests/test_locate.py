@@ -13,8 +13,8 @@ from conftest import ROOT
 
 from dockbot.data.frames import frames, image_paths
 from dockbot.errors import DockbotError
-from dockbot.eye import load_eye
 from dockbot.locate import COLUMNS, locate_source
+from dockbot.runtime.eye import load_eye
 
 
 def write_images(folder, count=3, size=(48, 32)):

@@ -54,7 +54,7 @@ def test_orange_is_orange():
 
 @pytest.mark.parametrize(
     "values, message",
-    [({"radius": [2.0, 1.0]}, "radius must be a"), ({"hue_deg": [10]}, "hue_deg must be a"),
+    [({"radius": [2.0, 1.0]}, "radius must be a"), ({"hue_deg": [10]}, "hue_deg must be of type list of 2 floats"),
      ({"absent_share": 1.0}, "absent_share"), ({"colour": 3}, "unknown where.orange key")],
 )  # fmt: skip
 def test_bad_orange_config_is_a_clear_error(values, message):

@@ -6,13 +6,13 @@ import pytest
 import torch
 from conftest import compose_deploy, run_entry
 
-from dockbot.evaluation import run_episodes
-from dockbot.eye import load_eye
+from dockbot.evaluation import STOPPED, run_episodes
 from dockbot.perception import PerceptConfig, PerceptEncoder, decode_where, where_code
-from dockbot.phases.rl import load_rl_model
-from dockbot.pilot import ChainedNetwork
+from dockbot.runtime.eye import load_eye
+from dockbot.runtime.pilot import ChainedNetwork
+from dockbot.runtime.policy import load_rl_model
 from dockbot.world.camera import Camera, CameraConfig
-from dockbot.world.docking import Outcome, WorldConfig, sample_starts, target_in_view
+from dockbot.world.docking import WorldConfig, sample_starts, target_in_view
 
 WORLD = WorldConfig()
 PLAIN = {"table_photo": None, "floor_photo": None, "table_colour": [0.5, 0.5, 0.5], "floor_colour": [0.3, 0.3, 0.3]}
@@ -69,12 +69,12 @@ def test_a_blind_robot_keeps_its_last_action_then_stops():
         return torch.full((f.shape[0],), 2)
 
     episodes = run_episodes(WORLD, encoder, turn_left, starts, perceive=perceive, keep_blind_steps=3)
-    assert (episodes.outcome == Outcome.STOPPED).all() and episodes.steps.tolist() == [4, 4]
+    assert (episodes.outcome == STOPPED).all() and episodes.steps.tolist() == [4, 4]
     assert episodes.blind_steps.tolist() == [4, 4]
     assert torch.allclose(episodes.final[:, 2], torch.full((2,), 0.4))  # 4 left turns of 0.1 rad
     never = run_episodes(WORLD, encoder, turn_left, starts, perceive=lambda x, y, p, g: (encoder.from_pose(x, y, p),
                          torch.zeros(2, dtype=torch.bool)), keep_blind_steps=3)  # fmt: skip
-    assert (never.outcome == Outcome.STOPPED).all() and never.steps.tolist() == [0, 0]  # no last action to keep
+    assert (never.outcome == STOPPED).all() and never.steps.tolist() == [0, 0]  # no last action to keep
     assert never.summary()["outcomes"]["stopped"] == 2
 
 

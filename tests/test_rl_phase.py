@@ -7,8 +7,9 @@ from tensorboard.backend.event_processing.event_accumulator import EventAccumula
 
 from dockbot.checkpoint import load_checkpoint
 from dockbot.errors import DockbotError
-from dockbot.evaluation import fixed_starts
-from dockbot.phases.rl import load_rl_model, train_rl
+from dockbot.phases.rl import train_rl
+from dockbot.runtime.policy import load_rl_model
+from dockbot.world.starts import fixed_starts
 
 
 def test_short_run_writes_everything(tiny_run):
@@ -114,7 +115,8 @@ def test_paper_preset_has_the_exact_shortcut_and_the_default_an_offset_one():
 
 def test_where_offset_is_drawn_per_trial_and_kept_within_it():
     from dockbot.perception import PerceptConfig, decode_where
-    from dockbot.phases.rl_learner import ActorCriticLearner, LearnerConfig
+    from dockbot.phases.rl_learner import ActorCriticLearner
+    from dockbot.runtime.policy import LearnerConfig
     from dockbot.world.docking import WorldConfig, target_in_view
 
     world = WorldConfig()

@@ -7,6 +7,7 @@ import torch
 
 from dockbot.world.docking import Outcome, WorldConfig, classify, move
 from dockbot.world.shortest import (
+    SEARCH_THREADS,
     heuristic_table,
     lower_bound,
     main,
@@ -16,6 +17,17 @@ from dockbot.world.shortest import (
 )
 
 CFG = WorldConfig()
+
+
+@pytest.fixture(autouse=True)
+def search_threads():
+    """The search's thread count, as its programs set it (main() sets it too); the others' back after."""
+    threads = torch.get_num_threads()
+    torch.set_num_threads(SEARCH_THREADS)
+    yield
+    torch.set_num_threads(threads)
+
+
 # A coarse table builds in about a second; the search is exact whatever the cell.
 CELL = 0.3
 

@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 import torch
 
-from dockbot.evaluation import run_episodes
-from dockbot.eye import Sighting
+from dockbot.evaluation import STOPPED, run_episodes
 from dockbot.perception import PerceptConfig, PerceptEncoder, where_code
-from dockbot.tracking import TargetTracker
+from dockbot.runtime.eye import Sighting
+from dockbot.runtime.tracking import TargetTracker
 from dockbot.world.docking import Outcome, WorldConfig, move, sample_starts, target_in_view
 
 WORLD = WorldConfig()
@@ -72,7 +72,7 @@ def test_tracking_carries_an_approach_over_missed_frames():
         return torch.zeros(f.shape[0], dtype=torch.int64)
 
     blind = run_episodes(WORLD, encoder, forward, starts, perceive=make(None))
-    assert (blind.outcome == Outcome.STOPPED).all()
+    assert (blind.outcome == STOPPED).all()
     calls.clear()
     tracker = TargetTracker(WORLD, 2, max_steps=1)
     tracked = run_episodes(WORLD, encoder, forward, starts, perceive=make(tracker), on_action=tracker.moved)
@@ -80,10 +80,10 @@ def test_tracking_carries_an_approach_over_missed_frames():
 
 
 def test_the_driver_decides_on_a_tracked_target_then_stops(where_run, tiny_run):
-    from dockbot.eye import load_eye
-    from dockbot.phases.rl import load_rl_model
-    from dockbot.pilot import ChainedNetwork
     from dockbot.robots.controller import DockingController, DriveConfig
+    from dockbot.runtime.eye import load_eye
+    from dockbot.runtime.pilot import ChainedNetwork
+    from dockbot.runtime.policy import load_rl_model
     from dockbot.world.camera import Camera, CameraConfig
 
     eye, rl = load_eye(where_run), load_rl_model(tiny_run)
@@ -104,9 +104,9 @@ def test_the_driver_decides_on_a_tracked_target_then_stops(where_run, tiny_run):
 
 
 def test_tracking_needs_a_decoded_where_code(where_run, tiny_run):
-    from dockbot.eye import load_eye
-    from dockbot.phases.rl import load_rl_model
-    from dockbot.pilot import ChainedNetwork
+    from dockbot.runtime.eye import load_eye
+    from dockbot.runtime.pilot import ChainedNetwork
+    from dockbot.runtime.policy import load_rl_model
 
     eye, rl = load_eye(where_run), load_rl_model(tiny_run)
     chain = ChainedNetwork(eye, rl.encoder, rl.network, "relaxed")

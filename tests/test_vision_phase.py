@@ -10,8 +10,9 @@ from tensorboard.backend.event_processing.event_accumulator import EventAccumula
 from dockbot.checkpoint import load_checkpoint
 from dockbot.data.photos import DataConfig, load_photo_sets
 from dockbot.errors import DockbotError, TrainingDiverged
-from dockbot.phases.rl import load_rl_model
-from dockbot.phases.vision import eval_crops, evaluate_vision, load_vision_model, train_vision
+from dockbot.phases.vision import eval_crops, evaluate_vision, train_vision
+from dockbot.runtime.policy import load_rl_model
+from dockbot.runtime.vision import load_vision_model
 
 
 def test_short_run_writes_everything(vision_run):

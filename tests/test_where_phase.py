@@ -9,9 +9,9 @@ from tensorboard.backend.event_processing.event_accumulator import EventAccumula
 
 from dockbot.checkpoint import load_checkpoint, save_checkpoint
 from dockbot.errors import DockbotError
-from dockbot.eye import load_eye
-from dockbot.phases.vision import load_vision_model
 from dockbot.phases.where import train_where
+from dockbot.runtime.eye import load_eye
+from dockbot.runtime.vision import load_vision_model
 
 
 def test_short_run_writes_everything(where_run, pixel_vision_run):
@@ -180,7 +180,8 @@ def test_resume_refuses_a_broken_state_and_other_photos(where_run, pixel_vision_
 def test_no_orange_found_reports_no_error(where_run):
     from dockbot.data.orange import OrangeCompositor, OrangeConfig
     from dockbot.data.photos import DataConfig, load_photo_sets
-    from dockbot.phases.where import WhereTrainingConfig, evaluate_eye
+    from dockbot.phases.where import evaluate_eye
+    from dockbot.runtime.eye import WhereTrainingConfig
 
     eye = load_eye(where_run)
     eye.threshold = 1e9

@@ -16,10 +16,10 @@ perception: oracle  # oracle: the paper's shortcut (p placed from the pose) | vi
 eye: null           # perception=vision: a where checkpoint (file or run folder); null: the newest where run
 where_code: decoded # vision: decoded (unit Gaussian at the eye's read-out) | relaxed (the eye's p, unit peak)
 track_steps: 5      # vision: when the eye loses the orange, act on where its own moves put the last sighting
-                    # for up to this many decisions (dockbot/tracking.py), then stop; 0: stop at once
+                    # for up to this many decisions (dockbot/runtime/tracking.py), then stop; 0: stop at once
 keep_blind_steps: 0 # vision: after that, repeat the last action this many steps, then stop
 calibration_frames: 2000  # vision, decoded: fit the eye's read-out to the floor on this many frames at random
-                          # poses of this camera (dockbot/calibration.py); 0: assume the ideal camera
+                          # poses of this camera (dockbot/runtime/calibration.py); 0: assume the ideal camera
 calibration_degree: 2     # polynomial degree of that map
 calibration_seed: 1       # the calibration poses' seed (apart from the episodes' seed)
 calibration_scene: validation  # validation: calibrate in a scene textured with the eye's validation photo, so

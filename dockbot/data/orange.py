@@ -29,12 +29,12 @@ RANGES = ("radius", "hue_deg", "saturation", "value", "highlight", "light_deg")
 class OrangeConfig:
     """``where.orange``: how the simulated orange looks; each ``[low, high]`` pair is a uniform range."""
 
-    radius: list = (1.4, 2.6)  # px of the 24x16 input
-    hue_deg: list = (18.0, 36.0)  # HSV hue: 0 red, 30 orange, 60 yellow
-    saturation: list = (0.75, 1.0)
-    value: list = (0.65, 1.0)  # HSV value (brightness) of the lit side
-    highlight: list = (0.0, 0.6)  # strength of the specular spot (0: matte)
-    light_deg: list = (0.0, 360.0)  # direction the light comes from in the image plane (0: right, 90: below)
+    radius: tuple[float, float] = (1.4, 2.6)  # px of the 24x16 input
+    hue_deg: tuple[float, float] = (18.0, 36.0)  # HSV hue: 0 red, 30 orange, 60 yellow
+    saturation: tuple[float, float] = (0.75, 1.0)
+    value: tuple[float, float] = (0.65, 1.0)  # HSV value (brightness) of the lit side
+    highlight: tuple[float, float] = (0.0, 0.6)  # strength of the specular spot (0: matte)
+    light_deg: tuple[float, float] = (0.0, 360.0)  # direction of the light in the image plane (0: right, 90: below)
     shading: float = 0.5  # how much darker the rim facing away from the light is (0: flat disc)
     absent_share: float = 0.2  # share of training images without an orange
 

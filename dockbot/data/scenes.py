@@ -44,11 +44,11 @@ class SceneConfig:
 
     leaves_share: float = 0.25  # share of each batch that is dead-leaves scenes
     camera_share: float = 0.25  # share that is simulated camera frames (the rest: photo crops)
-    photo_scales: list = (0.5, 1.0, 2.0)  # photo crops are drawn from the photos rescaled by these factors
+    photo_scales: tuple[float, ...] = (0.5, 1.0, 2.0)  # photo crops are drawn from the photos rescaled by these factors
     flip: bool = True  # photo crops and leaves flipped left-right and up-down at random
     colour_shuffle: float = 0.5  # share of photo crops and leaves with permuted, jittered colour channels
     negatives_share: float = 0.5  # share of images that get one or two hard negatives
-    gain: list = (0.6, 1.3)  # lighting gain drawn per image
+    gain: tuple[float, float] = (0.6, 1.3)  # lighting gain drawn per image
     gradient: float = 0.4  # up to this much brighter on one side than the other
     noise: float = 0.04  # sensor noise: a std drawn per image from [0, noise]
     max_tilt: float = 0.5  # camera frames: perspective drawn from [0, max_tilt] per batch

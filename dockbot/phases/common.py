@@ -6,16 +6,13 @@ The loop itself (schedule, progress, Ctrl-C, checkpoints) is :mod:`dockbot.phase
 from __future__ import annotations
 
 import json
-import typing
-from dataclasses import fields
 from pathlib import Path
-from typing import Any, ClassVar
+from typing import Any
 
 from omegaconf import DictConfig, OmegaConf
 from torch.utils.tensorboard import SummaryWriter
 
 from dockbot.checkpoint import load_checkpoint
-from dockbot.errors import DockbotError
 
 
 def resume_config(cfg: DictConfig, phase: str, counter: str) -> tuple[DictConfig, dict[str, Any] | None]:
@@ -67,25 +64,3 @@ def save_summary(run_dir: Path, summary: dict[str, Any], trained: str) -> None:
     (run_dir / "eval.json").write_text(json.dumps(summary, indent=2) + "\n")
     print(trained)
     print("eval:", json.dumps(summary))
-
-
-class ConfigGroup:
-    """Base of a frozen dataclass holding the typed sections of one config group (``GROUP``).
-
-    Each field is a section whose type has a ``from_mapping`` classmethod; the group may also hold a ``name``.
-    """
-
-    GROUP: ClassVar[str]
-
-    @classmethod
-    def from_config(cls, cfg: DictConfig | dict) -> Any:
-        """Build from a resolved config; a section that is not a field is one clear error naming the known ones."""
-        cfg = OmegaConf.create(cfg) if isinstance(cfg, dict) else cfg
-        hints = typing.get_type_hints(cls)
-        sections = [f.name for f in fields(cls)]  # type: ignore[arg-type]
-        known = {"name", *sections}
-        unknown = sorted(set(cfg[cls.GROUP]) - known)
-        if unknown:
-            raise DockbotError(f"unknown {cls.GROUP} section(s) {unknown}; known: {sorted(known)}")
-        # A section missing from the config (one written before the section existed) takes its defaults.
-        return cls(*(hints[name].from_mapping(cfg[cls.GROUP].get(name) or {}) for name in sections))

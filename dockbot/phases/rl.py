@@ -10,94 +10,25 @@ from __future__ import annotations
 
 import math
 from collections import Counter
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import torch
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import DictConfig
 from torch.utils.tensorboard import SummaryWriter
 
-from dockbot.checkpoint import load_checkpoint, save_checkpoint
-from dockbot.config import build_section, whole_number
-from dockbot.errors import DockbotError
-from dockbot.evaluation import Episodes, Policy, fixed_starts, run_episodes
+from dockbot.checkpoint import save_checkpoint
+from dockbot.config import whole_number
+from dockbot.evaluation import Episodes, run_episodes
 from dockbot.figures import save_grey_png, save_top_view, weight_figure
 from dockbot.networks.actor_critic import ActorCritic
-from dockbot.perception import PerceptConfig, PerceptEncoder
+from dockbot.perception import PerceptEncoder
 from dockbot.phases.common import log_hparams, prepare_run_dir, resume_config, save_summary
 from dockbot.phases.loop import PhaseLoop
-from dockbot.phases.rl_learner import ActorCriticLearner, LearnerConfig
+from dockbot.phases.rl_learner import ActorCriticLearner
+from dockbot.runtime.policy import PHASE, build_configs, greedy_policy, sampled_policy
 from dockbot.world.docking import OUTCOME_NAMES, Outcome, WorldConfig
-
-PHASE = "rl"
-
-
-@dataclass(frozen=True)
-class Budget:
-    """When training stops: after ``env_steps`` robot moves or ``trials`` finished trials (first reached)."""
-
-    env_steps: int | None = None
-    trials: int | None = None
-
-    @classmethod
-    def from_mapping(cls, values: Any) -> Budget:
-        """Build from ``rl.budget``; at least one limit must be set."""
-        budget = build_section(cls, values, "rl.budget")
-        if budget.env_steps is None and budget.trials is None:
-            raise DockbotError("rl.budget needs env_steps or trials (or both)")
-        if any(limit is not None and limit < 1 for limit in (budget.env_steps, budget.trials)):
-            raise DockbotError(f"rl.budget limits must be at least 1 (or null), got {budget}")
-        return budget
-
-    def progress(self, env_steps: int, trials: int) -> float:
-        """The share of the budget used so far, in [0, 1]."""
-        shares = [done / limit for done, limit in ((env_steps, self.env_steps), (trials, self.trials)) if limit]
-        return min(max(shares), 1.0)
-
-
-@dataclass
-class RLModel:
-    """What deployment needs from an rl checkpoint: the world, the perceptual code and the network."""
-
-    world: WorldConfig
-    encoder: PerceptEncoder
-    network: ActorCritic
-    config: dict
-
-
-def build_configs(cfg: DictConfig | dict) -> tuple[WorldConfig, PerceptConfig, LearnerConfig, Budget]:
-    """The typed configs of a resolved rl config (``world``, ``rl.percept``, ``rl.learner``, ``rl.budget``)."""
-    cfg = OmegaConf.create(cfg) if isinstance(cfg, dict) else cfg
-    return (
-        WorldConfig.from_mapping(cfg.world),
-        PerceptConfig.from_mapping(cfg.rl.percept),
-        LearnerConfig.from_mapping(cfg.rl.learner),
-        Budget.from_mapping(cfg.rl.budget),
-    )
-
-
-def load_rl_model(path: str | Path) -> RLModel:
-    """Rebuild the trained networks from an rl checkpoint and its config alone."""
-    payload = load_checkpoint(path, PHASE)
-    world, percept, learner, _ = build_configs(payload["config"])
-    encoder = PerceptEncoder(world, percept)
-    network = ActorCritic(encoder.size, inverse_temperature=learner.inverse_temperature)
-    try:
-        network.load_state_dict(payload["state"]["learner"]["network"])
-    except (KeyError, RuntimeError) as error:
-        raise DockbotError(f"checkpoint {payload['path']} does not match its config: {error}") from None
-    return RLModel(world=world, encoder=encoder, network=network, config=payload["config"])
-
-
-def greedy_policy(network: ActorCritic) -> Policy:
-    """A policy for :func:`dockbot.evaluation.run_episodes` that picks the largest motor drive."""
-    return lambda f, generator: network.act(f, greedy=True)[0]
-
-
-def sampled_policy(network: ActorCritic) -> Policy:
-    """A policy that draws the motor unit from Eq. 3 with the network's inverse temperature."""
-    return lambda f, generator: network.act(f, generator=generator)[0]
+from dockbot.world.starts import fixed_starts
 
 
 class _Window:

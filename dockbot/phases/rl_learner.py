@@ -13,10 +13,8 @@ from typing import Any
 
 import torch
 
-from dockbot.config import build_section
-from dockbot.errors import DockbotError, TrainingDiverged
+from dockbot.errors import TrainingDiverged
 from dockbot.networks.actor_critic import (
-    ACTOR_RULES,
     ActorCritic,
     accumulate_traces,
     factored_weight_change,
@@ -25,37 +23,8 @@ from dockbot.networks.actor_critic import (
     trace_weight_change,
 )
 from dockbot.perception import PerceptConfig, PerceptEncoder, perceptual_state
+from dockbot.runtime.policy import LearnerConfig
 from dockbot.world.docking import DockingWorld, Outcome, WorldConfig
-
-
-@dataclass(frozen=True)
-class LearnerConfig:
-    """The algorithm's settings (one ``conf/rl/*.yaml`` preset, less its budget and percept)."""
-
-    num_robots: int = 1
-    gamma: float = 0.9
-    critic_rate: float = 0.1
-    motor_rate: float = 0.1
-    trace_decay: float = 0.0
-    actor_rule: str = "active"
-    inverse_temperature: float = 2.0
-    final_inverse_temperature: float | None = None
-    # std (px) of a per-trial offset of the perceived orange: motor units for an eye with a systematic error
-    where_offset_px: float = 0.0
-
-    @classmethod
-    def from_mapping(cls, values: Any) -> LearnerConfig:
-        """Build from a dict or OmegaConf node, checking keys, types and ranges (a :class:`DockbotError`)."""
-        config = build_section(cls, values, "rl.learner")
-        if config.num_robots < 1:
-            raise DockbotError(f"rl.learner.num_robots must be at least 1, got {config.num_robots}")
-        if config.actor_rule not in ACTOR_RULES:
-            raise DockbotError(f"rl.actor_rule must be one of {ACTOR_RULES}, got {config.actor_rule!r}")
-        if not 0.0 <= config.trace_decay <= 1.0 or not 0.0 <= config.gamma <= 1.0:
-            raise DockbotError("rl.gamma and rl.trace_decay must lie in [0, 1]")
-        if config.where_offset_px < 0:
-            raise DockbotError(f"rl.learner.where_offset_px must not be negative, got {config.where_offset_px}")
-        return config
 
 
 @dataclass

@@ -12,7 +12,6 @@ test photos, which no phase saw.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -21,120 +20,20 @@ from omegaconf import DictConfig
 from torch.utils.tensorboard import SummaryWriter
 
 from dockbot.checkpoint import load_checkpoint, newest_checkpoint, save_checkpoint
-from dockbot.config import build_section, whole_number
-from dockbot.data.orange import OrangeCompositor, OrangeConfig, Oranges
+from dockbot.config import whole_number
+from dockbot.data.orange import OrangeCompositor, Oranges
 from dockbot.data.photos import DataConfig, PhotoSet, load_photo_sets
-from dockbot.data.scenes import SceneConfig, SceneMix
+from dockbot.data.scenes import SceneMix
 from dockbot.errors import DockbotError, TrainingDiverged
-from dockbot.eye import PHASE, Eye, what_units
 from dockbot.figures import lateral_field_figure, relaxation_figure, save_rgb_png
-from dockbot.networks.associator import BLOCKS, WHERE_TRANSFERS, Associator
 from dockbot.perception import gaussian_at
-from dockbot.phases.common import ConfigGroup, log_hparams, prepare_run_dir, resume_config, save_summary
+from dockbot.phases.common import log_hparams, prepare_run_dir, resume_config, save_summary
 from dockbot.phases.loop import PhaseLoop
-from dockbot.phases.vision import VisionModel, vision_model_from_state
+from dockbot.runtime.eye import PHASE, Eye, WhereConfigs, WhereTrainingConfig
+from dockbot.runtime.vision import vision_model_from_state
 from dockbot.world.docking import WorldConfig
 
-STARTS = ("target", "what")
-WHAT_INPUTS = ("code", "drive", "onoff")
 CALIBRATION_SEED_OFFSET = 104729  # the threshold's calibration crops are drawn apart from training
-
-
-@dataclass(frozen=True)
-class WhereNetworkConfig:
-    """``where.network``: the associator's blocks and transfer, the target's width, performance relaxation."""
-
-    blocks: list = ("what_to_where", "where_to_where")
-    transfer: str = "relu"
-    where_sigma: float = 1.0  # width (px) of the Gaussian target p^L on the where area
-    relax_steps: int = 3  # relaxation steps at performance time (u clamped, p from zero)
-    init_scale: float = 0.01  # initial random weights (see Associator)
-    what_input: str = "drive"  # drive: W^bu I | onoff: its rectified halves | code: the sparse code u (the paper)
-
-    @classmethod
-    def from_mapping(cls, values: Any) -> WhereNetworkConfig:
-        """Build from ``where.network``, checking the values."""
-        net = build_section(cls, values, "where.network")
-        unknown = sorted(set(map(str, net.blocks)) - set(BLOCKS))
-        if unknown or "what_to_where" not in net.blocks:
-            raise DockbotError(f"where.network.blocks must name blocks of {list(BLOCKS)}, what_to_where among them "
-                               f"(the where area learns nothing without it); got {list(net.blocks)}")  # fmt: skip
-        if net.transfer not in WHERE_TRANSFERS:
-            raise DockbotError(f"where.network.transfer must be one of {list(WHERE_TRANSFERS)}, got {net.transfer!r}")
-        if net.what_input not in WHAT_INPUTS:
-            raise DockbotError(f"where.network.what_input must be one of {list(WHAT_INPUTS)}, got {net.what_input!r}")
-        if net.where_sigma <= 0 or net.relax_steps < 1 or net.init_scale < 0:
-            raise DockbotError("where.network.where_sigma must be > 0, relax_steps >= 1 and init_scale >= 0")
-        return net
-
-    def build(self, vision: VisionModel, generator: torch.Generator | None = None) -> Associator:
-        """An untrained associator over the vision model's what sheet and a where area of its input size."""
-        _, rows, cols = vision.preprocessor.shape
-        units = what_units(vision.network.units, self.what_input)
-        return Associator(units, (rows, cols), blocks=tuple(self.blocks), transfer=self.transfer,
-                          init_scale=self.init_scale, generator=generator)  # fmt: skip
-
-
-@dataclass(frozen=True)
-class ReadoutConfig:
-    """``where.readout``: the sub-pixel read-out and the "no orange in view" decision."""
-
-    window: int = 2  # the peak is fitted on the (2 window + 1)^2 units around the strongest one
-    threshold: float | None = None  # strength below which there is no orange (null: chosen on validation scenes)
-    calibration_crops: int = 2000  # validation scenes (half without an orange) that choose the threshold
-
-    @classmethod
-    def from_mapping(cls, values: Any) -> ReadoutConfig:
-        """Build from ``where.readout``, checking the values."""
-        readout = build_section(cls, values, "where.readout")
-        if readout.window < 1 or readout.calibration_crops < 2:
-            raise DockbotError("where.readout.window must be >= 1 and calibration_crops >= 2")
-        return readout
-
-
-@dataclass(frozen=True)
-class WhereTrainingConfig:
-    """``where.training``: budget, batch, the attractor rule's rate and its relaxation."""
-
-    steps: int = 10000
-    batch_size: int = 100
-    rate: float = 1.0
-    final_rate_share: float = 0.05  # the rate falls on a cosine to this share of itself by the last step
-    relax_steps: int = 3  # "relaxate activations using W^lat for a couple of steps"
-    start: str = "what"  # what: from (u, 0), as at performance | target: from A_orig = (u, p^L) (the paper)
-    normalise_rate: bool = True  # divide the rate by the mean squared norm of A_attrac
-    validation_crops: int = 500  # held-out crops with an orange for the logged localisation error
-
-    @classmethod
-    def from_mapping(cls, values: Any) -> WhereTrainingConfig:
-        """Build from ``where.training``, checking the values."""
-        training = build_section(cls, values, "where.training")
-        if min(training.steps, training.batch_size, training.relax_steps, training.validation_crops) < 1:
-            raise DockbotError("where.training steps, batch_size, relax_steps and validation_crops must be >= 1")
-        if training.rate <= 0 or not 0 < training.final_rate_share <= 1:
-            raise DockbotError("where.training.rate must be > 0 and final_rate_share in (0, 1]")
-        if training.start not in STARTS:
-            raise DockbotError(f"where.training.start must be one of {list(STARTS)}, got {training.start!r}")
-        return training
-
-    def rate_at(self, step: int) -> float:
-        """The attractor rule's rate at ``step`` (cosine annealing from ``rate``)."""
-        progress = step / max(self.steps - 1, 1)
-        share = self.final_rate_share + (1 - self.final_rate_share) * 0.5 * (1 + math.cos(math.pi * progress))
-        return self.rate * share
-
-
-@dataclass(frozen=True)
-class WhereConfigs(ConfigGroup):
-    """The typed sections of a resolved where config."""
-
-    orange: OrangeConfig
-    scenes: SceneConfig
-    network: WhereNetworkConfig
-    readout: ReadoutConfig
-    training: WhereTrainingConfig
-
-    GROUP = "where"
 
 
 def targets(oranges: Oranges, shape: tuple[int, int], sigma: float) -> torch.Tensor:

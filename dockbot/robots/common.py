@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import csv
-import math
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -12,9 +10,9 @@ from omegaconf import DictConfig
 from dockbot.checkpoint import newest_checkpoint
 from dockbot.config import whole_number
 from dockbot.errors import DockbotError
-from dockbot.eye import Eye, load_eye
-from dockbot.phases.rl import RLModel, load_rl_model
-from dockbot.pilot import WHERE_CODES, ChainedNetwork
+from dockbot.runtime.eye import Eye, load_eye
+from dockbot.runtime.pilot import WHERE_CODES, ChainedNetwork
+from dockbot.runtime.policy import RLModel, load_rl_model
 
 if TYPE_CHECKING:
     from dockbot.robots.controller import DockingController
@@ -41,34 +39,6 @@ def load_matching_eye(cfg: DictConfig, model: RLModel) -> tuple[Eye, str, Path]:
         raise DockbotError(f"the eye {path} takes {eye.input_shape[2]}x{eye.input_shape[1]} images, but the "
                            f"world's visual field is {world.field_width}x{world.field_height}")  # fmt: skip
     return eye, where, path
-
-
-def read_number_table(path: str | Path, columns: tuple[str, ...], what: str) -> list[list[float]]:
-    """The ``columns`` of a CSV file as rows of finite numbers (extra columns ignored).
-
-    A missing file or column, a value that is not a finite number and a file with no rows are each one
-    clear error naming ``what`` the file is, the file and the line.
-    """
-    path = Path(path)
-    if not path.is_file():
-        raise DockbotError(f"{what} not found (or not a file): {path}")
-    names = ",".join(columns)
-    with path.open(newline="") as handle:
-        reader = csv.DictReader(handle)
-        missing = [c for c in columns if c not in (reader.fieldnames or [])]
-        if missing:
-            raise DockbotError(f"{what} {path} lacks column(s) {missing}; it needs {names}")
-        rows = []
-        for line, row in enumerate(reader, start=2):
-            try:
-                rows.append([float(row[c]) for c in columns])
-            except (TypeError, ValueError):
-                raise DockbotError(f"{what} {path}, line {line}: {names} must be numbers, got {row}") from None
-            if not all(math.isfinite(v) for v in rows[-1]):
-                raise DockbotError(f"{what} {path}, line {line}: {names} must be finite")
-    if not rows:
-        raise DockbotError(f"{what} {path} has no rows")
-    return rows
 
 
 def load_controller(cfg: DictConfig) -> tuple[DockingController, Path, Path]:

@@ -19,9 +19,9 @@ import torch
 
 from dockbot.config import build_section
 from dockbot.errors import DockbotError
-from dockbot.pilot import ChainedNetwork
 from dockbot.robots.messages import FrameCrop
-from dockbot.tracking import TargetTracker
+from dockbot.runtime.pilot import ChainedNetwork
+from dockbot.runtime.tracking import TargetTracker
 from dockbot.world.docking import ACTION_NAMES
 
 STOP = "stop"
@@ -91,7 +91,7 @@ class DockingController:
         """Drive with ``network``'s eye and motor units at ``drive``'s speeds; ``crop`` cuts each frame first.
 
         ``track_steps > 0``: a frame without a sighting is decided on where the robot's own commanded moves
-        put the last sighting, for up to that many decisions in a row (:mod:`dockbot.tracking`).
+        put the last sighting, for up to that many decisions in a row (:mod:`dockbot.runtime.tracking`).
         """
         self.network, self.drive, self.crop = network, drive, crop or FrameCrop()
         self.tracker = TargetTracker(network.encoder.world, 1, track_steps) if track_steps else None

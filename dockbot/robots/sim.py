@@ -12,38 +12,21 @@ from typing import Any
 import torch
 from omegaconf import DictConfig
 
-from dockbot.calibration import ReadoutCalibration, fit_calibration
 from dockbot.config import flag, whole_number
 from dockbot.data.photos import DataConfig, PhotoSplit, load_photo_sets
 from dockbot.errors import DockbotError
-from dockbot.evaluation import Episodes, fixed_starts, run_episodes
-from dockbot.eye import Eye
+from dockbot.evaluation import EPISODE_OUTCOMES, Episodes, run_episodes
 from dockbot.figures import save_top_view
 from dockbot.movies import FrameRecorder, episode_frames, write_movie
-from dockbot.phases.rl import RLModel, greedy_policy, sampled_policy
-from dockbot.pilot import ChainedNetwork, Perception, oracle_perception
-from dockbot.robots.common import load_matching_eye, load_motor_units, read_number_table
-from dockbot.tracking import TargetTracker
+from dockbot.robots.common import load_matching_eye, load_motor_units
+from dockbot.runtime.calibration import ReadoutCalibration, fit_calibration
+from dockbot.runtime.eye import Eye
+from dockbot.runtime.pilot import ChainedNetwork, Perception, oracle_perception
+from dockbot.runtime.policy import RLModel, greedy_policy, sampled_policy
+from dockbot.runtime.tracking import TargetTracker
 from dockbot.world.camera import Camera, CameraConfig
-from dockbot.world.docking import OUTCOME_NAMES, Outcome, WorldConfig, classify
-
-START_COLUMNS = ("x", "y", "phi")
-
-
-def read_starts(path: str | Path, world: WorldConfig) -> torch.Tensor:
-    """Start poses from a CSV with columns x, y, phi (radians; extra columns ignored), ``(B, 3)``.
-
-    Every start must be a pose where a trial can begin: target in view, not hitting, not docked.
-    """
-    rows = read_number_table(path, START_COLUMNS, "starts file")
-    starts = torch.tensor(rows, dtype=torch.float32)
-    outcome = classify(world, starts[:, 0], starts[:, 1], starts[:, 2])
-    for index in torch.nonzero(outcome != Outcome.RUNNING).flatten().tolist():
-        x, y, phi = rows[index]
-        why = {Outcome.DOCKED: "is already docked", Outcome.HIT: "hits the table",
-               Outcome.LOST: "has the target outside the visual field"}[Outcome(int(outcome[index]))]  # fmt: skip
-        raise DockbotError(f"starts file {path}, line {index + 2}: start x={x}, y={y}, phi={phi} {why}")
-    return starts
+from dockbot.world.docking import WorldConfig
+from dockbot.world.starts import fixed_starts, read_starts
 
 
 def write_episodes(run_dir: Path, episodes: Episodes) -> None:
@@ -52,7 +35,7 @@ def write_episodes(run_dir: Path, episodes: Episodes) -> None:
         out = csv.writer(handle)
         out.writerow(["episode", "x", "y", "phi", "outcome", "steps", "final_x", "final_y", "final_phi"])
         for i in range(episodes.outcome.numel()):
-            out.writerow([i, *_round(episodes.start[i]), OUTCOME_NAMES[int(episodes.outcome[i]) - 1],
+            out.writerow([i, *_round(episodes.start[i]), EPISODE_OUTCOMES[int(episodes.outcome[i]) - 1],
                           int(episodes.steps[i]), *_round(episodes.final[i])])  # fmt: skip
     paths = run_dir / "paths"
     paths.mkdir(exist_ok=True)
@@ -143,7 +126,7 @@ def _perception(cfg: DictConfig, model: RLModel, recorder: FrameRecorder | None,
     """``perception=oracle``: None (f from the pose; rendered for a recorder); ``vision``: camera and chain.
 
     With ``vision`` and ``track_steps > 0`` a tracker of the ``robots`` keeps a lost orange for that many
-    decisions (:mod:`dockbot.tracking`); ``keep_blind_steps`` then repeats the last action after that.
+    decisions (:mod:`dockbot.runtime.tracking`); ``keep_blind_steps`` then repeats the last action after that.
     """
     mode = cfg.get("perception", "oracle")
     if mode == "oracle":

@@ -20,9 +20,10 @@ import cv2
 import numpy as np
 from omegaconf import DictConfig
 
+from dockbot.data.tables import read_number_table
 from dockbot.errors import DockbotError
 from dockbot.movies import PANEL_ZOOM, where_panel, write_movie
-from dockbot.robots.common import load_controller, read_number_table
+from dockbot.robots.common import load_controller
 from dockbot.robots.controller import Decision
 
 COLUMNS = ("frame", "time_s", "phi", "found", "col", "row", "fwd", "lat", "action", "probability", "docked",

@@ -37,8 +37,9 @@ class CameraConfig:
     table_photo: str | None = "flower.jpg"  # a bundled photo (file name) or a path; null: a plain table
     floor_photo: str | None = "flower.jpg"  # the same for the floor (default: the default test photo)
     texels_per_pixel: float = 2.0  # photo pixels per pixel of the visual field (larger: finer texture)
-    table_colour: list = (0.55, 0.42, 0.3)  # RGB of a plain table, and the tint a textured one is blended with
-    floor_colour: list = (0.35, 0.35, 0.38)
+    # RGB of a plain table, and the tint a textured one is blended with
+    table_colour: tuple[float, float, float] = (0.55, 0.42, 0.3)
+    floor_colour: tuple[float, float, float] = (0.35, 0.35, 0.38)
     texture_contrast: float = 0.5  # 0: plain colours; 1: the photos as they are
     edge_width: float = 0.5  # px: the darker strip along the table edge
     orange_radius: float = 2.0  # px at the gripper tips (the lower edge of the field)
@@ -49,7 +50,7 @@ class CameraConfig:
     orange_shading: float = 0.5  # how much darker the side away from the light is (as where.orange.shading)
     light_deg: float = 225.0  # direction the light comes from, in the image plane
     perspective: float = 0.0  # 0: looking straight down (the paper); toward 1: far rows ever more compressed
-    brightness: list = (1.0, 1.0)  # a gain drawn per image from this range
+    brightness: tuple[float, float] = (1.0, 1.0)  # a gain drawn per image from this range
     gradient: float = 0.0  # the brightest side is this much brighter than the darkest (random direction)
     noise: float = 0.0  # std of Gaussian sensor noise per pixel
     supersampling: int = 3  # samples per pixel side (anti-aliasing of the edge and the textures)

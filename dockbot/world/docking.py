@@ -33,10 +33,9 @@ class Outcome(IntEnum):
     HIT = 2
     LOST = 3
     TIMEOUT = 4
-    STOPPED = 5  # deployment only: the robot stopped because its eye saw no orange
 
 
-OUTCOME_NAMES: tuple[str, ...] = ("docked", "hit", "lost", "timeout", "stopped")
+OUTCOME_NAMES: tuple[str, ...] = ("docked", "hit", "lost", "timeout")  # outcome k is OUTCOME_NAMES[k - 1]
 ACTION_NAMES: tuple[str, ...] = ("forward", "backward", "left", "right")
 
 

@@ -27,7 +27,7 @@ it is returned.
 ``max_frontier`` states, or no path at all) is ``None`` / ``-1``, never a guessed number.
 
 Command line: ``python -m dockbot.world.shortest --episodes 1000 --seed 12345`` (the seeded set of
-:func:`dockbot.evaluation.fixed_starts`) or ``--starts starts.csv`` (columns x, y, phi).
+:func:`dockbot.world.starts.fixed_starts`) or ``--starts starts.csv`` (columns x, y, phi).
 """
 
 from __future__ import annotations
@@ -45,6 +45,11 @@ import torch
 
 from dockbot.errors import DockbotError
 from dockbot.world.docking import DockingWorld, Outcome, WorldConfig, classify, move
+from dockbot.world.starts import fixed_starts, read_starts
+
+# The search does many small tensor ops; with intra-op threads on a busy 2-core machine each op waited
+# for a core and the search ran ~25x slower than on one thread. Callers (entry points) set it.
+SEARCH_THREADS = 1
 
 # Two poses with the same heading index whose x and y round to the same multiple of this many pixels
 # are one search state. Float32 paths to the same lattice point differ by ~1e-6 px, far below it, and
@@ -403,7 +408,8 @@ def shortest_paths(
     states, or (never seen) the world did not accept the path found. Like the world, the start pose
     itself is not classified. Starts are searched ``chunk`` at a time, which bounds memory. ``cell`` is
     the square size of the :class:`HeuristicTable` lower bound (built once per config and cell, then
-    cached); ``None`` uses the cheap geometric :func:`lower_bound`, good for short paths only.
+    cached); ``None`` uses the cheap geometric :func:`lower_bound`, good for short paths only. The search
+    runs fastest on :data:`SEARCH_THREADS` torch threads, which the calling program sets.
     """
     if starts.ndim != 2 or starts.shape[1] != 3:
         raise DockbotError(f"starts must have shape (B, 3) with columns x, y, phi, got {tuple(starts.shape)}")
@@ -415,42 +421,35 @@ def shortest_paths(
     stats = SearchStats() if stats is None else stats
     starts = starts.detach().to("cpu", torch.float32)
     result: list[list[int] | None] = [None] * starts.shape[0]
-    # The search does many small tensor ops; with intra-op threads on a busy 2-core machine each op
-    # waited for a core and the search ran ~25x slower than on one thread.
-    threads = torch.get_num_threads()
-    torch.set_num_threads(1)
-    try:
-        if cell is None:
+    if cell is None:
 
-            def bound_of(x: torch.Tensor, y: torch.Tensor, k: torch.Tensor) -> torch.Tensor:
-                return lower_bound(cfg, x, y, k)
-        else:
-            began = time.perf_counter()
-            bound_of = heuristic_table(cfg, cell).lookup
-            stats.table_s += time.perf_counter() - began
-        for lo in range(0, starts.shape[0], chunk):
-            block = starts[lo : lo + chunk]
-            bound = bound_of(block[:, 0], block[:, 1], torch.zeros(block.shape[0], dtype=torch.int64))
-            todo = torch.nonzero(bound <= max_depth).flatten()
-            while todo.numel():
-                stats.passes += 1
-                packer = _Packer(cfg, max_depth, todo.numel())
-                paths, next_bound, overflowed = _search_pass(
-                    cfg, block[todo], bound[todo], max_frontier, packer, bound_of, stats
-                )
-                stats.overflowed += int(overflowed.sum())
-                found = [i for i, p in enumerate(paths) if p is not None]
-                if found:
-                    ok = replay(cfg, block[todo[found]], [paths[i] for i in found])
-                    for i, good in zip(found, ok.tolist(), strict=True):
-                        # A path the world does not accept is dropped, never reported as a length.
-                        stats.replay_failures += int(not good)
-                        result[lo + int(todo[i])] = paths[i] if good else None
-                again = torch.tensor([p is None for p in paths]) & ~overflowed & (next_bound <= max_depth)
-                bound[todo[again]] = next_bound[again]
-                todo = todo[again]
-    finally:
-        torch.set_num_threads(threads)
+        def bound_of(x: torch.Tensor, y: torch.Tensor, k: torch.Tensor) -> torch.Tensor:
+            return lower_bound(cfg, x, y, k)
+    else:
+        began = time.perf_counter()
+        bound_of = heuristic_table(cfg, cell).lookup
+        stats.table_s += time.perf_counter() - began
+    for lo in range(0, starts.shape[0], chunk):
+        block = starts[lo : lo + chunk]
+        bound = bound_of(block[:, 0], block[:, 1], torch.zeros(block.shape[0], dtype=torch.int64))
+        todo = torch.nonzero(bound <= max_depth).flatten()
+        while todo.numel():
+            stats.passes += 1
+            packer = _Packer(cfg, max_depth, todo.numel())
+            paths, next_bound, overflowed = _search_pass(
+                cfg, block[todo], bound[todo], max_frontier, packer, bound_of, stats
+            )
+            stats.overflowed += int(overflowed.sum())
+            found = [i for i, p in enumerate(paths) if p is not None]
+            if found:
+                ok = replay(cfg, block[todo[found]], [paths[i] for i in found])
+                for i, good in zip(found, ok.tolist(), strict=True):
+                    # A path the world does not accept is dropped, never reported as a length.
+                    stats.replay_failures += int(not good)
+                    result[lo + int(todo[i])] = paths[i] if good else None
+            again = torch.tensor([p is None for p in paths]) & ~overflowed & (next_bound <= max_depth)
+            bound[todo[again]] = next_bound[again]
+            todo = todo[again]
     return result
 
 
@@ -488,7 +487,7 @@ def main(argv: list[str] | None = None) -> int:
     """CLI: shortest docking lengths over a seeded start set or a starts CSV; prints a JSON summary."""
     parser = argparse.ArgumentParser(prog="python -m dockbot.world.shortest", description=__doc__.split("\n")[0])
     parser.add_argument("--episodes", type=int, default=1000, help="seeded starts to search (default 1000)")
-    parser.add_argument("--seed", type=int, default=12345, help="seed of dockbot.evaluation.fixed_starts")
+    parser.add_argument("--seed", type=int, default=12345, help="seed of dockbot.world.starts.fixed_starts")
     parser.add_argument("--starts", help="CSV of starts with columns x, y, phi (radians) instead of a seeded set")
     parser.add_argument("--max-steps", type=int, default=None, help="longest path searched (default: max_steps)")
     parser.add_argument("--max-frontier", type=int, default=DEFAULT_MAX_FRONTIER, help="states a layer, per start")
@@ -496,17 +495,14 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--cell", type=float, default=DEFAULT_CELL, help="heuristic table square, px (0: none)")
     parser.add_argument("--output", help="write per-start lengths to this CSV (x, y, phi, shortest)")
     args = parser.parse_args(argv)
+    torch.set_num_threads(SEARCH_THREADS)
     cfg = WorldConfig()
     try:
         if args.starts:
-            from dockbot.robots.sim import read_starts  # lazily: it pulls in the networks
-
             starts = read_starts(args.starts, cfg)
         else:
             if args.episodes < 1:
                 raise DockbotError(f"--episodes must be at least 1, got {args.episodes}")
-            from dockbot.evaluation import fixed_starts
-
             starts = fixed_starts(cfg, args.episodes, args.seed)
         stats = SearchStats()
         began = time.perf_counter()

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import torch
 
 from dockbot.errors import DockbotError
-from dockbot.eye import Eye
+from dockbot.runtime.eye import Eye
 from dockbot.world.camera import Camera
 from dockbot.world.docking import Outcome, WorldConfig, classify, target_in_view
 

@@ -6,7 +6,7 @@ shortcut); the eye's relaxed where activity is weaker and in camera layout, so t
 units either a unit-peak Gaussian at the eye's sub-pixel read-out (``where_code="decoded"``) or the relaxed
 activity itself, mirrored to the world's layout and scaled to a unit peak (``"relaxed"``). The decoded
 read-out goes to the floor through the ideal camera (straight down) or a fitted
-:class:`~dockbot.calibration.ReadoutCalibration`.
+:class:`~dockbot.runtime.calibration.ReadoutCalibration`.
 """
 
 from __future__ import annotations
@@ -15,11 +15,11 @@ from collections.abc import Callable
 
 import torch
 
-from dockbot.calibration import ReadoutCalibration
-from dockbot.eye import Eye, Sighting
 from dockbot.networks.actor_critic import ActorCritic
 from dockbot.perception import PerceptEncoder, camera_where_to_world, where_code
-from dockbot.tracking import TargetTracker
+from dockbot.runtime.calibration import ReadoutCalibration
+from dockbot.runtime.eye import Eye, Sighting
+from dockbot.runtime.tracking import TargetTracker
 from dockbot.world.camera import Camera
 
 WHERE_CODES: tuple[str, ...] = ("decoded", "relaxed")

@@ -1,0 +1,228 @@
+"""The robot's eye: camera image -> what code u -> where code p (relaxation) -> location of the orange.
+
+:class:`Eye` chains the trained vision model (preprocessing and W^bu) and the associator (W^lat) with the
+sub-pixel read-out and the "no orange in view" decision. :func:`load_eye` rebuilds it from a where
+checkpoint alone, which carries the vision weights it was trained on. :class:`WhereConfigs` is the schema
+of the ``where`` config group, which the trainer (:mod:`dockbot.phases.where`) and the loader share.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import cv2
+import numpy as np
+import torch
+
+from dockbot.checkpoint import load_checkpoint
+from dockbot.config import ConfigGroup, build_section
+from dockbot.data.orange import OrangeConfig
+from dockbot.data.scenes import SceneConfig
+from dockbot.errors import DockbotError
+from dockbot.networks.associator import BLOCKS, WHERE_TRANSFERS, Associator
+from dockbot.perception import decode_where
+from dockbot.runtime.vision import VisionModel, vision_model_from_state
+
+PHASE = "where"
+STARTS = ("target", "what")
+WHAT_INPUTS = ("code", "drive", "onoff")
+
+
+@dataclass
+class Sighting:
+    """What the eye reports per image ``(B,)``: whether it sees an orange, where (input px), how strongly."""
+
+    found: torch.Tensor
+    col: torch.Tensor
+    row: torch.Tensor
+    strength: torch.Tensor
+
+
+@dataclass
+class Eye:
+    """The trained what and where areas with their read-out (see the module docstring)."""
+
+    vision: VisionModel
+    associator: Associator
+    relax_steps: int
+    window: int
+    threshold: float
+    what_input: str = "drive"  # drive: W^bu I | onoff: its rectified halves | code: the sparse code u (the paper)
+
+    @property
+    def input_shape(self) -> tuple[int, int, int]:
+        """``(3, rows, cols)`` of the images the eye takes."""
+        return self.vision.preprocessor.shape
+
+    @torch.no_grad()
+    def relax(self, images: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """The what codes ``(B, units)`` and the where codes at each relaxation step ``(steps, B, rows, cols)``."""
+        what = self.what(images)
+        return what, self.associator.complete(what, self.relax_steps)
+
+    @torch.no_grad()
+    def what(self, images: torch.Tensor) -> torch.Tensor:
+        """The what area's activity that the associator reads, ``(B, what units)`` (see ``what_input``).
+
+        ``onoff`` splits the drive into its rectified positive and negative halves (ON and OFF cells), so the
+        associator's linear what->where weights read a piecewise-linear, not a linear, function of the image.
+        """
+        return what_activity(self.vision, images, self.what_input)
+
+    @torch.no_grad()
+    def read(self, where: torch.Tensor) -> Sighting:
+        """Location and decision from where codes ``(B, rows, cols)``."""
+        col, row, strength = decode_where(where, self.window)
+        return Sighting(strength >= self.threshold, col, row, strength)
+
+    @torch.no_grad()
+    def see(self, images: torch.Tensor) -> Sighting:
+        """Find the orange in RGB images in [0, 1] of the eye's input size, ``(B, 3, rows, cols)``."""
+        if tuple(images.shape[1:]) != tuple(self.input_shape):
+            raise DockbotError(
+                f"the eye takes images of shape {tuple(self.input_shape)}, got {tuple(images.shape[1:])}"
+            )
+        return self.read(self.relax(images)[1][-1])
+
+    def resize(self, rgb: np.ndarray) -> torch.Tensor:
+        """An RGB uint8 or float image ``(H, W, 3)`` of any size as the eye's input ``(3, rows, cols)``."""
+        _, rows, cols = self.input_shape
+        if rgb.ndim != 3 or rgb.shape[2] != 3 or not (rgb.dtype == np.uint8 or np.issubdtype(rgb.dtype, np.floating)):
+            raise DockbotError(f"the eye takes RGB images (H, W, 3) of uint8 or floats in [0, 1], got {rgb.dtype} "
+                               f"{rgb.shape}")  # fmt: skip
+        image = rgb.astype(np.float32) / 255.0 if rgb.dtype == np.uint8 else rgb.astype(np.float32)
+        small = cv2.resize(image, (cols, rows), interpolation=cv2.INTER_AREA)
+        return torch.from_numpy(np.ascontiguousarray(small)).permute(2, 0, 1).clamp(0.0, 1.0)
+
+
+def what_activity(vision: VisionModel, images: torch.Tensor, what_input: str) -> torch.Tensor:
+    """The what activity ``what_input`` (drive | onoff | code) of a vision model for RGB images."""
+    if what_input == "code":
+        return vision.encode(images)
+    drive = vision.drive(images)
+    return torch.cat([drive.clamp_min(0.0), (-drive).clamp_min(0.0)], 1) if what_input == "onoff" else drive
+
+
+def what_units(units: int, what_input: str) -> int:
+    """How many what units the associator reads for a what sheet of ``units``."""
+    return 2 * units if what_input == "onoff" else units
+
+
+def load_eye(path: str | Path) -> Eye:
+    """Rebuild the whole eye from a where checkpoint (file or run folder) and the config it carries."""
+    payload = load_checkpoint(path, PHASE)
+    state = payload["state"]
+    try:
+        vision = vision_model_from_state(state["vision"]["config"], state["vision"]["state"], payload["path"])
+        configs = WhereConfigs.from_config(payload["config"])
+        associator = configs.network.build(vision)
+        associator.load_state_dict(state["associator"])
+        threshold = float(state["threshold"])
+    except DockbotError:
+        raise
+    except (KeyError, TypeError, ValueError, RuntimeError) as error:
+        raise DockbotError(f"checkpoint {payload['path']} does not match its config: {error}") from None
+    if not math.isfinite(threshold):
+        raise DockbotError(f"checkpoint {payload['path']} has no 'no orange' threshold")
+    net = configs.network
+    return Eye(vision, associator, net.relax_steps, configs.readout.window, threshold, net.what_input)
+
+
+@dataclass(frozen=True)
+class WhereNetworkConfig:
+    """``where.network``: the associator's blocks and transfer, the target's width, performance relaxation."""
+
+    blocks: tuple[str, ...] = ("what_to_where", "where_to_where")
+    transfer: str = "relu"
+    where_sigma: float = 1.0  # width (px) of the Gaussian target p^L on the where area
+    relax_steps: int = 3  # relaxation steps at performance time (u clamped, p from zero)
+    init_scale: float = 0.01  # initial random weights (see Associator)
+    what_input: str = "drive"  # drive: W^bu I | onoff: its rectified halves | code: the sparse code u (the paper)
+
+    @classmethod
+    def from_mapping(cls, values: Any) -> WhereNetworkConfig:
+        """Build from ``where.network``, checking the values."""
+        net = build_section(cls, values, "where.network")
+        unknown = sorted(set(map(str, net.blocks)) - set(BLOCKS))
+        if unknown or "what_to_where" not in net.blocks:
+            raise DockbotError(f"where.network.blocks must name blocks of {list(BLOCKS)}, what_to_where among them "
+                               f"(the where area learns nothing without it); got {list(net.blocks)}")  # fmt: skip
+        if net.transfer not in WHERE_TRANSFERS:
+            raise DockbotError(f"where.network.transfer must be one of {list(WHERE_TRANSFERS)}, got {net.transfer!r}")
+        if net.what_input not in WHAT_INPUTS:
+            raise DockbotError(f"where.network.what_input must be one of {list(WHAT_INPUTS)}, got {net.what_input!r}")
+        if net.where_sigma <= 0 or net.relax_steps < 1 or net.init_scale < 0:
+            raise DockbotError("where.network.where_sigma must be > 0, relax_steps >= 1 and init_scale >= 0")
+        return net
+
+    def build(self, vision: VisionModel, generator: torch.Generator | None = None) -> Associator:
+        """An untrained associator over the vision model's what sheet and a where area of its input size."""
+        _, rows, cols = vision.preprocessor.shape
+        units = what_units(vision.network.units, self.what_input)
+        return Associator(units, (rows, cols), blocks=tuple(self.blocks), transfer=self.transfer,
+                          init_scale=self.init_scale, generator=generator)  # fmt: skip
+
+
+@dataclass(frozen=True)
+class ReadoutConfig:
+    """``where.readout``: the sub-pixel read-out and the "no orange in view" decision."""
+
+    window: int = 2  # the peak is fitted on the (2 window + 1)^2 units around the strongest one
+    threshold: float | None = None  # strength below which there is no orange (null: chosen on validation scenes)
+    calibration_crops: int = 2000  # validation scenes (half without an orange) that choose the threshold
+
+    @classmethod
+    def from_mapping(cls, values: Any) -> ReadoutConfig:
+        """Build from ``where.readout``, checking the values."""
+        readout = build_section(cls, values, "where.readout")
+        if readout.window < 1 or readout.calibration_crops < 2:
+            raise DockbotError("where.readout.window must be >= 1 and calibration_crops >= 2")
+        return readout
+
+
+@dataclass(frozen=True)
+class WhereTrainingConfig:
+    """``where.training``: budget, batch, the attractor rule's rate and its relaxation."""
+
+    steps: int = 10000
+    batch_size: int = 100
+    rate: float = 1.0
+    final_rate_share: float = 0.05  # the rate falls on a cosine to this share of itself by the last step
+    relax_steps: int = 3  # "relaxate activations using W^lat for a couple of steps"
+    start: str = "what"  # what: from (u, 0), as at performance | target: from A_orig = (u, p^L) (the paper)
+    normalise_rate: bool = True  # divide the rate by the mean squared norm of A_attrac
+    validation_crops: int = 500  # held-out crops with an orange for the logged localisation error
+
+    @classmethod
+    def from_mapping(cls, values: Any) -> WhereTrainingConfig:
+        """Build from ``where.training``, checking the values."""
+        training = build_section(cls, values, "where.training")
+        if min(training.steps, training.batch_size, training.relax_steps, training.validation_crops) < 1:
+            raise DockbotError("where.training steps, batch_size, relax_steps and validation_crops must be >= 1")
+        if training.rate <= 0 or not 0 < training.final_rate_share <= 1:
+            raise DockbotError("where.training.rate must be > 0 and final_rate_share in (0, 1]")
+        if training.start not in STARTS:
+            raise DockbotError(f"where.training.start must be one of {list(STARTS)}, got {training.start!r}")
+        return training
+
+    def rate_at(self, step: int) -> float:
+        """The attractor rule's rate at ``step`` (cosine annealing from ``rate``)."""
+        progress = step / max(self.steps - 1, 1)
+        share = self.final_rate_share + (1 - self.final_rate_share) * 0.5 * (1 + math.cos(math.pi * progress))
+        return self.rate * share
+
+
+@dataclass(frozen=True)
+class WhereConfigs(ConfigGroup):
+    """The typed sections of a resolved where config."""
+
+    orange: OrangeConfig
+    scenes: SceneConfig
+    network: WhereNetworkConfig
+    readout: ReadoutConfig
+    training: WhereTrainingConfig
+
+    GROUP = "where"

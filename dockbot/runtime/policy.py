@@ -1,0 +1,120 @@
+"""The trained critic and motor units as deployment loads them, with the policies that drive robots.
+
+The rl config group's schema lives here too (the learner, the budget), shared by the trainer
+(:mod:`dockbot.phases.rl`) and :func:`load_rl_model`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from omegaconf import DictConfig, OmegaConf
+
+from dockbot.checkpoint import load_checkpoint
+from dockbot.config import build_section
+from dockbot.errors import DockbotError
+from dockbot.evaluation import Policy
+from dockbot.networks.actor_critic import ACTOR_RULES, ActorCritic
+from dockbot.perception import PerceptConfig, PerceptEncoder
+from dockbot.world.docking import WorldConfig
+
+PHASE = "rl"
+
+
+@dataclass(frozen=True)
+class LearnerConfig:
+    """The algorithm's settings (one ``conf/rl/*.yaml`` preset, less its budget and percept)."""
+
+    num_robots: int = 1
+    gamma: float = 0.9
+    critic_rate: float = 0.1
+    motor_rate: float = 0.1
+    trace_decay: float = 0.0
+    actor_rule: str = "active"
+    inverse_temperature: float = 2.0
+    final_inverse_temperature: float | None = None
+    # std (px) of a per-trial offset of the perceived orange: motor units for an eye with a systematic error
+    where_offset_px: float = 0.0
+
+    @classmethod
+    def from_mapping(cls, values: Any) -> LearnerConfig:
+        """Build from a dict or OmegaConf node, checking keys, types and ranges (a :class:`DockbotError`)."""
+        config = build_section(cls, values, "rl.learner")
+        if config.num_robots < 1:
+            raise DockbotError(f"rl.learner.num_robots must be at least 1, got {config.num_robots}")
+        if config.actor_rule not in ACTOR_RULES:
+            raise DockbotError(f"rl.actor_rule must be one of {ACTOR_RULES}, got {config.actor_rule!r}")
+        if not 0.0 <= config.trace_decay <= 1.0 or not 0.0 <= config.gamma <= 1.0:
+            raise DockbotError("rl.gamma and rl.trace_decay must lie in [0, 1]")
+        if config.where_offset_px < 0:
+            raise DockbotError(f"rl.learner.where_offset_px must not be negative, got {config.where_offset_px}")
+        return config
+
+
+@dataclass(frozen=True)
+class Budget:
+    """When training stops: after ``env_steps`` robot moves or ``trials`` finished trials (first reached)."""
+
+    env_steps: int | None = None
+    trials: int | None = 20000  # the paper: 20 000 trials
+
+    @classmethod
+    def from_mapping(cls, values: Any) -> Budget:
+        """Build from ``rl.budget``; at least one limit must be set."""
+        budget = build_section(cls, values, "rl.budget")
+        if budget.env_steps is None and budget.trials is None:
+            raise DockbotError("rl.budget needs env_steps or trials (or both)")
+        if any(limit is not None and limit < 1 for limit in (budget.env_steps, budget.trials)):
+            raise DockbotError(f"rl.budget limits must be at least 1 (or null), got {budget}")
+        return budget
+
+    def progress(self, env_steps: int, trials: int) -> float:
+        """The share of the budget used so far, in [0, 1]."""
+        shares = [done / limit for done, limit in ((env_steps, self.env_steps), (trials, self.trials)) if limit]
+        return min(max(shares), 1.0)
+
+
+@dataclass
+class RLModel:
+    """What deployment needs from an rl checkpoint: the world, the perceptual code and the network."""
+
+    world: WorldConfig
+    encoder: PerceptEncoder
+    network: ActorCritic
+    config: dict
+
+
+def build_configs(cfg: DictConfig | dict) -> tuple[WorldConfig, PerceptConfig, LearnerConfig, Budget]:
+    """The typed configs of a resolved rl config (``world``, ``rl.percept``, ``rl.learner``, ``rl.budget``)."""
+    cfg = OmegaConf.create(cfg) if isinstance(cfg, dict) else cfg
+    return (
+        WorldConfig.from_mapping(cfg.world),
+        PerceptConfig.from_mapping(cfg.rl.percept),
+        LearnerConfig.from_mapping(cfg.rl.learner),
+        Budget.from_mapping(cfg.rl.budget),
+    )
+
+
+def load_rl_model(path: str | Path) -> RLModel:
+    """Rebuild the trained networks from an rl checkpoint and its config alone."""
+    payload = load_checkpoint(path, PHASE)
+    world, percept, learner, _ = build_configs(payload["config"])
+    encoder = PerceptEncoder(world, percept)
+    network = ActorCritic(encoder.size, inverse_temperature=learner.inverse_temperature)
+    try:
+        network.load_state_dict(payload["state"]["learner"]["network"])
+    except (KeyError, RuntimeError) as error:
+        raise DockbotError(f"checkpoint {payload['path']} does not match its config: {error}") from None
+    return RLModel(world=world, encoder=encoder, network=network, config=payload["config"])
+
+
+def greedy_policy(network: ActorCritic) -> Policy:
+    """A policy for :func:`dockbot.evaluation.run_episodes` that picks the largest motor drive."""
+    return lambda f, generator: network.act(f, greedy=True)[0]
+
+
+def sampled_policy(network: ActorCritic) -> Policy:
+    """A policy that draws the motor unit from Eq. 3 with the network's inverse temperature."""
+    return lambda f, generator: network.act(f, generator=generator)[0]
