@@ -24,6 +24,7 @@ from dockbot.config import whole_number
 from dockbot.errors import DockbotError, TrainingDiverged
 
 T = TypeVar("T")
+DEFAULT_THREADS = 1  # torch threads of a run that names none and is not a parallel sweep job (set_threads)
 
 
 def clear_errors(task: Callable[[DictConfig], T]) -> Callable[[DictConfig], T]:
@@ -46,16 +47,19 @@ def run_dir() -> Path:
 
 
 def set_threads(cfg: DictConfig) -> None:
-    """Set torch's CPU threads: ``torch_threads``, or else the job's share of the cores under a parallel launcher.
+    """Set torch's CPU threads: ``torch_threads``, else the job's share under a parallel launcher, else one.
 
-    Parallel jobs that each took every core would oversubscribe them: in a sweep under the joblib
-    launcher a job gets its share of the usable cores, under submitit its ``cpus_per_task``
-    (:func:`launcher_share`). The count used is written back into ``torch_threads``, so the run's
-    resolved config records it.
+    One thread by default because dockbot's tensors are small: on 2 cores a second intra-op thread adds
+    only a fifth to a quiet machine's throughput, and beside one other busy process every thread of a
+    parallel op waits at each barrier for the one that lost its core, so a phase fell to a tenth of its
+    speed (``bench/contention.py``). Parallel jobs in a sweep get their share of the usable cores (the
+    joblib launcher), or the ``cpus_per_task`` that submitit gave them (:func:`launcher_share`). The count
+    used is written back into ``torch_threads``, so the run's resolved config records it.
     """
-    threads = whole_number(cfg, "torch_threads", 1) if cfg.get("torch_threads") is not None else launcher_share()
-    if threads is None:
-        return
+    if cfg.get("torch_threads") is not None:
+        threads = whole_number(cfg, "torch_threads", 1)
+    else:
+        threads = launcher_share() or DEFAULT_THREADS
     torch.set_num_threads(threads)
     with open_dict(cfg):
         cfg.torch_threads = threads
@@ -67,7 +71,7 @@ def launcher_share() -> int | None:
     joblib: the usable cores over the jobs that run at once (the launcher's ``n_jobs``, or fewer when
     the sweeper hands it smaller batches, as Optuna's ``n_jobs`` does); submitit: ``cpus_per_task``.
     """
-    if not in_sweep():  # a single run (even with launcher= given) keeps torch's default
+    if not in_sweep():  # a single run (even with launcher= given) runs on DEFAULT_THREADS
         return None
     hydra = HydraConfig.get()
     if hydra.launcher.get("cpus_per_task"):  # submitit (SLURM or local): the cores the scheduler gave the job

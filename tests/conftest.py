@@ -165,6 +165,14 @@ def _restore_global_rng():
     torch.random.set_rng_state(state)
 
 
+@pytest.fixture(autouse=True)
+def _restore_torch_threads():
+    """Nor torch's thread count, which the entry points set (a run's float sums depend on it)."""
+    threads = torch.get_num_threads()
+    yield
+    torch.set_num_threads(threads)
+
+
 @pytest.fixture(scope="session")
 def tiny_run(tmp_path_factory) -> Path:
     """A finished tiny rl run folder (checkpoints, eval.json, TensorBoard events)."""

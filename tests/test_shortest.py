@@ -21,11 +21,8 @@ CFG = WorldConfig()
 
 @pytest.fixture(autouse=True)
 def search_threads():
-    """The search's thread count, as its programs set it (main() sets it too); the others' back after."""
-    threads = torch.get_num_threads()
+    """The search's thread count, as its programs set it (conftest gives the others theirs back after)."""
     torch.set_num_threads(SEARCH_THREADS)
-    yield
-    torch.set_num_threads(threads)
 
 
 # A coarse table builds in about a second; the search is exact whatever the cell.

@@ -78,7 +78,7 @@ def test_an_optuna_batch_smaller_than_the_pool_gets_more_threads(hydra_job, monk
     assert launcher_share() == 8  # two trials at a time share 16 cores, though the pool could take 16
 
 
-def test_one_job_at_a_time_leaves_torch_alone_and_torch_threads_wins(hydra_job, monkeypatch):
+def test_one_job_at_a_time_runs_on_one_thread_and_torch_threads_wins(hydra_job, monkeypatch):
     require_extra("hydra_plugins.hydra_joblib_launcher", "sweep")  # launcher=local_pool needs the plugin
     calls = []
     monkeypatch.setattr("torch.set_num_threads", calls.append)
@@ -86,10 +86,11 @@ def test_one_job_at_a_time_leaves_torch_alone_and_torch_threads_wins(hydra_job, 
     assert launcher_share() is None
     hydra_job(compose_with_hydra("launcher=local_pool"))  # a single run with a pool launcher named
     assert launcher_share() is None
-    set_threads(OmegaConf.create({"torch_threads": None}))
+    default = OmegaConf.create({"torch_threads": None})
+    set_threads(default)
     cfg = OmegaConf.create({"torch_threads": 3})
     set_threads(cfg)
-    assert calls == [3] and cfg.torch_threads == 3
+    assert calls == [1, 3] and (default.torch_threads, cfg.torch_threads) == (1, 3)  # recorded in the config
 
 
 def _has_hparams(run: Path) -> bool:
@@ -106,7 +107,7 @@ def test_a_basic_multirun_sweeps_a_preset_key_and_seeds(tmp_path):
     assert (sweep / "multirun.yaml").is_file()
     jobs = [yaml.safe_load((sweep / str(n) / "resolved_config.yaml").read_text()) for n in range(2)]
     assert [(j["rl"]["learner"]["motor_rate"], j["seed"]) for j in jobs] == [(0.02, 3), (0.04, 3)]
-    assert all(j["torch_threads"] is None for j in jobs)  # one job at a time: torch keeps every core
+    assert all(j["torch_threads"] == 1 for j in jobs)  # one job at a time: the default, recorded
     assert all(_has_hparams(sweep / str(n)) for n in range(2))
 
 

@@ -10,8 +10,9 @@ defaults:
   - _self_
 
 seed: 0
-# torch CPU threads for this job (null: torch's default, or the job's share of the cores under
-# launcher=local_pool or launcher=slurm).
+# torch CPU threads for this job (null: one, or the job's share of the cores under launcher=local_pool
+# or launcher=slurm; one is fastest on a shared machine, see bench/contention.py). The run's resolved
+# config records the count used.
 torch_threads: null
 # a checkpoint file or run folder to continue from (its config is used, so it ends where it would have).
 resume: null

@@ -5,6 +5,7 @@ from __future__ import annotations
 import csv
 import json
 import sys
+import time
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
@@ -64,8 +65,10 @@ def deploy_sim(cfg: DictConfig, run_dir: Path) -> dict[str, Any]:
     recorder = _recorder(cfg, starts.shape[0])
     sensing = _perception(cfg, model, recorder, starts.shape[0])
     perceive, tracker = sensing.perceive, sensing.tracker
+    began = time.perf_counter()
     episodes = run_episodes(model.world, model.encoder, policy, starts, generator, True, perceive,
                             sensing.keep_blind_steps, tracker.moved if tracker else None)  # fmt: skip
+    seconds = time.perf_counter() - began
     write_episodes(run_dir, episodes)
     for i in range(min(top_views, starts.shape[0])):
         save_top_view(run_dir / f"top_view_{i}.png", model.world, episodes.path[: episodes.steps[i] + 1, i].numpy())
@@ -75,7 +78,7 @@ def deploy_sim(cfg: DictConfig, run_dir: Path) -> dict[str, Any]:
     summary = {**episodes.summary(), "perception": cfg.get("perception", "oracle")}
     if tracker is not None:
         summary["tracked_steps"] = tracker.tracked_steps
-    record = {**summary, "checkpoint": str(path), **sensing.record}
+    record = {**summary, "checkpoint": str(path), "episodes_seconds": round(seconds, 2), **sensing.record}
     (run_dir / "summary.json").write_text(json.dumps(record, indent=2) + "\n")
     print(f"checkpoint: {path}")
     print(json.dumps(summary))
