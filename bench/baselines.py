@@ -102,7 +102,7 @@ def sb3_rows(algo: str, observation: str, args: argparse.Namespace, shortest: to
     def greedy(observations: torch.Tensor, _generator: torch.Generator | None) -> torch.Tensor:
         return torch.as_tensor(model.predict(observations.numpy(), deterministic=True)[0])
 
-    def perceive(x, y, phi, _generator):
+    def perceive(x, y, phi, _generator, _running):
         observations = observer(x, y, phi)
         if isinstance(venv, VecNormalize):
             observations = venv.normalize_obs(observations).astype("float32")

@@ -74,7 +74,8 @@ def run_episodes(
 ) -> Episodes:
     """Run one episode from each start (``(B, 3)``) until every robot's trial has ended.
 
-    ``perceive(x, y, phi, generator) -> (f, seen)`` replaces the paper's shortcut (f from the pose). A
+    ``perceive(x, y, phi, generator, running) -> (f, seen)`` replaces the paper's shortcut (f from the
+    pose); it needs to perceive only the robots still ``running`` (see :data:`dockbot.runtime.pilot.Perception`). A
     robot whose perception sees no orange repeats its last action for up to ``keep_blind_steps`` steps
     (0: none) and then stops: its episode ends as ``stopped``. ``Episodes.blind_steps`` counts them.
     ``on_action(action)`` hears every step's actions ``(B,)`` before the move (a perception's tracker).
@@ -92,7 +93,7 @@ def run_episodes(
         if perceive is None:
             f, seen = encoder.from_pose(world.x, world.y, world.phi), None
         else:
-            f, seen = perceive(world.x, world.y, world.phi, generator)
+            f, seen = perceive(world.x, world.y, world.phi, generator, running)
         action = policy(f, generator)
         if seen is not None:
             blind_run = torch.where(seen, 0, blind_run + 1)

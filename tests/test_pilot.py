@@ -60,7 +60,7 @@ def test_a_blind_robot_keeps_its_last_action_then_stops():
     starts = torch.tensor([[5.0, 0.0, 0.0], [6.0, 1.0, 0.0]])
     calls = []
 
-    def perceive(x, y, phi, generator):
+    def perceive(x, y, phi, generator, running):
         calls.append(1)
         seen = torch.full((2,), len(calls) == 1)  # sees the orange once, then never again
         return encoder.from_pose(x, y, phi), seen
@@ -72,7 +72,7 @@ def test_a_blind_robot_keeps_its_last_action_then_stops():
     assert (episodes.outcome == STOPPED).all() and episodes.steps.tolist() == [4, 4]
     assert episodes.blind_steps.tolist() == [4, 4]
     assert torch.allclose(episodes.final[:, 2], torch.full((2,), 0.4))  # 4 left turns of 0.1 rad
-    never = run_episodes(WORLD, encoder, turn_left, starts, perceive=lambda x, y, p, g: (encoder.from_pose(x, y, p),
+    never = run_episodes(WORLD, encoder, turn_left, starts, perceive=lambda x, y, p, g, r: (encoder.from_pose(x, y, p),
                          torch.zeros(2, dtype=torch.bool)), keep_blind_steps=3)  # fmt: skip
     assert (never.outcome == STOPPED).all() and never.steps.tolist() == [0, 0]  # no last action to keep
     assert never.summary()["outcomes"]["stopped"] == 2

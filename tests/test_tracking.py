@@ -56,7 +56,7 @@ def test_tracking_carries_an_approach_over_missed_frames():
     calls = []
 
     def make(tracker):
-        def perceive(x, y, phi, generator):
+        def perceive(x, y, phi, generator, running):
             calls.append(1)
             found = torch.full((2,), len(calls) % 3 != 0)
             fwd, lat = target_in_view(x, y, phi)

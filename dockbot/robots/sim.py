@@ -100,7 +100,13 @@ def write_movies(folder: Path, world: WorldConfig, episodes: Episodes, perceive:
     ``perceive`` must be the perception that feeds ``recorder``: it is called once more on the final poses.
     """
     final = episodes.final[: recorder.count]
-    perceive(final[:, 0], final[:, 1], final[:, 2], torch.Generator().manual_seed(seed))
+    perceive(
+        final[:, 0],
+        final[:, 1],
+        final[:, 2],
+        torch.Generator().manual_seed(seed),
+        torch.ones(len(final), dtype=torch.bool),
+    )
     written = []
     for i in range(recorder.count):
         steps = int(episodes.steps[i])

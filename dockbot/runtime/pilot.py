@@ -25,8 +25,11 @@ from dockbot.world.camera import Camera
 WHERE_CODES: tuple[str, ...] = ("decoded", "relaxed")
 
 # A perception maps poses (x, y, phi) and a generator to (f, seen): seen False where no orange is seen.
+# A perception maps poses x, y, phi (B,), a generator and the robots still running (B,) to f and seen; it may
+# leave the others' percepts at zero (f) and not seen, since their trials have ended.
 Perception = Callable[
-    [torch.Tensor, torch.Tensor, torch.Tensor, torch.Generator | None], tuple[torch.Tensor, torch.Tensor | None]
+    [torch.Tensor, torch.Tensor, torch.Tensor, torch.Generator | None, torch.Tensor],
+    tuple[torch.Tensor, torch.Tensor | None],
 ]
 # A recorder takes what a perception saw: images (B, 3, H, W), where activity in camera layout (B, H, W), seen.
 Recorder = Callable[[torch.Tensor, torch.Tensor, torch.Tensor | None], None]
@@ -101,14 +104,17 @@ class ChainedNetwork:
         """A perception for :func:`dockbot.evaluation.run_episodes`: render, see, encode (and ``record``).
 
         With a ``tracker`` (which must hear every action: ``run_episodes(on_action=tracker.moved)``), a frame
-        without a sighting is perceived as the tracker's prediction while it has one.
+        without a sighting is perceived as the tracker's prediction while it has one. Only the ``active``
+        robots' cameras are rendered and seen (all of them for a ``record``, whose movies show every robot).
         """
 
         @torch.no_grad()
-        def perceive(x: torch.Tensor, y: torch.Tensor, phi: torch.Tensor,
-                     generator: torch.Generator | None) -> tuple[torch.Tensor, torch.Tensor]:  # fmt: skip
-            images = camera.render(x, y, phi, generator)
-            where, sighting, relaxed = self.look(images)
+        def perceive(x: torch.Tensor, y: torch.Tensor, phi: torch.Tensor, generator: torch.Generator | None,
+                     active: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:  # fmt: skip
+            if record is not None:
+                active = torch.ones_like(active)
+            images = camera.render(x[active], y[active], phi[active], generator)
+            where, sighting, relaxed = _spread(active, *self.look(images))
             if record is not None:
                 record(images, relaxed, sighting.found)
             if tracker is None:
@@ -126,10 +132,28 @@ def oracle_perception(encoder: PerceptEncoder, camera: Camera, record: Recorder)
     """
 
     @torch.no_grad()
-    def perceive(x: torch.Tensor, y: torch.Tensor, phi: torch.Tensor,
-                 generator: torch.Generator | None) -> tuple[torch.Tensor, None]:  # fmt: skip
+    def perceive(x: torch.Tensor, y: torch.Tensor, phi: torch.Tensor, generator: torch.Generator | None,
+                 active: torch.Tensor) -> tuple[torch.Tensor, None]:  # fmt: skip
         where = encoder.where_from_pose(x, y, phi)
         record(camera.render(x, y, phi, generator), camera_where_to_world(where), None)
         return encoder.from_where(where, phi), None
 
     return perceive
+
+
+def _spread(active: torch.Tensor, where: torch.Tensor, sighting: Sighting,
+            relaxed: torch.Tensor) -> tuple[torch.Tensor, Sighting, torch.Tensor]:  # fmt: skip
+    """The active robots' where codes, sightings and relaxed activity laid out over the whole batch.
+
+    The others see nothing: zero codes, ``found`` false.
+    """
+    if bool(active.all()):
+        return where, sighting, relaxed
+
+    def full(part: torch.Tensor) -> torch.Tensor:
+        out = part.new_zeros((active.shape[0], *part.shape[1:]))
+        out[active] = part
+        return out
+
+    spread = Sighting(full(sighting.found), full(sighting.col), full(sighting.row), full(sighting.strength))
+    return full(where), spread, full(relaxed)
