@@ -9,22 +9,31 @@ each test photo (which neither the vision nor the where phase saw) as table and 
 ``phase.loop.texture_contrasts``, into ``loop/<photo>_contrast<c>/``. ``summary.json`` gathers the
 figures of all of it: ``vision_success`` is the mean over those scenes, ``vision_success_worst`` the
 worst scene's. ``python train.py resume=<job folder>`` continues an interrupted job in place.
+
+The rl phase needs nothing from the other two, so with ``phase.rl_beside`` and two usable cores or more it
+trains in its own process while vision and where train in this one: each phase on one torch thread,
+each on its own core (``bench/contention.py`` shows why one thread each, not two threads in turn).
 """
 
 from __future__ import annotations
 
 import json
+import multiprocessing
+import os
+import signal
+import sys
 import time
 from pathlib import Path
 from typing import Any
 
+import torch
 from omegaconf import DictConfig, OmegaConf
 
 from dockbot.checkpoint import LAST
-from dockbot.config import whole_number
+from dockbot.config import flag, whole_number
 from dockbot.data.photos import DataConfig, load_photo_sets
 from dockbot.errors import DockbotError
-from dockbot.phases.common import prepare_run_dir
+from dockbot.phases.common import prepare_run_dir, usable_cores
 
 PHASE = "all"
 PHASES: tuple[str, ...] = ("vision", "where", "rl")
@@ -68,10 +77,17 @@ def train_all(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
     seconds: dict[str, float] = {}
     results: dict[str, Any] = {}
     started = time.perf_counter()
-    for name in PHASES:
-        phase_started = time.perf_counter()
-        results[name] = _run_phase(cfg, run_dir, name)
-        seconds[name] = round(time.perf_counter() - phase_started, 1)
+    beside = _start_beside(cfg, run_dir, "rl") if flag(cfg.phase, "rl_beside") and usable_cores() >= 2 else None
+    try:
+        for name in PHASES if beside is None else ("vision", "where"):
+            phase_started = time.perf_counter()
+            results[name] = _run_phase(cfg, run_dir, name)
+            seconds[name] = round(time.perf_counter() - phase_started, 1)
+        if beside is not None:
+            results["rl"], seconds["rl"] = beside.finish()
+    finally:
+        if beside is not None:
+            beside.stop()
     loop_started = time.perf_counter()
     loop = _closed_loop(cfg, run_dir)
     seconds["loop"] = round(time.perf_counter() - loop_started, 1)
@@ -109,6 +125,56 @@ def _run_phase(cfg: DictConfig, run_dir: Path, name: str) -> dict[str, Any]:
         if stop.code == 130:  # Ctrl-C: the phase kept its checkpoint; the job can go on from there
             print(f"main job interrupted in phase {name}; continue all of it with: python train.py resume={run_dir}")
         raise
+
+
+class _Beside:
+    """A phase of the job training in its own process (see the module docstring)."""
+
+    def __init__(self, process: multiprocessing.process.BaseProcess, name: str, timing: Any, folder: Path) -> None:
+        self.process, self.name, self.timing, self.folder = process, name, timing, folder
+
+    def finish(self) -> tuple[dict[str, Any], float]:
+        """Wait for the phase; its summary and seconds. Its failure or Ctrl-C is this job's."""
+        self.process.join()
+        if self.process.exitcode == 130:
+            print(f"main job interrupted in phase {self.name}; continue all of it with: python train.py "
+                  f"resume={self.folder.parent}")  # fmt: skip
+            raise SystemExit(130)
+        if self.process.exitcode != 0:
+            raise DockbotError(f"phase {self.name} of the main job failed in its own process (exit status "
+                               f"{self.process.exitcode}; its error is printed above)")  # fmt: skip
+        return json.loads((self.folder / "eval.json").read_text()), self.timing.value
+
+    def stop(self) -> None:
+        """On every exit path: a phase still running is interrupted (it keeps its checkpoint) and waited for."""
+        if self.process.is_alive():
+            os.kill(self.process.pid, signal.SIGINT)
+            self.process.join(timeout=60)
+        if self.process.is_alive():
+            self.process.kill()
+            self.process.join()
+
+
+def _start_beside(cfg: DictConfig, run_dir: Path, name: str) -> _Beside:
+    """Start phase ``name`` of the job in its own process, on one torch thread."""
+    context = multiprocessing.get_context("spawn")  # a fresh interpreter: no state shared with this one
+    timing = context.Value("d", 0.0)
+    config = OmegaConf.to_container(cfg, resolve=True)
+    process = context.Process(target=_phase_process, args=(config, str(run_dir), name, timing), name=f"dockbot-{name}")
+    process.start()
+    return _Beside(process, name, timing, run_dir / name)
+
+
+def _phase_process(config: dict, run_dir: str, name: str, timing: Any) -> None:
+    """The body of a phase's own process: train it into ``run_dir/name``; its seconds go to ``timing``."""
+    torch.set_num_threads(1)
+    began = time.perf_counter()
+    try:
+        _run_phase(OmegaConf.create(config), Path(run_dir), name)
+    except DockbotError as error:
+        print(f"error: {error}", file=sys.stderr)
+        raise SystemExit(2) from None
+    timing.value = round(time.perf_counter() - began, 1)
 
 
 def _closed_loop(cfg: DictConfig, run_dir: Path) -> dict[str, dict[str, Any]]:

@@ -7,7 +7,6 @@ and exit status 2, and returns the job's metric so a Hydra sweeper can optimise 
 from __future__ import annotations
 
 import math
-import os
 import sys
 from collections.abc import Callable
 from functools import wraps
@@ -22,6 +21,7 @@ from omegaconf import DictConfig, open_dict
 from dockbot.checkpoint import load_checkpoint
 from dockbot.config import whole_number
 from dockbot.errors import DockbotError, TrainingDiverged
+from dockbot.phases.common import usable_cores
 
 T = TypeVar("T")
 DEFAULT_THREADS = 1  # torch threads of a run that names none and is not a parallel sweep job (set_threads)
@@ -85,13 +85,6 @@ def launcher_share() -> int | None:
     if batch:
         workers = min(workers, int(batch))
     return max(1, cores // max(1, min(workers, cores)))
-
-
-def usable_cores() -> int:
-    """The cores this process may run on (its CPU affinity, e.g. a container's or a SLURM allocation's)."""
-    if hasattr(os, "sched_getaffinity"):
-        return len(os.sched_getaffinity(0))
-    return os.cpu_count() or 1
 
 
 @clear_errors

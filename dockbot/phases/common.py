@@ -6,6 +6,7 @@ The loop itself (schedule, progress, Ctrl-C, checkpoints) is :mod:`dockbot.phase
 from __future__ import annotations
 
 import json
+import os
 from pathlib import Path
 from typing import Any
 
@@ -64,3 +65,10 @@ def save_summary(run_dir: Path, summary: dict[str, Any], trained: str) -> None:
     (run_dir / "eval.json").write_text(json.dumps(summary, indent=2) + "\n")
     print(trained)
     print("eval:", json.dumps(summary))
+
+
+def usable_cores() -> int:
+    """The cores this process may run on (its CPU affinity, e.g. a container's or a SLURM allocation's)."""
+    if hasattr(os, "sched_getaffinity"):
+        return len(os.sched_getaffinity(0))
+    return os.cpu_count() or 1
