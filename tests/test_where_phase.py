@@ -218,3 +218,13 @@ def test_where_bench_trains_the_backprop_reference_on_the_runs_scenes(where_run)
     assert cnn["clean"]["median_px"] < 1.5
     bad = run_entry("bench/where.py", "--run", str(where_run), "--cnn-steps", "-1")
     assert bad.returncode == 2 and "--cnn-steps takes" in bad.stderr
+
+
+def test_scenes_drawn_ahead_by_a_worker_train_the_same_eye(pixel_vision_run, tmp_path):
+    torch.set_num_threads(1)  # a core to spare, so the worker draws (conftest gives the count back)
+    states = {}
+    for worker in ("true", "false"):
+        train_where(compose_where(pixel_vision_run, f"phase.scene_worker={worker}"), tmp_path / worker)
+        states[worker] = load_checkpoint(tmp_path / worker, "where")["state"]
+    assert torch.equal(states["true"]["associator"]["weight"], states["false"]["associator"]["weight"])
+    assert torch.equal(states["true"]["generator"], states["false"]["generator"])  # so a resume is exact too

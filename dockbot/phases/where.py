@@ -11,6 +11,7 @@ test photos, which no phase saw.
 
 from __future__ import annotations
 
+import functools
 import math
 from pathlib import Path
 from typing import Any
@@ -20,14 +21,15 @@ from omegaconf import DictConfig
 from torch.utils.tensorboard import SummaryWriter
 
 from dockbot.checkpoint import load_checkpoint, newest_checkpoint, save_checkpoint
-from dockbot.config import whole_number
+from dockbot.config import flag, whole_number
 from dockbot.data.orange import OrangeCompositor, Oranges
 from dockbot.data.photos import DataConfig, PhotoSet, load_photo_sets
 from dockbot.data.scenes import SceneMix
+from dockbot.data.stream import BatchStream
 from dockbot.errors import DockbotError, TrainingDiverged
 from dockbot.figures import lateral_field_figure, relaxation_figure, save_rgb_png
 from dockbot.perception import gaussian_at
-from dockbot.phases.common import log_hparams, prepare_run_dir, resume_config, save_summary
+from dockbot.phases.common import log_hparams, prepare_run_dir, resume_config, save_summary, usable_cores
 from dockbot.phases.loop import PhaseLoop
 from dockbot.runtime.eye import PHASE, Eye, WhereConfigs, WhereTrainingConfig
 from dockbot.runtime.vision import vision_model_from_state
@@ -116,6 +118,9 @@ def train_where(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
     checkpoints = run_dir / "checkpoints"
 
     calibrated_at = {"steps": -1}
+    # The scene mix takes longer to draw than the associator to learn from; a spare core draws it ahead.
+    ahead = flag(cfg.phase, "scene_worker") and usable_cores() > torch.get_num_threads()
+    stream = BatchStream(functools.partial(scenes, training.batch_size), generator, worker=ahead)
 
     def checkpoint(name: str) -> None:
         # Every checkpoint is a usable eye: an unfinished run's threshold is chosen on its weights of now
@@ -124,14 +129,14 @@ def train_where(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
             eye.threshold = _calibrate(eye, validation_scenes, readout.calibration_crops, seed)
             calibrated_at["steps"] = counters["steps"]
         state = {"associator": associator.state_dict(), "vision": vision_record, "threshold": eye.threshold,
-                 "generator": generator.get_state(), "counters": dict(counters), "photos": photos}  # fmt: skip
+                 "generator": stream.state, "counters": dict(counters), "photos": photos}  # fmt: skip
         save_checkpoint(checkpoints / name, PHASE, config, state)
 
     window = {"where": 0.0, "joint": 0.0, "steps": 0}
     start_steps = counters["steps"]
-    with PhaseLoop(PHASE, run_dir, cfg.phase, counters, "steps", training.steps, checkpoint) as loop:
+    with stream, PhaseLoop(PHASE, run_dir, cfg.phase, counters, "steps", training.steps, checkpoint) as loop:
         for _ in loop:
-            images, oranges = scenes(training.batch_size, generator)
+            images, oranges = next(stream)
             target = targets(oranges, shape, configs.network.where_sigma)
             stats = associator.learn(
                 eye.what(images),

@@ -3,3 +3,4 @@ name: where
 log_every_steps: 100         # TensorBoard scalars: association error, validation localisation error
 figure_every_steps: 1000     # TensorBoard images: Fig. 5 (relaxation) and Figs. 4b/c (lateral fields)
 checkpoint_every_steps: 1000
+scene_worker: true          # with a core to spare, a second process draws the scenes ahead (the same scenes)
