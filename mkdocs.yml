@@ -45,10 +45,8 @@ plugins:
           paths: [.]
           options:
             docstring_style: google
-            # dockbot/networks/helmholtz.py documents two pairs of parameters on one line each
-            # ("code_active_share, code_amplitude: ..."); griffe would warn that no such parameter exists.
+            # The types are in the signatures, not repeated in the docstrings' Args.
             docstring_options:
-              warn_unknown_params: false
               warn_missing_types: false
             show_source: false
             show_root_heading: true

@@ -105,13 +105,15 @@ class WakeSleep(nn.Module):
         sheet: (rows, cols) of the 'what' area.
         transfer: ``hard_threshold`` or ``shifted_relu``, each with per-unit (optionally homeostatic) thresholds.
         threshold: the units' initial threshold.
-        code_active_share, code_amplitude: the sleep phase's random code (see :func:`sparse_random_code`).
+        code_active_share: the share of units each sleep code activates (see :func:`sparse_random_code`).
+        code_amplitude: the mean of the sleep code's exponential amplitudes.
         topographic_sigma: spread of the sleep code over the sheet, in units (0: not topographic).
         sleep_noise: std of the noise added to each imagined pixel, relative to a unit-norm image's pixel;
             it keeps W^bu close to a matched filter of W^td instead of an exact, noise-amplifying inverse.
         td_column_norm: if set, each unit's generative weights are kept at this norm.
-        wake_relaxation_steps, wake_relaxation_rate: explaining-away steps of the wake code and their
-            rate (see :func:`relaxation_step`); 0 steps: the wake code is the feed-forward one.
+        wake_relaxation_steps: explaining-away steps of the wake code (see :func:`relaxation_step`); 0: the
+            wake code is the feed-forward one.
+        wake_relaxation_rate: the rate of those steps, in (0, 1].
         generator: seeds the initial weights.
     """
 
