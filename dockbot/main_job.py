@@ -10,9 +10,9 @@ each test photo (which neither the vision nor the where phase saw) as table and 
 figures of all of it: ``vision_success`` is the mean over those scenes, ``vision_success_worst`` the
 worst scene's. ``python train.py resume=<job folder>`` continues an interrupted job in place.
 
-The rl phase needs nothing from the other two, so with ``phase.rl_beside`` and two usable cores or more it
-trains in its own process while vision and where train in this one: each phase on one torch thread,
-each on its own core (``bench/contention.py`` shows why one thread each, not two threads in turn).
+The rl phase needs nothing from the other two, so with ``phase.rl_beside`` and cores for both (twice the
+job's torch threads) it trains in its own process while vision and where train in this one, each with the
+job's threads (one by default: ``bench/contention.py`` shows why one thread each, not two in turn).
 """
 
 from __future__ import annotations
@@ -30,14 +30,16 @@ import torch
 from omegaconf import DictConfig, OmegaConf
 
 from dockbot.checkpoint import LAST
+from dockbot.children import end_with_parent
 from dockbot.config import flag, whole_number
 from dockbot.data.photos import DataConfig, load_photo_sets
-from dockbot.errors import DockbotError
+from dockbot.errors import DockbotError, TrainingDiverged
 from dockbot.phases.common import prepare_run_dir, usable_cores
 
 PHASE = "all"
 PHASES: tuple[str, ...] = ("vision", "where", "rl")
 SUMMARY = "summary.json"
+DIVERGED_EXIT = 3  # the exit status of a phase process whose training diverged
 # The paper's figures as the phases write them, relative to the job folder.
 FIGURES: dict[str, str] = {
     "fig4a_receptive_fields": "vision/receptive_fields.png",
@@ -77,7 +79,9 @@ def train_all(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
     seconds: dict[str, float] = {}
     results: dict[str, Any] = {}
     started = time.perf_counter()
-    beside = _start_beside(cfg, run_dir, "rl") if flag(cfg.phase, "rl_beside") and usable_cores() >= 2 else None
+    threads = torch.get_num_threads()  # the job's (dockbot.tasks.set_threads); the phase beside takes as many
+    spare = flag(cfg.phase, "rl_beside") and usable_cores() >= 2 * threads
+    beside = _start_beside(cfg, run_dir, "rl", threads) if spare else None
     try:
         for name in PHASES if beside is None else ("vision", "where"):
             phase_started = time.perf_counter()
@@ -140,6 +144,9 @@ class _Beside:
             print(f"main job interrupted in phase {self.name}; continue all of it with: python train.py "
                   f"resume={self.folder.parent}")  # fmt: skip
             raise SystemExit(130)
+        if self.process.exitcode == DIVERGED_EXIT:
+            raise TrainingDiverged(f"phase {self.name} of the main job diverged in its own process (its error is "
+                                   "printed above)")  # fmt: skip
         if self.process.exitcode != 0:
             raise DockbotError(f"phase {self.name} of the main job failed in its own process (exit status "
                                f"{self.process.exitcode}; its error is printed above)")  # fmt: skip
@@ -155,25 +162,30 @@ class _Beside:
             self.process.join()
 
 
-def _start_beside(cfg: DictConfig, run_dir: Path, name: str) -> _Beside:
-    """Start phase ``name`` of the job in its own process, on one torch thread."""
+def _start_beside(cfg: DictConfig, run_dir: Path, name: str, threads: int) -> _Beside:
+    """Start phase ``name`` of the job in its own process, on ``threads`` torch threads."""
     context = multiprocessing.get_context("spawn")  # a fresh interpreter: no state shared with this one
-    timing = context.Value("d", 0.0)
+    timing = context.Value("d", 0.0, lock=False)  # written once by the child, read after it ended
     config = OmegaConf.to_container(cfg, resolve=True)
-    process = context.Process(target=_phase_process, args=(config, str(run_dir), name, timing), name=f"dockbot-{name}")
+    process = context.Process(target=_phase_process, args=(config, str(run_dir), name, threads, timing, os.getpid()),
+                              name=f"dockbot-{name}")  # fmt: skip
     process.start()
     return _Beside(process, name, timing, run_dir / name)
 
 
-def _phase_process(config: dict, run_dir: str, name: str, timing: Any) -> None:
-    """The body of a phase's own process: train it into ``run_dir/name``; its seconds go to ``timing``."""
-    torch.set_num_threads(1)
+def _phase_process(config: dict, run_dir: str, name: str, threads: int, timing: Any, parent: int) -> None:
+    """The body of a phase's own process: train it into ``run_dir/name``; its seconds go to ``timing``.
+
+    If the job's process dies, this one keeps its checkpoint and stops, as on Ctrl-C.
+    """
+    end_with_parent(parent)
+    torch.set_num_threads(threads)
     began = time.perf_counter()
     try:
         _run_phase(OmegaConf.create(config), Path(run_dir), name)
     except DockbotError as error:
         print(f"error: {error}", file=sys.stderr)
-        raise SystemExit(2) from None
+        raise SystemExit(DIVERGED_EXIT if isinstance(error, TrainingDiverged) else 2) from None
     timing.value = round(time.perf_counter() - began, 1)
 
 

@@ -3,6 +3,7 @@
 import json
 
 import pytest
+import torch
 from conftest import ALL_TINY, WHERE_TINY, compose_train, interrupt_at_call, run_entry
 from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
 
@@ -13,7 +14,12 @@ from dockbot.main_job import FIGURES, train_all
 @pytest.fixture(scope="module")
 def job(tmp_path_factory):
     run_dir = tmp_path_factory.mktemp("job")
-    train_all(compose_train(tiny=ALL_TINY), run_dir)
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)  # as train.py sets it: with two cores, rl trains in its own process (rl_beside)
+    try:
+        train_all(compose_train(tiny=ALL_TINY), run_dir)
+    finally:
+        torch.set_num_threads(threads)
     return run_dir
 
 
@@ -78,3 +84,15 @@ def test_python_train_py_runs_the_main_job(tmp_path):
     assert result.returncode == 0, result.stderr
     assert "main job:" in result.stdout
     assert {"vision", "where", "rl", "loop", "summary.json"} <= {p.name for p in tmp_path.iterdir()}
+
+
+@pytest.mark.slow
+def test_a_phase_that_fails_beside_the_others_fails_the_job(tmp_path, monkeypatch):
+    from dockbot.errors import TrainingDiverged
+
+    monkeypatch.setattr(torch, "get_num_threads", lambda: 1)  # as train.py sets it: rl in its own process
+    diverging = compose_train("rl.learner.critic_rate=1e6", "rl.learner.motor_rate=1e6", tiny=ALL_TINY)
+    with pytest.raises(TrainingDiverged, match="phase rl of the main job diverged in its own process"):
+        train_all(diverging, tmp_path)
+    assert (tmp_path / "where" / "eval.json").is_file()  # the phases beside it went on
+    assert not (tmp_path / "rl" / "eval.json").exists() and not (tmp_path / "summary.json").exists()

@@ -10,6 +10,7 @@ serial loop's generator would have, which is what a checkpoint saves to resume e
 from __future__ import annotations
 
 import dataclasses
+import os
 import queue
 import signal
 from collections.abc import Callable
@@ -19,6 +20,7 @@ import numpy as np
 import torch
 import torch.multiprocessing as mp
 
+from dockbot.children import end_with_parent
 from dockbot.errors import DockbotError
 
 AHEAD = 4  # batches the worker may draw ahead of the learner
@@ -39,8 +41,8 @@ class BatchStream:
         if worker:
             context = mp.get_context("spawn")  # a fresh interpreter: nothing of this one's state is shared
             self._batches = context.Queue(maxsize=AHEAD)
-            self._process = context.Process(target=_work, args=(draw, self.state, self._batches), daemon=True,
-                                            name="dockbot-batches")  # fmt: skip
+            self._process = context.Process(target=_work, args=(draw, self.state, self._batches, os.getpid()),
+                                            daemon=True, name="dockbot-batches")  # fmt: skip
             self._process.start()
 
     def __enter__(self) -> BatchStream:
@@ -76,9 +78,10 @@ class BatchStream:
         self._process = None
 
 
-def _work(draw: Draw, state: torch.Tensor, batches: Any) -> None:
+def _work(draw: Draw, state: torch.Tensor, batches: Any, parent: int) -> None:
     """The worker: draw batch after batch from a generator at ``state``, each with the state after it."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the learner's to handle; it stops this process
+    end_with_parent(parent, signal.SIGTERM)  # nor is it left drawing (or waiting to hand over) for nobody
     torch.set_num_threads(1)
     generator = torch.Generator()
     generator.set_state(state)
