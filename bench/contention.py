@@ -64,8 +64,8 @@ def throughput(job: str, run_dir: Path) -> float:
     summary = json.loads((run_dir / "eval.json").read_text())
     if job == "rl":
         return summary["env_steps_per_second"]
-    per_image = summary["crops_per_second"] if job == "vision" else summary["images_per_second"]
-    return per_image / (summary["crops"] if job == "vision" else summary["images"]) * summary["steps"]
+    images = "crops" if job == "vision" else "images"  # per second over a run of steps, batch images each
+    return summary[f"{images}_per_second"] * summary["steps"] / summary[images]
 
 
 def measure(job: str, overrides: list[str], folder: Path, contended: bool) -> dict:

@@ -149,7 +149,8 @@ class PhaseLoop:
         self._finished = finished or (lambda: counters[self.progress] >= total)
         self.schedule = Schedule(phase, unit, counters[unit])
         self.writer = SummaryWriter(str(run_dir / "tensorboard"))
-        self.bar = progress_bar(total, counters[self.progress], name, unit.replace("env_", "").rstrip("s"))
+        shown = self.progress.removeprefix("env_").removesuffix("s")  # step (steps, env steps) or trial
+        self.bar = progress_bar(total, counters[self.progress], name, shown)
         self.interrupt = Interrupt()
         self.started, self.seconds = time.perf_counter(), 0.0
 
