@@ -7,10 +7,10 @@
 Each job is the real program (``train.py phase=... torch_threads=N`` or ``deploy.py``) with a short
 budget, run once on the machine as it is ("quiet") and once beside a ``python -c "while True: pass"``
 at normal priority ("contended"); its throughput comes from the run's own figures (vision: steps/s,
-where: steps/s, rl: env steps/s, deploy: episodes/s of the closed loop with the eye in an unseen
-scene). The where phase and deploy start from short vision, where and rl runs trained first (untimed).
-Beside each pair the bench prints the machine's state: the load average and the share of CPU time
-stolen by the hypervisor while the job ran. It prints a Markdown table and JSON lines.
+where: steps/s with the drawing of its scene pool, rl: env steps/s, deploy: episodes/s of the closed loop
+with the eye in an unseen scene). The where phase and deploy start from short vision, where and rl runs
+trained first (untimed). Beside each pair the bench prints the machine's state: the load average and
+the share of CPU time stolen by the hypervisor while the job ran. It prints a Markdown table and JSON lines.
 """
 
 from __future__ import annotations
@@ -28,12 +28,12 @@ ROOT = Path(__file__).resolve().parents[1]
 JOBS = ("vision", "where", "rl", "deploy")
 SETUP = {  # short runs the timed where and deploy jobs start from (trained once, untimed)
     "vision": ["phase=vision", "vision.training.steps=1000", "vision.training.pool_crops=20000"],
-    "where": ["phase=where", "where.training.steps=300"],
+    "where": ["phase=where", "where.training.steps=300", "where.training.pool_scenes=5000"],
     "rl": ["phase=rl", "rl.budget.env_steps=1000000", "phase.eval.episodes=100"],
 }
 TIMED = {  # the timed jobs' budgets: a few seconds each on a quiet 2-core machine
     "vision": ["phase=vision", "vision.training.steps=1500", "vision.training.pool_crops=20000"],
-    "where": ["phase=where", "where.training.steps=400"],
+    "where": ["phase=where", "where.training.steps=400", "where.training.pool_scenes=20000"],
     "rl": ["phase=rl", "rl.budget.env_steps=1000000", "phase.eval.episodes=100"],
     "deploy": ["perception=vision", "episodes=300", "camera.texture_contrast=1.0"],
 }
@@ -64,8 +64,9 @@ def throughput(job: str, run_dir: Path) -> float:
     summary = json.loads((run_dir / "eval.json").read_text())
     if job == "rl":
         return summary["env_steps_per_second"]
-    images = "crops" if job == "vision" else "images"  # per second over a run of steps, batch images each
-    return summary[f"{images}_per_second"] * summary["steps"] / summary[images]
+    if job == "where":  # steps per second of the whole phase: drawing its scene pool, then training
+        return summary["steps"] / (summary["train_seconds"] + summary["pool_seconds"])
+    return summary["steps"] / summary["train_seconds"]
 
 
 def measure(job: str, overrides: list[str], folder: Path, contended: bool) -> dict:

@@ -21,7 +21,7 @@ from dockbot.checkpoint import newest_checkpoint
 from dockbot.config import whole_number
 from dockbot.data.frames import frames
 from dockbot.runtime.eye import PHASE, Eye, load_eye
-from dockbot.tasks import clear_errors, run_dir, set_threads
+from dockbot.tasks import clear_errors, run_dir, set_compute
 
 COLUMNS = ("name", "found", "col", "row", "strength")
 
@@ -70,7 +70,7 @@ def locate_source(eye: Eye, source: str, csv_path: Path, batch_size: int = 256) 
 @clear_errors
 def locate(cfg: DictConfig) -> float:
     """The task behind ``python -m dockbot.locate``; returns the share of images with an orange found."""
-    set_threads(cfg)
+    set_compute(cfg)
     path = cfg.checkpoint or newest_checkpoint(cfg.get("runs_root") or "outputs", PHASE)
     eye = load_eye(path)
     out = run_dir() / "locations.csv"

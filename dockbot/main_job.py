@@ -31,6 +31,7 @@ from omegaconf import DictConfig, OmegaConf
 
 from dockbot.checkpoint import LAST
 from dockbot.children import end_with_parent
+from dockbot.compute import matmul_precision, set_matmul_precision
 from dockbot.config import flag, whole_number
 from dockbot.data.photos import DataConfig, load_photo_sets
 from dockbot.errors import DockbotError, TrainingDiverged
@@ -180,6 +181,7 @@ def _phase_process(config: dict, run_dir: str, name: str, threads: int, timing: 
     """
     end_with_parent(parent)
     torch.set_num_threads(threads)
+    set_matmul_precision(config.get("matmul_precision") or "auto")  # the job's, as resolved there
     began = time.perf_counter()
     try:
         _run_phase(OmegaConf.create(config), Path(run_dir), name)
@@ -190,17 +192,20 @@ def _phase_process(config: dict, run_dir: str, name: str, threads: int, timing: 
 
 
 def _closed_loop(cfg: DictConfig, run_dir: Path) -> dict[str, dict[str, Any]]:
-    """The trained eye and motor units on the rl evaluation's starts in each unseen scene (``loop/<scene>/``)."""
-    from dockbot.robots.sim import deploy_sim
+    """The trained eye and motor units on the rl evaluation's starts in each unseen scene (``loop/<scene>/``).
 
+    With ``phase.loop.parallel`` the scenes run in processes of their own, as many at a time as the cores
+    hold at the job's threads each; each scene's figures are the same either way.
+    """
     loop = cfg.phase.loop
     videos = whole_number(loop, "videos", 0)
     split = load_photo_sets(DataConfig.from_mapping(cfg.vision.data))
     contrasts = [float(c) for c in loop.texture_contrasts]
     if not contrasts:
         raise DockbotError("phase.loop.texture_contrasts names no contrast; the loop needs at least one scene")
-    settings = {key: loop[key] for key in loop if key not in ("episodes", "seed", "videos", "texture_contrasts")}
-    results: dict[str, dict[str, Any]] = {}
+    job_keys = ("episodes", "seed", "videos", "texture_contrasts", "parallel")
+    settings = {key: loop[key] for key in loop if key not in job_keys}
+    runs: list[tuple[str, dict, str]] = []
     for name in split.test.names:
         for contrast in contrasts:
             scene = f"{Path(name).stem}_contrast{contrast:g}"
@@ -216,16 +221,41 @@ def _closed_loop(cfg: DictConfig, run_dir: Path) -> dict[str, dict[str, Any]]:
                 "seed": whole_number(loop, "seed", 0),
                 "starts": None,
                 "greedy": True,
-                "video": videos > 0 and not results,  # movies of the first scene only
+                "video": videos > 0 and not runs,  # movies of the first scene only
                 "video_episodes": videos,
                 "camera": camera,
             })  # fmt: skip
             folder = run_dir / "loop" / scene
             folder.mkdir(parents=True, exist_ok=True)
             OmegaConf.save(deploy_cfg, folder / "resolved_config.yaml")
-            print(f"main job: the closed loop in the unseen scene {scene}")
-            results[scene] = deploy_sim(deploy_cfg, folder)
-    return results
+            runs.append((scene, OmegaConf.to_container(deploy_cfg), str(folder)))
+    threads = torch.get_num_threads()
+    processes = min(len(runs), usable_cores() // threads) if flag(loop, "parallel") else 1
+    print(f"main job: the closed loop in the unseen scenes {[scene for scene, _, _ in runs]}"
+          + (f", {processes} at a time" if processes > 1 else ""))  # fmt: skip
+    if processes <= 1:
+        return {scene: _deploy_scene((config, folder)) for scene, config, folder in runs}
+    context = multiprocessing.get_context("spawn")
+    initargs = (threads, matmul_precision(), os.getpid())
+    with context.Pool(processes, initializer=_start_loop_worker, initargs=initargs) as pool:
+        summaries = pool.map(_deploy_scene, [(config, folder) for _, config, folder in runs])
+    return {scene: summary for (scene, _, _), summary in zip(runs, summaries, strict=True)}
+
+
+def _deploy_scene(run: tuple[dict, str]) -> dict[str, Any]:
+    """One closed-loop evaluation: ``deploy.py`` in the simulator with this config, into this folder."""
+    from dockbot.robots.sim import deploy_sim
+
+    config, folder = run
+    return deploy_sim(OmegaConf.create(config), Path(folder))
+
+
+def _start_loop_worker(threads: int, precision: str, parent: int) -> None:
+    """A process of the parallel closed loop computes as the job does; Ctrl-C and the parent's end stop it."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # the job's to handle: leaving the pool ends this process
+    end_with_parent(parent, signal.SIGTERM)
+    torch.set_num_threads(threads)
+    set_matmul_precision(precision)
 
 
 def _summary(run_dir: Path, results: dict[str, Any], loop: dict[str, dict[str, Any]],

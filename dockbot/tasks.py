@@ -19,6 +19,7 @@ from hydra.types import RunMode
 from omegaconf import DictConfig, open_dict
 
 from dockbot.checkpoint import load_checkpoint
+from dockbot.compute import set_matmul_precision
 from dockbot.config import whole_number
 from dockbot.errors import DockbotError, TrainingDiverged
 from dockbot.phases.common import usable_cores
@@ -65,6 +66,18 @@ def set_threads(cfg: DictConfig) -> None:
         cfg.torch_threads = threads
 
 
+def set_compute(cfg: DictConfig) -> None:
+    """Set torch's threads (:func:`set_threads`) and matrix-product precision (:mod:`dockbot.compute`).
+
+    The precision used (``ieee`` or ``bf16``) is written back into ``matmul_precision``, so the run's
+    resolved config records it.
+    """
+    set_threads(cfg)
+    precision = cfg.get("matmul_precision")
+    with open_dict(cfg):
+        cfg.matmul_precision = set_matmul_precision("auto" if precision is None else str(precision))
+
+
 def launcher_share() -> int | None:
     """The threads a sweep job of a parallel Hydra launcher should use; ``None`` for one job at a time.
 
@@ -95,7 +108,7 @@ def train(cfg: DictConfig) -> float:
     error; where: the median localisation error (px). A job of a sweep whose training diverged returns
     its worst value instead (0 success, NaN error), so one bad point does not end the sweep.
     """
-    set_threads(cfg)
+    set_compute(cfg)
     phase = _phase_to_run(cfg)
     try:
         return _train_phase(cfg, phase)
@@ -149,7 +162,7 @@ def deploy(cfg: DictConfig) -> float:
 
     video: the share of frames in which the eye saw the orange.
     """
-    set_threads(cfg)
+    set_compute(cfg)
     if cfg.robot.name == "sim":
         from dockbot.robots.sim import deploy_sim
 

@@ -49,6 +49,7 @@ WHERE_TINY = [
     "where.training.steps=200",
     "where.training.batch_size=50",
     "where.training.validation_crops=100",
+    "where.training.pool_scenes=3000",  # two chunks, so two processes can draw the pool
     "where.readout.calibration_crops=200",
     "phase.log_every_steps=50",
     "phase.figure_every_steps=100",
@@ -166,11 +167,13 @@ def _restore_global_rng():
 
 
 @pytest.fixture(autouse=True)
-def _restore_torch_threads():
-    """Nor torch's thread count, which the entry points set (a run's float sums depend on it)."""
-    threads = torch.get_num_threads()
+def _restore_torch_compute():
+    """Nor torch's thread count and matrix-product precision, which the entry points set (a run's floats
+    depend on both)."""
+    threads, precision = torch.get_num_threads(), torch.backends.mkldnn.matmul.fp32_precision
     yield
     torch.set_num_threads(threads)
+    torch.backends.mkldnn.matmul.fp32_precision = precision
 
 
 @pytest.fixture(scope="session")

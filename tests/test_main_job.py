@@ -1,10 +1,12 @@
 """The main job, ``python train.py``: every phase, the closed loop, the summary, resuming in place."""
 
 import json
+import shutil
 
 import pytest
 import torch
 from conftest import ALL_TINY, WHERE_TINY, compose_train, interrupt_at_call, run_entry
+from omegaconf import OmegaConf
 from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
 
 from dockbot.checkpoint import load_checkpoint
@@ -47,6 +49,20 @@ def test_the_job_runs_every_phase_and_the_loop(job):
         assert (job / summary["figures"][key]).is_file(), key
     assert summary["figures"]["fig7_top_views"] == ["rl/top_view_0.png"]
     assert summary["figures"]["movies"] == ["loop/flower_contrast0.5/movies/episode_0000.mp4"]  # the first scene
+
+
+def test_the_scenes_run_at_once_give_the_figures_of_one_after_the_other(job, tmp_path):
+    from dockbot.main_job import _closed_loop
+
+    copy = tmp_path / "job"
+    shutil.copytree(job, copy, ignore=shutil.ignore_patterns("loop"))
+    cfg = OmegaConf.load(copy / "resolved_config.yaml")
+    cfg.phase.loop.parallel = False
+    serial = _closed_loop(cfg, copy)
+    summary = json.loads((job / "summary.json").read_text())  # the job ran its two scenes at once (two cores)
+    for scene, figures in serial.items():
+        for key in ("success_rate", "outcomes", "mean_steps_docked", "blind_steps", "calibration"):
+            assert figures[key] == summary["loop"][scene][key], (scene, key)
 
 
 def test_the_where_phase_starts_from_the_job_s_vision(job):

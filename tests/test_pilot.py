@@ -120,3 +120,22 @@ def test_deploy_warns_of_a_scene_the_eye_saw_and_of_photos_it_cannot_read(where_
     assert "the eye's photos cannot be read" in capsys.readouterr().err and summary["episodes"] == 3
     with pytest.raises(DockbotError, match="calibration_scene must be"):
         sim.deploy_sim(compose_deploy(*tiny, "calibration_scene=test"), tmp_path / "c")
+
+
+def test_a_recording_perception_renders_the_running_robots_and_the_recorded_ones(where_run, tiny_run):
+    from dockbot.movies import FrameRecorder
+
+    rl = load_rl_model(tiny_run)
+    chain = ChainedNetwork(load_eye(where_run), rl.encoder, rl.network, "decoded")
+    camera = Camera(CameraConfig.from_mapping(PLAIN), WORLD)
+    render, counts = camera.render, []
+    camera.render = lambda x, y, phi, generator=None: counts.append(len(x)) or render(x, y, phi, generator)
+    x, y, phi = sample_starts(WORLD, 8, torch.Generator().manual_seed(0))
+    active = torch.tensor([False, False, True, False, True, True, False, False])
+    recorder = FrameRecorder(2)
+    recorded_f, recorded_seen = chain.perception(camera, recorder)(x, y, phi, None, active)
+    f, seen = chain.perception(camera)(x, y, phi, None, active)
+    assert counts == [5, 3]  # the three running robots and the two recorded ones; then only the running ones
+    assert torch.allclose(recorded_f[active], f[active], atol=1e-6) and torch.equal(recorded_seen[active], seen[active])
+    assert torch.equal(recorder.images[0], render(x[:2], y[:2], phi[:2]))  # robots 0 and 1, as if all were rendered
+    assert recorder.where[0].shape[0] == 2

@@ -108,6 +108,7 @@ def test_a_basic_multirun_sweeps_a_preset_key_and_seeds(tmp_path):
     jobs = [yaml.safe_load((sweep / str(n) / "resolved_config.yaml").read_text()) for n in range(2)]
     assert [(j["rl"]["learner"]["motor_rate"], j["seed"]) for j in jobs] == [(0.02, 3), (0.04, 3)]
     assert all(j["torch_threads"] == 1 for j in jobs)  # one job at a time: the default, recorded
+    assert all(j["matmul_precision"] in ("ieee", "bf16") for j in jobs)  # auto, recorded as resolved
     assert all(_has_hparams(sweep / str(n)) for n in range(2))
 
 

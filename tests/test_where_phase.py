@@ -220,11 +220,14 @@ def test_where_bench_trains_the_backprop_reference_on_the_runs_scenes(where_run)
     assert bad.returncode == 2 and "--cnn-steps takes" in bad.stderr
 
 
-def test_scenes_drawn_ahead_by_a_worker_train_the_same_eye(pixel_vision_run, tmp_path):
-    torch.set_num_threads(1)  # a core to spare, so the worker draws (conftest gives the count back)
+@pytest.mark.parametrize("pool", ["3000", "null"])
+def test_scenes_drawn_by_other_processes_train_the_same_eye(pixel_vision_run, tmp_path, pool):
+    """A pool drawn by every core, or fresh batches drawn ahead by a worker: the serial run's eye, exactly."""
+    torch.set_num_threads(1)  # a core to spare, so the workers draw (conftest gives the count back)
     states = {}
     for worker in ("true", "false"):
-        train_where(compose_where(pixel_vision_run, f"phase.scene_worker={worker}"), tmp_path / worker)
+        cfg = compose_where(pixel_vision_run, f"phase.scene_worker={worker}", f"where.training.pool_scenes={pool}")
+        train_where(cfg, tmp_path / worker)
         states[worker] = load_checkpoint(tmp_path / worker, "where")["state"]
     assert torch.equal(states["true"]["associator"]["weight"], states["false"]["associator"]["weight"])
     assert torch.equal(states["true"]["generator"], states["false"]["generator"])  # so a resume is exact too

@@ -11,6 +11,7 @@ starts: null       # CSV with columns x,y,phi (phi in radians; extra columns ign
 greedy: true       # false: draw motor units from Eq. 3
 top_views: 3       # Fig. 7-style PNGs of the first episodes
 torch_threads: null
+matmul_precision: auto  # auto: bf16 products where the CPU has them natively, else ieee (see train.yaml)
 runs_root: outputs  # where the newest rl (and where) run is looked for
 perception: oracle  # oracle: the paper's shortcut (p placed from the pose) | vision: camera -> eye -> p
 eye: null           # perception=vision: a where checkpoint (file or run folder); null: the newest where run

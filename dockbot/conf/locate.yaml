@@ -3,6 +3,7 @@ checkpoint: null   # a where checkpoint file or run folder; null: the newest whe
 source: ???        # a folder of images, a glob pattern (quote it), one image, or a video file
 batch_size: 256    # images run through the eye at once
 torch_threads: null
+matmul_precision: auto  # auto: bf16 products where the CPU has them natively, else ieee (see train.yaml)
 runs_root: outputs
 
 hydra:

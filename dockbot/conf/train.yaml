@@ -14,6 +14,9 @@ seed: 0
 # or launcher=slurm; one is fastest on a shared machine, see bench/contention.py). The run's resolved
 # config records the count used.
 torch_threads: null
+# float32 matrix products: auto (bf16 where the CPU multiplies bfloat16 natively, AMX or AVX512-BF16,
+# 3-4x faster; else ieee) | ieee (exact float32) | bf16. The resolved config records the one used.
+matmul_precision: auto
 # a checkpoint file or run folder to continue from (its config is used, so it ends where it would have).
 resume: null
 # phase where: the vision checkpoint (file or run folder) to start from; null: the newest vision run under runs_root.

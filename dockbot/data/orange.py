@@ -74,6 +74,15 @@ class Oranges:
     light: torch.Tensor  # radians
     present: torch.Tensor  # bool
 
+    def take(self, index: torch.Tensor) -> Oranges:
+        """The oranges at ``index`` (a tensor of positions or a mask)."""
+        return Oranges(**{f.name: getattr(self, f.name)[index] for f in fields(self)})
+
+    @staticmethod
+    def cat(parts: list[Oranges]) -> Oranges:
+        """The oranges of ``parts`` one after the other."""
+        return Oranges(**{f.name: torch.cat([getattr(part, f.name) for part in parts]) for f in fields(Oranges)})
+
 
 def hsv_to_rgb(hue_deg: torch.Tensor, saturation: torch.Tensor, value: torch.Tensor) -> torch.Tensor:
     """HSV to RGB in [0, 1], ``(B,)`` each → ``(B, 3)``."""

@@ -64,7 +64,7 @@ class BatchStream:
             try:
                 batch, state = self._batches.get(timeout=POLL_SECONDS)
                 self.state = torch.from_numpy(state)
-                return _tree(batch, torch.from_numpy)
+                return to_tensors(batch)
             except queue.Empty:
                 if not self._process.is_alive():
                     raise DockbotError(f"the process drawing training batches stopped (exit status "
@@ -87,11 +87,17 @@ def _work(draw: Draw, state: torch.Tensor, batches: Any, parent: int) -> None:
     generator.set_state(state)
     while True:
         batch = draw(generator)
-        batches.put((_tree(batch, _array), generator.get_state().numpy()))
+        batches.put((to_arrays(batch), generator.get_state().numpy()))
 
 
-def _array(tensor: torch.Tensor) -> np.ndarray:
-    return tensor.numpy()
+def to_arrays(value: Any) -> Any:
+    """``value`` with every tensor in it as a numpy array (how batches cross between processes, see :func:`_tree`)."""
+    return _tree(value, lambda tensor: tensor.numpy())
+
+
+def to_tensors(value: Any) -> Any:
+    """``value`` with every numpy array in it as a tensor (the inverse of :func:`to_arrays`)."""
+    return _tree(value, torch.from_numpy)
 
 
 def _tree(value: Any, leaf: Callable[[Any], Any]) -> Any:

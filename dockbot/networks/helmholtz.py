@@ -49,12 +49,12 @@ def relaxation_step(
 
 def wake_weight_change(image: torch.Tensor, reconstruction: torch.Tensor, code: torch.Tensor) -> torch.Tensor:
     """Wake step 4 averaged over a batch: dW^td = (I_orig - I_rec) u^T, ``(inputs, units)``."""
-    return (image - reconstruction).T @ code / image.shape[0]
+    return torch.mm((image - reconstruction).T, code).div_(image.shape[0])
 
 
 def sleep_weight_change(code: torch.Tensor, reconstruction: torch.Tensor, image: torch.Tensor) -> torch.Tensor:
     """Sleep step 4 averaged over a batch: dW^bu = (u_orig - u_rec) I^T, ``(units, inputs)``."""
-    return (code - reconstruction).T @ image / code.shape[0]
+    return torch.mm((code - reconstruction).T, image).div_(code.shape[0])
 
 
 def threshold_change(code: torch.Tensor, target_active: float) -> torch.Tensor:
@@ -84,7 +84,8 @@ def sparse_random_code(
     same), so neighbouring units are co-active in the imagined images and learn similar features.
     """
     fires = torch.rand(batch, units, generator=generator) < active_share
-    size = torch.empty(batch, units).exponential_(generator=generator) * amplitude
+    # -log(1 - U) is exponential; it is several times faster than Tensor.exponential_ with a generator.
+    size = torch.rand(batch, units, generator=generator).neg_().log1p_().mul_(-amplitude)
     code = fires * size
     return code if kernel is None else code @ kernel.T
 
@@ -208,13 +209,15 @@ class WakeSleep(nn.Module):
         """One wake phase on a batch of preprocessed images: only W^td (and the thresholds) change."""
         code = self.infer(images)
         reconstruction = self.generate(code)
+        error = (images - reconstruction).pow(2).sum() / images.pow(2).sum().clamp_min(1e-12)
         self.w_td.add_(wake_weight_change(images, reconstruction, code), alpha=rate)
         if self.td_column_norm is not None:
-            self.w_td.mul_(self.td_column_norm / self.w_td.norm(dim=0, keepdim=True).clamp_min(1e-12))
+            # square().sum(0) is a contiguous reduction, several times faster than norm(dim=0) down the columns.
+            norms = self.w_td.square().sum(0, keepdim=True).sqrt_().clamp_min_(1e-12)
+            self.w_td.mul_(self.td_column_norm / norms)
         if threshold_rate > 0:
             target = self.code_active_share if target_active is None else target_active
             self.threshold.add_(threshold_change(code, target), alpha=threshold_rate).clamp_(min=0.0)
-        error = (images - reconstruction).pow(2).sum() / images.pow(2).sum().clamp_min(1e-12)
         return WakeSleepStats(float(error), float((code > 0).float().mean()))
 
     @torch.no_grad()

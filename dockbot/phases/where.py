@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import functools
 import math
+import time
 from pathlib import Path
 from typing import Any
 
@@ -24,6 +25,7 @@ from dockbot.checkpoint import load_checkpoint, newest_checkpoint, save_checkpoi
 from dockbot.config import flag, whole_number
 from dockbot.data.orange import OrangeCompositor, Oranges
 from dockbot.data.photos import DataConfig, PhotoSet, load_photo_sets
+from dockbot.data.pool import draw_chunks
 from dockbot.data.scenes import SceneMix
 from dockbot.data.stream import BatchStream
 from dockbot.errors import DockbotError, TrainingDiverged
@@ -36,6 +38,7 @@ from dockbot.runtime.vision import vision_model_from_state
 from dockbot.world.docking import WorldConfig
 
 CALIBRATION_SEED_OFFSET = 104729  # the threshold's calibration crops are drawn apart from training
+SCENE_POOL_SEED_OFFSET = 7919  # and so is the pool of training scenes
 
 
 def targets(oranges: Oranges, shape: tuple[int, int], sigma: float) -> torch.Tensor:
@@ -118,9 +121,19 @@ def train_where(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
     checkpoints = run_dir / "checkpoints"
 
     calibrated_at = {"steps": -1}
-    # The scene mix takes longer to draw than the associator to learn from; a spare core draws it ahead.
-    ahead = flag(cfg.phase, "scene_worker") and usable_cores() > torch.get_num_threads()
-    stream = BatchStream(functools.partial(scenes, training.batch_size), generator, worker=ahead)
+    # The scene mix takes longer to draw than the associator to learn from: every core draws a pool of
+    # scenes once, or (no pool) a spare core draws each batch ahead.
+    spare_cores = flag(cfg.phase, "scene_worker") and usable_cores() > torch.get_num_threads()
+    pool_seconds = 0.0
+    if training.pool_scenes is None:
+        stream = BatchStream(functools.partial(scenes, training.batch_size), generator, worker=spare_cores)
+        what_of = eye.what
+    else:
+        started = time.perf_counter()
+        pool = _scene_pool(eye, scenes, training.pool_scenes, seed, usable_cores() if spare_cores else 1)
+        pool_seconds = time.perf_counter() - started
+        stream = BatchStream(functools.partial(_pool_batch, pool, training.batch_size), generator, worker=False)
+        what_of = _same
 
     def checkpoint(name: str) -> None:
         # Every checkpoint is a usable eye: an unfinished run's threshold is chosen on its weights of now
@@ -136,10 +149,10 @@ def train_where(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
     start_steps = counters["steps"]
     with stream, PhaseLoop(PHASE, run_dir, cfg.phase, counters, "steps", training.steps, checkpoint) as loop:
         for _ in loop:
-            images, oranges = next(stream)
+            examples, oranges = next(stream)
             target = targets(oranges, shape, configs.network.where_sigma)
             stats = associator.learn(
-                eye.what(images),
+                what_of(examples),
                 target,
                 training.relax_steps,
                 training.rate_at(counters["steps"]),
@@ -166,7 +179,8 @@ def train_where(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
         summary = {**evaluate_eye(eye, held_out, compositor, configs.network.where_sigma, training, seed),
                    "threshold": round(eye.threshold, 5), "held_out": held_out.names,
                    "validation": split.validation.names, "trained_on": train_set.names,
-                   "vision_checkpoint": vision_record["path"], "train_seconds": round(loop.seconds, 2), **counters,
+                   "vision_checkpoint": vision_record["path"], "train_seconds": round(loop.seconds, 2),
+                   "pool_seconds": round(pool_seconds, 2), **counters,
                    "images_per_second": round((counters["steps"] - start_steps) * training.batch_size
                                               / max(loop.seconds, 1e-9), 1)}  # fmt: skip
         _log_summary(loop.writer, config, summary)
@@ -208,6 +222,29 @@ def evaluate_eye(eye: Eye, photos: PhotoSet, compositor: OrangeCompositor, sigma
     completion = (trajectory[-1] - target).pow(2).sum() / target.pow(2).sum()
     summary["completion_error"] = round(float(completion), 4)
     return summary
+
+
+def _scene_pool(eye: Eye, scenes: SceneMix, count: int, seed: int, workers: int) -> tuple[torch.Tensor, Oranges]:
+    """The what activity of ``count`` training scenes and their oranges, drawn by ``workers`` processes.
+
+    Only the what activity is kept (the vision weights are fixed in this phase), a quarter of a scene's size.
+    """
+    whats, oranges = [], []
+    for images, drawn in draw_chunks(scenes, count, seed + SCENE_POOL_SEED_OFFSET, workers):
+        whats.append(eye.what(images))
+        oranges.append(drawn)
+    return torch.cat(whats), Oranges.cat(oranges)
+
+
+def _pool_batch(pool: tuple[torch.Tensor, Oranges], batch: int, generator: torch.Generator) -> tuple:
+    """A batch of ``batch`` pool examples, chosen with ``generator``."""
+    what, oranges = pool
+    index = torch.randint(len(what), (batch,), generator=generator)
+    return what[index], oranges.take(index)
+
+
+def _same(what: torch.Tensor) -> torch.Tensor:
+    return what
 
 
 def _check_unseen(vision_record: dict, names: list[str]) -> None:

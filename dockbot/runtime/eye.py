@@ -195,6 +195,7 @@ class WhereTrainingConfig:
     start: str = "what"  # what: from (u, 0), as at performance | target: from A_orig = (u, p^L) (the paper)
     normalise_rate: bool = True  # divide the rate by the mean squared norm of A_attrac
     validation_crops: int = 500  # held-out crops with an orange for the logged localisation error
+    pool_scenes: int | None = 200000  # batches come from this many scenes, drawn once (null: fresh scenes)
 
     @classmethod
     def from_mapping(cls, values: Any) -> WhereTrainingConfig:
@@ -204,6 +205,8 @@ class WhereTrainingConfig:
             raise DockbotError("where.training steps, batch_size, relax_steps and validation_crops must be >= 1")
         if training.rate <= 0 or not 0 < training.final_rate_share <= 1:
             raise DockbotError("where.training.rate must be > 0 and final_rate_share in (0, 1]")
+        if training.pool_scenes is not None and training.pool_scenes < training.batch_size:
+            raise DockbotError(f"where.training.pool_scenes ({training.pool_scenes}) must hold at least one batch")
         if training.start not in STARTS:
             raise DockbotError(f"where.training.start must be one of {list(STARTS)}, got {training.start!r}")
         return training

@@ -12,6 +12,7 @@ read-out goes to the floor through the ideal camera (straight down) or a fitted
 from __future__ import annotations
 
 from collections.abc import Callable
+from typing import Protocol
 
 import torch
 
@@ -31,8 +32,19 @@ Perception = Callable[
     [torch.Tensor, torch.Tensor, torch.Tensor, torch.Generator | None, torch.Tensor],
     tuple[torch.Tensor, torch.Tensor | None],
 ]
-# A recorder takes what a perception saw: images (B, 3, H, W), where activity in camera layout (B, H, W), seen.
-Recorder = Callable[[torch.Tensor, torch.Tensor, torch.Tensor | None], None]
+
+
+class Recorder(Protocol):
+    """Takes what a perception saw of the first ``count`` robots (e.g. :class:`dockbot.movies.FrameRecorder`)."""
+
+    count: int
+
+    def __call__(self, images: torch.Tensor, where: torch.Tensor, seen: torch.Tensor | None) -> None:
+        """Record one step: images, where activity in camera layout and seen, robots ``0 .. count - 1`` first.
+
+        ``images`` ``(B', 3, H, W)`` may hold only the robots that were rendered; ``where`` ``(B, H, W)`` and
+        ``seen`` ``(B,)`` hold every robot.
+        """
 
 
 class ChainedNetwork:
@@ -105,14 +117,15 @@ class ChainedNetwork:
 
         With a ``tracker`` (which must hear every action: ``run_episodes(on_action=tracker.moved)``), a frame
         without a sighting is perceived as the tracker's prediction while it has one. Only the ``active``
-        robots' cameras are rendered and seen (all of them for a ``record``, whose movies show every robot).
+        robots' cameras are rendered and seen, and those a ``record`` keeps (its movies show them to the end).
         """
 
         @torch.no_grad()
         def perceive(x: torch.Tensor, y: torch.Tensor, phi: torch.Tensor, generator: torch.Generator | None,
                      active: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:  # fmt: skip
             if record is not None:
-                active = torch.ones_like(active)
+                active = active.clone()
+                active[: record.count] = True
             images = camera.render(x[active], y[active], phi[active], generator)
             where, sighting, relaxed = _spread(active, *self.look(images))
             if record is not None:

@@ -25,3 +25,4 @@ loop:                            # as deploy.py perception=vision (conf/deploy.y
   top_views: 3
   videos: 3                      # movies of the first episodes (loop/movies/); 0: none
   video_fps: 4
+  parallel: true                 # with cores to spare, the scenes run at once, each in its own process

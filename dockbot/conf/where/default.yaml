@@ -40,3 +40,4 @@ training:
   start: what                # what: relax from (u, 0), as at performance | target: from A_orig = (u, p^L), the paper
   normalise_rate: true       # divide the rate by the batch's mean squared norm of A_attrac
   validation_crops: 500
+  pool_scenes: 200000        # batches come from this many scenes (each seen 5 times), drawn once by every core (null: fresh scenes)
