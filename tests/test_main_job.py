@@ -58,11 +58,13 @@ def test_the_scenes_run_at_once_give_the_figures_of_one_after_the_other(job, tmp
     shutil.copytree(job, copy, ignore=shutil.ignore_patterns("loop"))
     cfg = OmegaConf.load(copy / "resolved_config.yaml")
     cfg.phase.loop.parallel = False
-    serial = _closed_loop(cfg, copy)
+    scenes = list(_closed_loop(cfg, copy))
     summary = json.loads((job / "summary.json").read_text())  # the job ran its two scenes at once (two cores)
-    for scene, figures in serial.items():
+    assert scenes == list(summary["loop"])
+    for scene in scenes:
+        serial = json.loads((copy / "loop" / scene / "summary.json").read_text())
         for key in ("success_rate", "outcomes", "mean_steps_docked", "blind_steps", "calibration"):
-            assert figures[key] == summary["loop"][scene][key], (scene, key)
+            assert serial[key] == summary["loop"][scene][key], (scene, key)
 
 
 def test_the_where_phase_starts_from_the_job_s_vision(job):
