@@ -1,4 +1,4 @@
-"""Baselines side by side: dockbot's ``rl=paper`` and default preset against Stable-Baselines3 PPO and DQN.
+"""Baselines side by side: dockbot's ``rl=paper``, default and lean presets against Stable-Baselines3 PPO and DQN.
 
     pip install -e '.[baselines]'
     python bench/baselines.py                                   # the README's table
@@ -138,11 +138,12 @@ def sb3_rows(algo: str, observation: str, args: argparse.Namespace, shortest: to
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--only", choices=["paper", "default", "ppo", "dqn"], action="append")
+    parser.add_argument("--only", choices=["paper", "default", "lean", "ppo", "dqn"], action="append")
     parser.add_argument("--observations", nargs="+", choices=["percept", "pose"], default=["percept", "pose"])
     parser.add_argument("--steps", type=int, default=500_000, help="env steps per SB3 run")
     parser.add_argument("--eval-every", type=int, default=50_000, help="env steps between greedy evaluations")
     parser.add_argument("--dockbot-eval-every", type=int, default=500_000, help="the same for rl=default")
+    parser.add_argument("--lean-eval-every", type=int, default=50_000, help="the same for rl=lean")
     parser.add_argument("--envs", type=int, default=16, help="robots of the batched env SB3 trains on")
     parser.add_argument("--episodes", type=int, default=None, help="evaluation starts (default: phase.eval's 1000)")
     parser.add_argument(
@@ -155,7 +156,7 @@ def main() -> None:
     parser.add_argument("--threads", type=int, default=1, help="torch threads (the README's table: 1)")
     parser.add_argument("--seed", type=int, default=0)
     args = parser.parse_args()
-    parts = args.only or ["paper", "default", "ppo", "dqn"]
+    parts = args.only or ["paper", "default", "lean", "ppo", "dqn"]
     args.overrides = [
         f"seed={args.seed}",
         *([f"phase.eval.episodes={args.episodes}"] if args.episodes else []),
@@ -167,11 +168,11 @@ def main() -> None:
     shortest = shortest_lengths(world, fixed_starts(world, base.phase.eval.episodes, base.phase.eval.seed))
     torch.set_num_threads(args.threads)
     summaries = []
-    dockbot = ("paper", "default")  # dockbot's presets read f (percept); SB3 runs once per observation
+    dockbot = {"paper": 0, "default": args.dockbot_eval_every, "lean": args.lean_eval_every}  # they read f
     runs = [(part, obs) for part in parts for obs in (["percept"] if part in dockbot else args.observations)]
     for part, observation in runs:
         if part in dockbot:
-            summaries.append(dockbot_rows(part, args.overrides, args.dockbot_eval_every, shortest))
+            summaries.append(dockbot_rows(part, args.overrides, dockbot[part], shortest))
         else:
             summaries.append(sb3_rows(part, observation, args, shortest))
         print(json.dumps(summaries[-1]), flush=True)

@@ -23,6 +23,7 @@ from dockbot.networks.actor_critic import (
     trace_weight_change,
 )
 from dockbot.perception import PerceptConfig, PerceptEncoder, perceptual_state
+from dockbot.phases.rl_replay import ReplayMemory
 from dockbot.runtime.policy import LearnerConfig
 from dockbot.world.docking import DockingWorld, Outcome, WorldConfig
 
@@ -56,6 +57,7 @@ class ActorCriticLearner:
         self.traces = torch.zeros(learner.num_robots, units, self.encoder.size) if learner.trace_decay > 0 else None
         self.where_offset = self._draw_offsets(learner.num_robots)
         self.percept = self._perceive(self.world.x, self.world.y, self.world.phi, self.where_offset)
+        self.memory = ReplayMemory(learner.replay_capacity) if learner.replay_capacity else None
 
     def _draw_offsets(self, count: int) -> torch.Tensor:
         """Fresh per-trial offsets (fwd, lat) of the perceived orange, ``(count, 2)`` (zero without them)."""
@@ -91,9 +93,9 @@ class ActorCriticLearner:
                 "rl training diverged: the motor drives are no longer finite; lower rl.learner.critic_rate and "
                 "rl.learner.motor_rate (weight changes add up over rl.learner.num_robots robots)"
             )
-        action, probabilities = network.choose(
-            drive, generator=self.generator, inverse_temperature=self.inverse_temperature(progress)
-        )
+        beta = self.inverse_temperature(progress)
+        action, probabilities = network.choose(drive, generator=self.generator, inverse_temperature=beta)
+        pose = torch.stack([self.world.x, self.world.y, self.world.phi], 1)
         reward, outcome = self.world.step(action)
         ended = outcome != Outcome.RUNNING
         percept_next = self._perceive(self.world.x, self.world.y, self.world.phi, self.where_offset)
@@ -109,6 +111,13 @@ class ActorCriticLearner:
         else:
             change = factored_weight_change(delta, factors, *self.percept)
         network.learn(change, cfg.critic_rate, cfg.motor_rate)
+        if self.memory is not None:
+            next_pose = torch.stack([self.world.x, self.world.y, self.world.phi], 1)
+            chosen = probabilities.gather(1, action[:, None]).squeeze(1)
+            self.memory.add(pose=pose, next_pose=next_pose, offset=self.where_offset, action=action,
+                            probability=chosen, reward=reward, terminal=terminal)  # fmt: skip
+            for _ in range(cfg.replay_updates):
+                self._replay(beta)
         lengths = self.world.steps[ended].clone()
         if ended.any():
             self.world.restart(ended)
@@ -121,6 +130,25 @@ class ActorCriticLearner:
         self.percept = percept_next
         return StepReport(outcome=outcome[ended], length=lengths, abs_delta=float(delta.abs().mean()))
 
+    def _replay(self, inverse_temperature: float) -> None:
+        """Learn from a batch of remembered transitions as from new ones (:mod:`dockbot.phases.rl_replay`)."""
+        network, cfg = self.network, self.cfg
+        memory = self.memory.sample(cfg.replay_batch, self.generator)
+        pose, next_pose = memory["pose"], memory["next_pose"]
+        percept = self._perceive(pose[:, 0], pose[:, 1], pose[:, 2], memory["offset"])
+        percept_next = self._perceive(next_pose[:, 0], next_pose[:, 1], next_pose[:, 2], memory["offset"])
+        value, drive = self._read(percept)
+        next_value, _ = self._read(percept_next)
+        delta = td_error(memory["reward"], value, next_value, memory["terminal"], cfg.gamma)
+        probabilities = network.motor_probabilities(drive, inverse_temperature)
+        # A memory of a unit the robot would now seldom choose counts less: delta is weighted by the ratio of
+        # its firing probability now to then, capped at 1 (truncated importance sampling, as in Retrace).
+        now = probabilities.gather(1, memory["action"][:, None]).squeeze(1)
+        weight = (now / memory["probability"].clamp_min(1e-6)).clamp_max(1.0)
+        factors = postsynaptic_factors(memory["action"], probabilities, network.num_motors, cfg.actor_rule)
+        change = factored_weight_change(delta * weight, factors, *percept)
+        network.learn(change, cfg.critic_rate, cfg.motor_rate)
+
     def state_dict(self) -> dict[str, Any]:
         """Everything needed to continue bit-for-bit: weights, robots, traces and the random stream."""
         return {
@@ -130,6 +158,7 @@ class ActorCriticLearner:
             "where_offset": self.where_offset,
             "generator": self.generator.get_state(),
             "learner": asdict(self.cfg),
+            "memory": None if self.memory is None else self.memory.state_dict(),
         }
 
     def load_state_dict(self, state: dict[str, Any]) -> None:
@@ -139,4 +168,6 @@ class ActorCriticLearner:
         self.traces = None if state["traces"] is None else state["traces"].clone()
         self.generator.set_state(state["generator"])
         self.where_offset = state["where_offset"].clone()
+        if self.memory is not None:
+            self.memory.load_state_dict(state["memory"])
         self.percept = self._perceive(self.world.x, self.world.y, self.world.phi, self.where_offset)

@@ -37,6 +37,11 @@ class LearnerConfig:
     final_inverse_temperature: float | None = None
     # std (px) of a per-trial offset of the perceived orange: motor units for an eye with a systematic error
     where_offset_px: float = 0.0
+    # replay (dockbot/phases/rl_replay.py): remember the last replay_capacity transitions (0: none) and
+    # after each step learn from replay_updates batches of replay_batch of them, by the same rules
+    replay_capacity: int = 0
+    replay_batch: int = 256
+    replay_updates: int = 1
 
     @classmethod
     def from_mapping(cls, values: Any) -> LearnerConfig:
@@ -50,6 +55,13 @@ class LearnerConfig:
             raise DockbotError("rl.gamma and rl.trace_decay must lie in [0, 1]")
         if config.where_offset_px < 0:
             raise DockbotError(f"rl.learner.where_offset_px must not be negative, got {config.where_offset_px}")
+        if config.replay_capacity < 0 or config.replay_batch < 1 or config.replay_updates < 1:
+            raise DockbotError("rl.learner.replay_capacity must be >= 0 (0: no replay), replay_batch and "
+                               f"replay_updates >= 1; got {config.replay_capacity}, {config.replay_batch}, "
+                               f"{config.replay_updates}")  # fmt: skip
+        if config.replay_capacity and config.trace_decay > 0:
+            raise DockbotError("rl.learner.replay_capacity and trace_decay exclude each other: a replayed "
+                               "transition has no trace of its trial; set one of them to 0")  # fmt: skip
         return config
 
 

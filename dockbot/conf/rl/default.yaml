@@ -18,6 +18,9 @@ learner:
   inverse_temperature: 2.0
   final_inverse_temperature: 8.0
   where_offset_px: 0.2  # std (px) of a per-trial offset of the perceived orange: motor units an eye can drive
+  replay_capacity: 0        # transitions remembered for replay (dockbot/phases/rl_replay.py); 0: none
+  replay_batch: 256          # transitions a replay learns from
+  replay_updates: 1          # replays after each step
 percept:
   where_sigma: 1.0
   heading_cells: 21

@@ -11,6 +11,9 @@ learner:
   inverse_temperature: 2.0
   final_inverse_temperature: null
   where_offset_px: 0.0      # the paper: the exact position (its shortcut)
+  replay_capacity: 0        # transitions remembered for replay (dockbot/phases/rl_replay.py); 0: none
+  replay_batch: 256          # transitions a replay learns from
+  replay_updates: 1          # replays after each step
 percept:
   where_sigma: 1.0          # px
   heading_cells: 7          # Phi: seven Gaussians with centres -45 ... 45 deg

@@ -1,0 +1,25 @@
+# dockbot's sample-lean preset: the default preset's rules and percept with fewer robots and replay, so it
+# needs a tenth of the experience (see docs, "Results and baselines"); all rules stay local:
+# - 16 robots learn at once;
+# - each step, the robots' transitions go into a memory of the last 200 000 (poses, the unit chosen and its
+#   firing probability, the reward), and one batch of 512 of them is learnt from again by the same rules,
+#   each TD error weighted by the chosen unit's firing probability now over then, capped at 1
+#   (dockbot/phases/rl_replay.py);
+# - exploration starts less random: the inverse temperature rises from 4 (not 2) to 8 over the budget.
+# Chosen on starts of another seed than the reported ones (phase.eval.seed=777, seed 0).
+defaults:
+  - default
+  - _self_
+
+name: lean
+learner:
+  num_robots: 16
+  critic_rate: 0.015
+  motor_rate: 0.015
+  inverse_temperature: 4.0
+  replay_capacity: 200000
+  replay_batch: 512
+  replay_updates: 1
+budget:
+  env_steps: 1000000
+  trials: null
