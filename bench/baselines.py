@@ -1,8 +1,8 @@
 """Baselines side by side: dockbot's ``rl=paper``, default and lean presets against Stable-Baselines3 PPO and DQN.
 
     pip install -e '.[baselines]'
-    python bench/baselines.py                                   # the README's table
-    python bench/baselines.py --only ppo --observations pose --steps 20000   # a smoke run
+    python -m bench.baselines                                   # the docs table (from the project root)
+    python -m bench.baselines --only ppo --observations pose --steps 20000   # a smoke run
 
 PPO and DQN train on ``dockbot/Docking-v0`` (the batched env, through :mod:`dockbot.envs.sb3`) with the
 percept observation (the same f as dockbot's default preset: its 21 heading cells) and the pose
@@ -25,6 +25,7 @@ from pathlib import Path
 import torch
 
 from bench.rl import preset, table, train_and_evaluate
+from dockbot.compute import MATMUL_PRECISIONS, set_matmul_precision
 from dockbot.envs.observations import Observer
 from dockbot.evaluation import path_vs_shortest, run_episodes
 from dockbot.runtime.policy import build_configs
@@ -154,6 +155,8 @@ def main() -> None:
         help="a Hydra override for the composed configs, e.g. rl.budget.env_steps=100000",
     )
     parser.add_argument("--threads", type=int, default=1, help="torch threads (the README's table: 1)")
+    parser.add_argument("--matmul-precision", default="auto", choices=MATMUL_PRECISIONS,
+                        help="float32 products, as train.py's matmul_precision (default auto, as there)")  # fmt: skip
     parser.add_argument("--seed", type=int, default=0)
     args = parser.parse_args()
     parts = args.only or ["paper", "default", "lean", "ppo", "dqn"]
@@ -167,6 +170,7 @@ def main() -> None:
     torch.set_num_threads(SEARCH_THREADS)
     shortest = shortest_lengths(world, fixed_starts(world, base.phase.eval.episodes, base.phase.eval.seed))
     torch.set_num_threads(args.threads)
+    set_matmul_precision(args.matmul_precision)
     summaries = []
     dockbot = {"paper": 0, "default": args.dockbot_eval_every, "lean": args.lean_eval_every}  # they read f
     runs = [(part, obs) for part in parts for obs in (["percept"] if part in dockbot else args.observations)]

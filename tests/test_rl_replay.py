@@ -68,6 +68,7 @@ def test_the_memory_holds_each_step_s_transitions_as_they_happened():
     [
         ("rl.learner.replay_capacity=-1", "replay_capacity must be >= 0"),
         ("rl.learner.replay_batch=0", "replay_batch and replay_updates >= 1"),
+        ("rl.learner.replay_start=-1", "replay_start >= 0"),
         ("rl.learner.trace_decay=0.5", "replay_capacity and trace_decay exclude each other"),
     ],
 )

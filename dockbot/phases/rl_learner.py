@@ -116,7 +116,7 @@ class ActorCriticLearner:
             chosen = probabilities.gather(1, action[:, None]).squeeze(1)
             self.memory.add(pose=pose, next_pose=next_pose, offset=self.where_offset, action=action,
                             probability=chosen, reward=reward, terminal=terminal)  # fmt: skip
-            for _ in range(cfg.replay_updates):
+            for _ in range(cfg.replay_updates if self.memory.size >= cfg.replay_start else 0):
                 self._replay(beta)
         lengths = self.world.steps[ended].clone()
         if ended.any():

@@ -42,6 +42,7 @@ class LearnerConfig:
     replay_capacity: int = 0
     replay_batch: int = 256
     replay_updates: int = 1
+    replay_start: int = 0  # replay begins once the memory holds this many transitions
 
     @classmethod
     def from_mapping(cls, values: Any) -> LearnerConfig:
@@ -55,9 +56,10 @@ class LearnerConfig:
             raise DockbotError("rl.gamma and rl.trace_decay must lie in [0, 1]")
         if config.where_offset_px < 0:
             raise DockbotError(f"rl.learner.where_offset_px must not be negative, got {config.where_offset_px}")
-        if config.replay_capacity < 0 or config.replay_batch < 1 or config.replay_updates < 1:
-            raise DockbotError("rl.learner.replay_capacity must be >= 0 (0: no replay), replay_batch and "
-                               f"replay_updates >= 1; got {config.replay_capacity}, {config.replay_batch}, "
+        if min(config.replay_capacity, config.replay_start) < 0 or min(config.replay_batch, config.replay_updates) < 1:
+            raise DockbotError("rl.learner.replay_capacity must be >= 0 (0: no replay), replay_start >= 0, "
+                               "replay_batch and replay_updates >= 1; got "
+                               f"{config.replay_capacity}, {config.replay_start}, {config.replay_batch}, "
                                f"{config.replay_updates}")  # fmt: skip
         if config.replay_capacity and config.trace_decay > 0:
             raise DockbotError("rl.learner.replay_capacity and trace_decay exclude each other: a replayed "

@@ -4,9 +4,10 @@
 # - each step, the robots' transitions go into a memory of the last 200 000 (poses, the unit chosen and its
 #   firing probability, the reward), and one batch of 512 of them is learnt from again by the same rules,
 #   each TD error weighted by the chosen unit's firing probability now over then, capped at 1
-#   (dockbot/phases/rl_replay.py);
+#   (dockbot/phases/rl_replay.py); replay begins after 20 000 transitions, since replaying an early memory
+#   of little but crashes made some seeds shun the table for good before any robot had docked;
 # - exploration starts less random: the inverse temperature rises from 4 (not 2) to 8 over the budget.
-# Chosen on starts of another seed than the reported ones (phase.eval.seed=777, seed 0).
+# Chosen on starts of another seed than the reported ones (phase.eval.seed=777; training seeds 0, 10, 11).
 defaults:
   - default
   - _self_
@@ -20,6 +21,7 @@ learner:
   replay_capacity: 200000
   replay_batch: 512
   replay_updates: 1
+  replay_start: 20000
 budget:
   env_steps: 1000000
   trials: null

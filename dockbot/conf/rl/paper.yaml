@@ -14,6 +14,7 @@ learner:
   replay_capacity: 0        # transitions remembered for replay (dockbot/phases/rl_replay.py); 0: none
   replay_batch: 256          # transitions a replay learns from
   replay_updates: 1          # replays after each step
+  replay_start: 0            # replay begins once the memory holds this many transitions
 percept:
   where_sigma: 1.0          # px
   heading_cells: 7          # Phi: seven Gaussians with centres -45 ... 45 deg
