@@ -36,6 +36,7 @@ from dockbot.config import flag, whole_number
 from dockbot.data.photos import DataConfig, load_photo_sets
 from dockbot.errors import DockbotError, TrainingDiverged
 from dockbot.phases.common import prepare_run_dir, usable_cores
+from dockbot.phases.loop import STOPPED_STATUSES
 
 PHASE = "all"
 PHASES: tuple[str, ...] = ("vision", "where", "rl")
@@ -127,8 +128,8 @@ def _run_phase(cfg: DictConfig, run_dir: Path, name: str) -> dict[str, Any]:
     try:
         return train(sub, folder)
     except SystemExit as stop:
-        if stop.code == 130:  # Ctrl-C: the phase kept its checkpoint; the job can go on from there
-            print(f"main job interrupted in phase {name}; continue all of it with: python train.py resume={run_dir}")
+        if stop.code in STOPPED_STATUSES:  # Ctrl-C or SIGTERM: the phase kept its checkpoint; the job goes on
+            print(f"main job stopped in phase {name}; continue all of it with: python train.py resume={run_dir}")
         raise
 
 
@@ -141,10 +142,10 @@ class _Beside:
     def finish(self) -> tuple[dict[str, Any], float]:
         """Wait for the phase; its summary and seconds. Its failure or Ctrl-C is this job's."""
         self.process.join()
-        if self.process.exitcode == 130:
-            print(f"main job interrupted in phase {self.name}; continue all of it with: python train.py "
+        if self.process.exitcode in STOPPED_STATUSES:
+            print(f"main job stopped in phase {self.name}; continue all of it with: python train.py "
                   f"resume={self.folder.parent}")  # fmt: skip
-            raise SystemExit(130)
+            raise SystemExit(self.process.exitcode)
         if self.process.exitcode == DIVERGED_EXIT:
             raise TrainingDiverged(f"phase {self.name} of the main job diverged in its own process (its error is "
                                    "printed above)")  # fmt: skip

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import signal
 import subprocess
 import sys
 from pathlib import Path
@@ -143,16 +144,14 @@ def require_extra(module: str, extra: str):
         pytest.skip(f"{module} is not installed: pip install -e '.[{extra}]'")
 
 
-def interrupt_at_call(monkeypatch, owner: type, method: str, call: int) -> None:
-    """Make ``owner.method`` raise SIGINT (as Ctrl-C would) on its ``call``-th call, then carry on."""
-    import signal
-
+def interrupt_at_call(monkeypatch, owner: type, method: str, call: int, sig: int = signal.SIGINT) -> None:
+    """Make ``owner.method`` raise ``sig`` (SIGINT: as Ctrl-C would) on its ``call``-th call, then carry on."""
     original, calls = getattr(owner, method), []
 
     def interrupting(self, *args, **kwargs):
         calls.append(1)
-        if len(calls) == call:  # Ctrl-C arrives in the middle of the run
-            signal.raise_signal(signal.SIGINT)
+        if len(calls) == call:  # the signal arrives in the middle of the run
+            signal.raise_signal(sig)
         return original(self, *args, **kwargs)
 
     monkeypatch.setattr(owner, method, interrupting)

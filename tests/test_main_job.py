@@ -2,6 +2,7 @@
 
 import json
 import shutil
+import signal
 
 import pytest
 import torch
@@ -81,13 +82,17 @@ def test_a_later_phase_run_alone_picks_up_the_job_s_checkpoints(job, tmp_path):
 
 
 @pytest.mark.slow
-def test_an_interrupted_job_continues_in_place(tmp_path, monkeypatch):
+@pytest.mark.parametrize(("sig", "status"), [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
+def test_an_interrupted_job_continues_in_place(tmp_path, monkeypatch, capsys, sig, status):
     from dockbot.networks.associator import Associator
 
-    interrupt_at_call(monkeypatch, Associator, "learn", 50)
+    interrupt_at_call(monkeypatch, Associator, "learn", 50, sig)
     with pytest.raises(SystemExit) as stopped:
         train_all(compose_train(tiny=ALL_TINY), tmp_path)
-    assert stopped.value.code == 130
+    assert stopped.value.code == status
+    assert f"main job stopped in phase where; continue all of it with: python train.py resume={tmp_path}" in (
+        capsys.readouterr().out
+    )
     monkeypatch.undo()
     assert (tmp_path / "vision" / "eval.json").is_file() and not (tmp_path / "where" / "eval.json").exists()
     assert load_checkpoint(tmp_path / "where", "where")["state"]["counters"]["steps"] == 50

@@ -35,13 +35,19 @@ def test_a_resumed_loop_keeps_the_schedule_of_the_original(tmp_path):
     assert logged == [9, 12] and saved == ["step_00000010.pt", "last.pt", "last.pt"]
 
 
-def test_ctrl_c_checkpoints_between_steps_exits_130_and_gives_the_handler_back(tmp_path, capsys):
-    handler = signal.getsignal(signal.SIGINT)
+@pytest.mark.parametrize(
+    ("sig", "status", "said"),
+    [(signal.SIGINT, 130, "interrupted at 2 steps"), (signal.SIGTERM, 143, "stopped by SIGTERM at 2 steps")],
+)
+def test_ctrl_c_and_sigterm_checkpoint_between_steps_exit_128_plus_the_signal_and_give_the_handlers_back(
+    tmp_path, capsys, sig, status, said
+):
+    handlers = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
     with pytest.raises(SystemExit) as stopped:
-        run_loop(tmp_path, {"steps": 0}, 12, on_step=lambda step: step == 2 and signal.raise_signal(signal.SIGINT))
-    assert stopped.value.code == 130
-    assert "interrupted at 2 steps; continue with: python train.py resume=" in capsys.readouterr().err
-    assert signal.getsignal(signal.SIGINT) is handler
+        saved, _, _ = run_loop(tmp_path, {"steps": 0}, 12, on_step=lambda step: step == 2 and signal.raise_signal(sig))
+    assert stopped.value.code == status
+    assert f"{said}; continue with: python train.py resume=" in capsys.readouterr().err
+    assert all(signal.getsignal(s) is handler for s, handler in handlers.items())
 
 
 def test_an_error_in_a_step_closes_the_loop(tmp_path):

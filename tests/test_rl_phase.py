@@ -1,8 +1,12 @@
 import json
+import signal
+import subprocess
+import sys
+import time
 
 import pytest
 import torch
-from conftest import compose_train
+from conftest import ROOT, TINY, compose_train
 from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
 
 from dockbot.checkpoint import load_checkpoint
@@ -80,8 +84,6 @@ def test_divergence_is_a_clear_error(tmp_path):
 
 
 def test_ctrl_c_saves_a_checkpoint_that_resumes_exactly(tiny_run, tmp_path, monkeypatch):
-    import signal
-
     from dockbot.phases.rl_learner import ActorCriticLearner
 
     handler = signal.getsignal(signal.SIGINT)  # default, or SIG_IGN when run in the background
@@ -142,3 +144,23 @@ def test_where_offset_is_drawn_per_trial_and_kept_within_it():
 def test_a_negative_where_offset_is_a_clear_error(tmp_path):
     with pytest.raises(DockbotError, match="where_offset_px must not be negative"):
         train_rl(compose_train("rl.learner.where_offset_px=-0.1"), tmp_path)
+
+
+def test_sigterm_keeps_the_checkpoint_and_says_how_to_resume(tmp_path):
+    """``kill``, ``timeout``, systemd and SLURM stop a run with SIGTERM: it saves and exits 143, as on Ctrl-C."""
+    run = tmp_path / "run"
+    command = [sys.executable, str(ROOT / "train.py"), *TINY, "rl.budget.env_steps=100000000", f"hydra.run.dir={run}"]
+    process = subprocess.Popen(command, cwd=ROOT, stderr=subprocess.PIPE, text=True)
+    try:
+        deadline = time.monotonic() + 120
+        while not (run / "tensorboard").is_dir() and time.monotonic() < deadline:  # the loop has begun
+            time.sleep(0.2)
+        time.sleep(1.0)
+        process.send_signal(signal.SIGTERM)
+        _, err = process.communicate(timeout=120)
+    finally:
+        process.kill()
+    assert process.returncode == 143, err[-2000:]
+    assert "stopped by SIGTERM at" in err and f"resume={run / 'checkpoints' / 'last.pt'}" in err
+    saved = load_checkpoint(run / "checkpoints" / "last.pt", "rl")
+    assert 0 < saved["state"]["counters"]["env_steps"] < 100000000

@@ -50,32 +50,51 @@ class Schedule:
         return True
 
 
-class Interrupt:
-    """Turns Ctrl-C (SIGINT) into a flag that a training loop checks between steps.
+STOP_SIGNALS: tuple[signal.Signals, ...] = (signal.SIGINT, signal.SIGTERM)  # Ctrl-C; kill, timeout, systemd, SLURM
 
-    So a checkpoint is never written from a half-done step. Only the main thread can own signal handlers.
+
+class Interrupt:
+    """Turns Ctrl-C (SIGINT) and SIGTERM into a flag that a training loop checks between steps.
+
+    So a checkpoint is never written from a half-done step, and a run stopped by ``kill``, ``timeout``,
+    systemd or a scheduler's preemption keeps what it learnt, as on Ctrl-C. Only the main thread can own
+    signal handlers.
     """
 
     def __init__(self) -> None:
-        self.requested = False
-        self._previous = None
+        self.signal: signal.Signals | None = None
+        self._previous: dict[signal.Signals, Any] = {}
         if threading.current_thread() is threading.main_thread():
-            self._previous = signal.signal(signal.SIGINT, self._request)
+            self._previous = {sig: signal.signal(sig, self._request) for sig in STOP_SIGNALS}
+
+    @property
+    def requested(self) -> bool:
+        """Whether a stop signal arrived."""
+        return self.signal is not None
 
     def _request(self, signum: int, frame: Any) -> None:
-        self.requested = True
+        self.signal = signal.Signals(signum)
 
     def stop(self, checkpoints: Path, progress: str) -> None:
-        """Report where the run stopped and how to continue it, then exit with status 130."""
-        print(f"\ninterrupted at {progress}; continue with: python train.py resume={checkpoints / LAST}",
+        """Report where the run stopped and how to continue it, then exit with 128 + the signal (130, 143)."""
+        how = "interrupted" if self.signal == signal.SIGINT else f"stopped by {self.signal.name}"
+        print(f"\n{how} at {progress}; continue with: python train.py resume={checkpoints / LAST}",
               file=sys.stderr)  # fmt: skip
-        raise SystemExit(130)
+        raise SystemExit(stop_status(self.signal))
 
     def restore(self) -> None:
-        """Give Ctrl-C back its previous meaning."""
-        if self._previous is not None:
-            signal.signal(signal.SIGINT, self._previous)
-            self._previous = None
+        """Give the stop signals back their previous meaning."""
+        for sig, previous in self._previous.items():
+            signal.signal(sig, previous)
+        self._previous = {}
+
+
+def stop_status(sig: signal.Signals) -> int:
+    """The exit status of a run stopped by ``sig``, as a shell reports a process killed by it (128 + its number)."""
+    return 128 + int(sig)
+
+
+STOPPED_STATUSES: frozenset[int] = frozenset(stop_status(sig) for sig in STOP_SIGNALS)  # 130, 143
 
 
 class LineProgress:
@@ -171,7 +190,7 @@ class PhaseLoop:
         """
         shown = self.counters[self.progress]
         while not self._finished():
-            if self.interrupt.requested:  # Ctrl-C: keep what was learnt, between two whole steps
+            if self.interrupt.requested:  # Ctrl-C or SIGTERM: keep what was learnt, between two whole steps
                 self.checkpoint(LAST)
                 self.interrupt.stop(self.checkpoints, f"{self.counters[self.unit]} {self.unit.replace('_', ' ')}")
             yield
@@ -180,7 +199,7 @@ class PhaseLoop:
             if self.schedule.due("checkpoint", self.counters[self.unit]):
                 self.checkpoint(f"step_{self.counters[self.unit]:0{self.digits}d}.pt")
                 self.checkpoint(LAST)
-        # After the last step Ctrl-C stops at once again: nothing is left to lose.
+        # After the last step Ctrl-C and SIGTERM stop at once again: nothing is left to lose.
         self.interrupt.restore()
         self.bar.close()
         self.seconds = time.perf_counter() - self.started
