@@ -22,10 +22,42 @@ LAST = "last.pt"
 
 
 def save_checkpoint(path: str | Path, phase: str, config: dict, state: dict[str, Any], **extra: Any) -> Path:
-    """Write ``{format, version, phase, config, state, **extra}`` to ``path`` atomically."""
+    """Write ``{format, version, phase, config, state, **extra}`` to ``path`` atomically.
+
+    A folder that cannot be written, or a disk that fills up, is a :class:`DockbotError` naming the file;
+    the file that was there before is left as it was.
+    """
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
     payload = {"format": FORMAT, "version": VERSION, "phase": phase, "config": config, "state": state, **extra}
+    try:
+        return _write_atomically(path, payload)
+    except (OSError, RuntimeError) as error:  # torch reports a full disk as a RuntimeError of its writer
+        reason = error.strerror if isinstance(error, OSError) and error.strerror else str(error).splitlines()[0]
+        raise DockbotError(f"could not write the checkpoint {path}: {reason}") from None
+
+
+def check_writable(folder: str | Path) -> Path:
+    """Create ``folder`` and make sure checkpoints can be written there, before any work is done.
+
+    Also removes the temporary files of saves that a killed process left behind. A folder that cannot be
+    written is a :class:`DockbotError`.
+    """
+    folder = Path(folder)
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        for stale in folder.glob(".*.tmp"):
+            stale.unlink(missing_ok=True)
+        handle, probe = tempfile.mkstemp(prefix=".write-check.", suffix=".tmp", dir=folder)
+        os.close(handle)
+        Path(probe).unlink()
+    except OSError as error:
+        raise DockbotError(f"cannot write checkpoints into {folder}: {error.strerror or error}; give the run a "
+                           "writable folder (hydra.run.dir=...)") from None  # fmt: skip
+    return folder
+
+
+def _write_atomically(path: Path, payload: dict[str, Any]) -> Path:
+    path.parent.mkdir(parents=True, exist_ok=True)
     handle, tmp_name = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     umask = os.umask(0)
     os.umask(umask)

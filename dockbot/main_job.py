@@ -77,7 +77,7 @@ def train_all(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
         cfg = OmegaConf.load(run_dir / "resolved_config.yaml")
         print(f"continuing the main job in {run_dir} with its config (other overrides are ignored)")
     else:
-        prepare_run_dir(cfg, run_dir)
+        prepare_run_dir(cfg, run_dir, checkpoints=False)  # each phase has its own
     seconds: dict[str, float] = {}
     results: dict[str, Any] = {}
     started = time.perf_counter()

@@ -62,3 +62,22 @@ def test_checkpoint_has_ordinary_file_permissions(tmp_path):
     finally:
         os.umask(umask)
     assert stat.S_IMODE(path.stat().st_mode) == 0o644
+
+
+def test_a_save_that_cannot_be_written_is_a_clear_error_and_keeps_the_old_file(tmp_path, monkeypatch):
+    blocked = tmp_path / "a_file"
+    blocked.write_text("not a folder")
+    with pytest.raises(DockbotError, match=r"could not write the checkpoint .*a_file/last\.pt: "):
+        save_checkpoint(blocked / "last.pt", "rl", {}, {})
+    good = save_checkpoint(tmp_path / "last.pt", "rl", {"seed": 1}, {})
+
+    def disk_full(payload, handle):
+        handle.write(b"partial")
+        raise RuntimeError("[enforce fail at inline_container.cc:664] . unexpected pos 4736 vs 4630")
+
+    monkeypatch.setattr("dockbot.checkpoint.torch.save", disk_full)
+    with pytest.raises(DockbotError, match=r"could not write the checkpoint .*last\.pt: \[enforce fail"):
+        save_checkpoint(good, "rl", {"seed": 2}, {})
+    monkeypatch.undo()
+    assert load_checkpoint(good, "rl")["config"] == {"seed": 1}  # the previous checkpoint survives whole
+    assert [p.name for p in tmp_path.iterdir() if p.name.endswith(".tmp")] == []

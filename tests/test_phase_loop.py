@@ -6,6 +6,7 @@ import signal
 import pytest
 from omegaconf import OmegaConf
 
+from dockbot.errors import DockbotError
 from dockbot.phases.loop import LineProgress, PhaseLoop, progress_bar
 
 PHASE = OmegaConf.create({"log_every_steps": 3, "figure_every_steps": 4, "checkpoint_every_steps": 5})
@@ -87,3 +88,38 @@ def test_progress_on_a_terminal_is_a_tqdm_bar():
     bar = progress_bar(10, 0, "where", "step", Terminal())
     assert type(bar).__module__.startswith("tqdm")
     bar.close()
+
+
+def test_a_checkpoint_folder_that_cannot_be_written_is_a_clear_error_before_any_step(tmp_path):
+    (tmp_path / "checkpoints").write_text("a file where the folder should be")
+    steps = []
+    with pytest.raises(DockbotError, match=r"cannot write checkpoints into .*checkpoints: .*hydra\.run\.dir"):
+        run_loop(tmp_path, {"steps": 0}, 12, on_step=steps.append)
+    assert steps == []
+
+
+def test_stale_temporary_files_of_a_killed_save_are_removed_at_the_start(tmp_path):
+    (tmp_path / "checkpoints").mkdir()
+    stale = tmp_path / "checkpoints" / ".last.pt.abc123.tmp"
+    stale.write_bytes(b"half a checkpoint")
+    run_loop(tmp_path, {"steps": 0}, 2)
+    assert not stale.exists()
+
+
+def test_failed_saves_keep_training_and_the_last_goes_to_a_rescue_folder(tmp_path, capsys):
+    saved = []
+
+    def checkpoint(name):
+        if not name.startswith("/"):  # the run's own folder is full
+            raise DockbotError(f"could not write the checkpoint {name}: No space left on device")
+        saved.append(name)
+
+    counters = {"steps": 0}
+    rescued = "No space left on device; the trained run was saved to .*dockbot-rescue-"
+    with pytest.raises(DockbotError, match=rescued), PhaseLoop("test", tmp_path, PHASE, counters, "steps", 12,
+                                                               checkpoint) as loop:  # fmt: skip
+        for _ in loop:
+            counters["steps"] += 1
+    assert counters["steps"] == 12  # the failed periodic saves at 5 and 10 did not stop the training
+    assert capsys.readouterr().err.count("training goes on with the weights in memory") == 2
+    assert len(saved) == 1 and saved[0].endswith("/last.pt")

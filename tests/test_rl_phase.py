@@ -164,3 +164,14 @@ def test_sigterm_keeps_the_checkpoint_and_says_how_to_resume(tmp_path):
     assert "stopped by SIGTERM at" in err and f"resume={run / 'checkpoints' / 'last.pt'}" in err
     saved = load_checkpoint(run / "checkpoints" / "last.pt", "rl")
     assert 0 < saved["state"]["counters"]["env_steps"] < 100000000
+
+
+def test_a_checkpoint_folder_that_cannot_be_written_stops_the_run_at_once(tmp_path):
+    run = tmp_path / "run"
+    run.mkdir()
+    (run / "checkpoints").write_text("a file where the folder should be")  # unwritable even for root
+    started = time.monotonic()
+    result = subprocess.run([sys.executable, str(ROOT / "train.py"), *TINY, "rl.budget.env_steps=100000000",
+                             f"hydra.run.dir={run}"], capture_output=True, text=True, cwd=ROOT)  # fmt: skip
+    assert result.returncode == 2 and time.monotonic() - started < 30
+    assert "error: cannot write checkpoints into" in result.stderr and "Traceback" not in result.stderr

@@ -13,7 +13,8 @@ from typing import Any
 from omegaconf import DictConfig, OmegaConf
 from torch.utils.tensorboard import SummaryWriter
 
-from dockbot.checkpoint import load_checkpoint
+from dockbot.checkpoint import check_writable, load_checkpoint
+from dockbot.errors import DockbotError
 
 
 def resume_config(cfg: DictConfig, phase: str, counter: str) -> tuple[DictConfig, dict[str, Any] | None]:
@@ -32,10 +33,19 @@ def resume_config(cfg: DictConfig, phase: str, counter: str) -> tuple[DictConfig
     return OmegaConf.create({**payload["config"], "resume": str(cfg.resume)}), state
 
 
-def prepare_run_dir(cfg: DictConfig, run_dir: Path) -> dict[str, Any]:
-    """Create the run folder, save what the run really uses there; return the resolved config."""
-    run_dir.mkdir(parents=True, exist_ok=True)
-    OmegaConf.save(cfg, run_dir / "resolved_config.yaml")
+def prepare_run_dir(cfg: DictConfig, run_dir: Path, checkpoints: bool = True) -> dict[str, Any]:
+    """Create the run folder, save what the run really uses there; return the resolved config.
+
+    With ``checkpoints`` the checkpoint folder is checked now (:func:`dockbot.checkpoint.check_writable`),
+    so a folder that cannot be written is one clear error before any training, not after the whole budget.
+    """
+    if checkpoints:
+        check_writable(run_dir / "checkpoints")
+    try:
+        run_dir.mkdir(parents=True, exist_ok=True)
+        OmegaConf.save(cfg, run_dir / "resolved_config.yaml")
+    except OSError as error:
+        raise DockbotError(f"cannot write into the run folder {run_dir}: {error.strerror or error}") from None
     return OmegaConf.to_container(cfg, resolve=True)
 
 

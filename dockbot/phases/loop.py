@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import signal
 import sys
+import tempfile
 import threading
 import time
 from collections.abc import Callable, Iterator
@@ -24,8 +25,9 @@ from typing import Any, TextIO
 from torch.utils.tensorboard import SummaryWriter
 from tqdm import tqdm
 
-from dockbot.checkpoint import LAST
+from dockbot.checkpoint import LAST, check_writable
 from dockbot.config import whole_number
+from dockbot.errors import DockbotError
 
 LINE_SECONDS = 10.0  # progress to a file or pipe: one line this often, not a bar redrawn many times a second
 
@@ -153,7 +155,7 @@ class PhaseLoop:
         counters: the run's counters, which the phase's steps advance (read, never written, here).
         unit: the counter that the schedule and the periodic checkpoints count (``steps``, ``env_steps``).
         total: the budget the progress shows, in counters[``progress``].
-        checkpoint: writes the phase's state to ``checkpoints/<name>``.
+        checkpoint: writes the phase's state to ``checkpoints/<name>`` (``name`` may be an absolute path).
         progress: the counter the progress shows (default ``unit``).
         finished: whether the budget is used up (default: counters[``progress``] >= ``total``).
         digits: of the step in periodic checkpoints' names, ``step_<counter>.pt``.
@@ -164,7 +166,7 @@ class PhaseLoop:
                  finished: Callable[[], bool] | None = None, digits: int = 8) -> None:  # fmt: skip
         self.counters, self.unit, self.progress = counters, unit, progress or unit
         self.checkpoint, self.digits = checkpoint, digits
-        self.checkpoints = run_dir / "checkpoints"
+        self.checkpoints = check_writable(run_dir / "checkpoints")  # found now, not after the whole budget
         self._finished = finished or (lambda: counters[self.progress] >= total)
         self.schedule = Schedule(phase, unit, counters[unit])
         self.writer = SummaryWriter(str(run_dir / "tensorboard"))
@@ -191,19 +193,40 @@ class PhaseLoop:
         shown = self.counters[self.progress]
         while not self._finished():
             if self.interrupt.requested:  # Ctrl-C or SIGTERM: keep what was learnt, between two whole steps
-                self.checkpoint(LAST)
+                self._final_checkpoint()
                 self.interrupt.stop(self.checkpoints, f"{self.counters[self.unit]} {self.unit.replace('_', ' ')}")
             yield
             self.bar.update(self.counters[self.progress] - shown)
             shown = self.counters[self.progress]
             if self.schedule.due("checkpoint", self.counters[self.unit]):
-                self.checkpoint(f"step_{self.counters[self.unit]:0{self.digits}d}.pt")
-                self.checkpoint(LAST)
+                self._periodic_checkpoint()
         # After the last step Ctrl-C and SIGTERM stop at once again: nothing is left to lose.
         self.interrupt.restore()
         self.bar.close()
         self.seconds = time.perf_counter() - self.started
-        self.checkpoint(LAST)
+        self._final_checkpoint()
+
+    def _periodic_checkpoint(self) -> None:
+        """``step_<n>.pt`` and ``last.pt``; if they cannot be written, say so and train on (it is all in memory)."""
+        try:
+            self.checkpoint(f"step_{self.counters[self.unit]:0{self.digits}d}.pt")
+            self.checkpoint(LAST)
+        except DockbotError as error:
+            print(f"\nwarning: {error}; training goes on with the weights in memory and tries again at the next "
+                  "checkpoint", file=sys.stderr)  # fmt: skip
+
+    def _final_checkpoint(self) -> None:
+        """``last.pt``; if it cannot be written there, a rescue copy and a :class:`DockbotError` naming both.
+
+        The rescue copy goes into a new folder of the system's temporary files.
+        """
+        try:
+            self.checkpoint(LAST)
+        except DockbotError as error:
+            rescue = Path(tempfile.mkdtemp(prefix="dockbot-rescue-")) / LAST
+            self.checkpoint(str(rescue))  # an absolute name: checkpoints / name is the name itself
+            raise DockbotError(f"{error}; the trained run was saved to {rescue} instead "
+                               f"(continue or deploy from there)") from None  # fmt: skip
 
     def due(self, event: str) -> bool:
         """Whether ``event`` (``log`` or ``figure``) is due after this step."""
