@@ -82,6 +82,7 @@ def test_unknown_config_key(tmp_path):
         ("x,y,phi\n5,0,0\n-1,0,0.5\n", "line 3: start x=-1.0, y=0.0, phi=0.5 hits the table"),
         ("x,y,phi\n5,zero,0\n", "must be numbers"),
         ("x,y,phi\n", "has no rows"),
+        ("x,y,phi\n6,0,1e39\n", "line 2: x,y,phi must be finite numbers of at most 3.4e+38 in size"),
     ],
 )
 def test_bad_starts_file(tiny_run, tmp_path, content, needle):

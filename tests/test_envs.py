@@ -122,8 +122,8 @@ def test_bad_input_is_one_clear_error():
     env.reset(seed=0)
     with pytest.raises(DockbotError, match="action must be one of"):
         env.step(4)
-    for pose in ((1.0, 2.0), ("a", 1, 2), (1.0, float("nan"), 0.0)):
-        with pytest.raises(DockbotError, match="three finite numbers"):
+    for pose in ((1.0, 2.0), ("a", 1, 2), (1.0, float("nan"), 0.0), (6.0, 0.0, 1e39)):  # 1e39: inf in float32
+        with pytest.raises(DockbotError, match="three finite float32 numbers"):
             env.reset(options={"pose": pose})
     with pytest.raises(DockbotError, match="not a start pose.*lost"):
         env.reset(options={"pose": (30.0, 0.0, 0.0)})

@@ -138,8 +138,8 @@ def start_pose(world: WorldConfig, pose: Sequence[float]) -> tuple[torch.Tensor,
         values = np.asarray(pose, dtype=np.float64).reshape(-1)
     except (TypeError, ValueError):
         values = np.empty(0)
-    if values.shape != (3,) or not np.isfinite(values).all():
-        raise DockbotError(f"options['pose'] must be three finite numbers (x, y, phi), got {pose!r}")
+    if values.shape != (3,) or not (np.isfinite(values) & (np.abs(values) <= np.finfo(np.float32).max)).all():
+        raise DockbotError(f"options['pose'] must be three finite float32 numbers (x, y, phi), got {pose!r}")
     x, y, phi = (torch.tensor([v], dtype=torch.float32) for v in values)
     outcome = int(classify(world, x, y, phi)[0])
     if outcome != Outcome.RUNNING:
