@@ -5,6 +5,7 @@ An unknown key or a value of the wrong type is one clear error, not a failure de
 
 from __future__ import annotations
 
+import math
 import types
 import typing
 from collections.abc import Sequence
@@ -34,6 +35,8 @@ def build_section(cls: type[T], values: Any, section: str) -> T:
             value = list(value) if list in _allowed(hints[key]) else tuple(value)
         if not _has_type(value, hints[key]):
             raise DockbotError(f"{section}.{key} must be of type {_type_name(hints[key])}, got {value!r}")
+        if any(isinstance(v, float) and not math.isfinite(v) for v in (value if isinstance(value, tuple) else [value])):
+            raise DockbotError(f"{section}.{key} must be finite, got {value!r}")  # no option means nan or inf
         data[key] = value
     return cls(**data)
 
@@ -86,6 +89,18 @@ def whole_number(cfg: Any, key: str, minimum: int) -> int:
         raise DockbotError(f"{key} must be a whole number, got {value!r}") from None
     if number != value or number < minimum:
         raise DockbotError(f"{key} must be a whole number of at least {minimum}, got {value!r}")
+    return number
+
+
+def positive_number(cfg: Any, key: str, default: float) -> float:
+    """``cfg[key]`` (``default`` if unset) as a finite number above 0, or one clear error naming the key."""
+    value = cfg.get(key, default)
+    try:
+        number = float(value)
+    except (TypeError, ValueError):
+        raise DockbotError(f"{key} must be a number, got {value!r}") from None
+    if isinstance(value, bool) or not math.isfinite(number) or number <= 0:
+        raise DockbotError(f"{key} must be a finite number above 0, got {value!r}")
     return number
 
 

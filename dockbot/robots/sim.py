@@ -13,7 +13,7 @@ from typing import Any
 import torch
 from omegaconf import DictConfig
 
-from dockbot.config import flag, whole_number
+from dockbot.config import flag, positive_number, whole_number
 from dockbot.data.photos import DataConfig, PhotoSplit, load_photo_sets
 from dockbot.errors import DockbotError
 from dockbot.evaluation import EPISODE_OUTCOMES, Episodes, run_episodes
@@ -63,6 +63,7 @@ def deploy_sim(cfg: DictConfig, run_dir: Path) -> dict[str, Any]:
     policy = greedy_policy(model.network) if flag(cfg, "greedy") else sampled_policy(model.network)
     generator = torch.Generator().manual_seed(seed)
     recorder = _recorder(cfg, starts.shape[0])
+    fps = positive_number(cfg, "video_fps", 4.0) if recorder is not None else None  # checked before any episode
     sensing = _perception(cfg, model, recorder, starts.shape[0])
     perceive, tracker = sensing.perceive, sensing.tracker
     began = time.perf_counter()
@@ -73,7 +74,6 @@ def deploy_sim(cfg: DictConfig, run_dir: Path) -> dict[str, Any]:
     for i in range(min(top_views, starts.shape[0])):
         save_top_view(run_dir / f"top_view_{i}.png", model.world, episodes.path[: episodes.steps[i] + 1, i].numpy())
     if recorder is not None:
-        fps = float(cfg.get("video_fps", 4))
         write_movies(run_dir / "movies", model.world, episodes, sensing.final_frames, recorder, fps, seed)
     summary = {**episodes.summary(), "perception": cfg.get("perception", "oracle")}
     if tracker is not None:

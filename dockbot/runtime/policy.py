@@ -54,6 +54,9 @@ class LearnerConfig:
             raise DockbotError(f"rl.actor_rule must be one of {ACTOR_RULES}, got {config.actor_rule!r}")
         if not 0.0 <= config.trace_decay <= 1.0 or not 0.0 <= config.gamma <= 1.0:
             raise DockbotError("rl.gamma and rl.trace_decay must lie in [0, 1]")
+        if config.inverse_temperature <= 0 or (config.final_inverse_temperature or 1) <= 0:
+            raise DockbotError("rl.learner.inverse_temperature and final_inverse_temperature must be above 0, got "
+                               f"{config.inverse_temperature} and {config.final_inverse_temperature}")  # fmt: skip
         if config.where_offset_px < 0:
             raise DockbotError(f"rl.learner.where_offset_px must not be negative, got {config.where_offset_px}")
         if min(config.replay_capacity, config.replay_start) < 0 or min(config.replay_batch, config.replay_updates) < 1:

@@ -65,6 +65,8 @@ class WorldConfig:
         config = build_section(cls, values, "world")
         if config.start_phi_min_deg > config.start_phi_max_deg:
             raise DockbotError("world.start_phi_min_deg must not exceed world.start_phi_max_deg")
+        if config.max_steps < 1:
+            raise DockbotError(f"world.max_steps must be at least 1, got {config.max_steps}")
         return config
 
     @property
