@@ -8,7 +8,9 @@ one :class:`DockbotError` naming the file.
 from __future__ import annotations
 
 import os
+import sys
 import tempfile
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -92,7 +94,9 @@ def load_checkpoint(path: str | Path, phase: str | None) -> dict[str, Any]:
     try:
         payload = torch.load(path, map_location="cpu", weights_only=True)
     except Exception as error:  # the unpickler raises many kinds on a torn or foreign file; all mean unusable
-        raise DockbotError(f"checkpoint {path} is corrupt or not a dockbot checkpoint ({error})") from None
+        # Not torch's own text: for a pickle that holds code it advises weights_only=False, which would run it.
+        raise DockbotError(f"{path} is not a dockbot checkpoint, or it is corrupt (it cannot be read as "
+                           f"weights alone: {type(error).__name__}); dockbot does not load it") from None  # fmt: skip
     if not isinstance(payload, dict) or payload.get("format") != FORMAT:
         raise DockbotError(f"{path} is not a dockbot checkpoint")
     if payload.get("version") != VERSION:
@@ -102,8 +106,25 @@ def load_checkpoint(path: str | Path, phase: str | None) -> dict[str, Any]:
     missing = {"config", "state"} - set(payload)
     if missing:
         raise DockbotError(f"checkpoint {path} lacks {sorted(missing)}")
+    broken = next(_non_finite(payload["state"], "state"), None)
+    if broken:
+        raise DockbotError(f"checkpoint {path} holds weights that are not finite (nan or inf) in {broken}; it was "
+                           "saved from a run that diverged and can be neither deployed nor resumed")  # fmt: skip
     payload["path"] = str(path)
     return payload
+
+
+def _non_finite(value: Any, name: str) -> Iterator[str]:
+    """The names of the floating-point tensors in ``value`` (nested dicts and lists) that hold nan or inf."""
+    if isinstance(value, torch.Tensor):
+        if value.is_floating_point() and not bool(torch.isfinite(value).all()):
+            yield name
+    elif isinstance(value, dict):
+        for key, item in value.items():
+            yield from _non_finite(item, f"{name}.{key}")
+    elif isinstance(value, list | tuple):
+        for index, item in enumerate(value):
+            yield from _non_finite(item, f"{name}[{index}]")
 
 
 def newest_checkpoint(root: str | Path, phase: str) -> Path:
@@ -112,10 +133,12 @@ def newest_checkpoint(root: str | Path, phase: str) -> Path:
     candidates = sorted(root.glob(f"**/checkpoints/{LAST}"), key=lambda p: p.stat().st_mtime, reverse=True)
     for candidate in candidates:
         try:
-            load_checkpoint(candidate, phase)
-        except DockbotError:
+            found = load_checkpoint(candidate, None)
+        except DockbotError as error:
+            print(f"warning: skipped {candidate}: {error}", file=sys.stderr)
             continue
-        return candidate
+        if found["phase"] == phase:
+            return candidate
     raise DockbotError(
         f"no {phase} checkpoint found under {root.resolve()}; train one with: python train.py phase={phase}"
     )

@@ -1,3 +1,5 @@
+import os
+
 import pytest
 import torch
 
@@ -81,3 +83,45 @@ def test_a_save_that_cannot_be_written_is_a_clear_error_and_keeps_the_old_file(t
     monkeypatch.undo()
     assert load_checkpoint(good, "rl")["config"] == {"seed": 1}  # the previous checkpoint survives whole
     assert [p.name for p in tmp_path.iterdir() if p.name.endswith(".tmp")] == []
+
+
+class _Payload:
+    """A pickle that would run code when unpickled without weights_only."""
+
+    def __reduce__(self):
+        return (print, ("this ran",))
+
+
+def test_a_pickle_with_code_is_refused_without_advising_to_load_it_unsafely(tmp_path):
+    path = tmp_path / "evil.pt"
+    torch.save({"format": "dockbot-checkpoint", "x": _Payload()}, path)
+    with pytest.raises(DockbotError) as error:
+        load_checkpoint(path, "rl")
+    message = str(error.value)
+    assert "is not a dockbot checkpoint, or it is corrupt" in message and "does not load it" in message
+    assert "weights_only=False" not in message and "arbitrary code" not in message
+
+
+def test_non_finite_weights_are_refused(tmp_path):
+    def state(weight):
+        return {"learner": {"network": {"weight": torch.tensor(weight)}}}
+
+    path = save_checkpoint(tmp_path / "last.pt", "rl", {}, state([1.0, 0.0]))
+    assert load_checkpoint(path, "rl")
+    save_checkpoint(path, "rl", {}, state([1.0, float("nan")]))
+    with pytest.raises(DockbotError, match=r"not finite \(nan or inf\) in state\.learner\.network\.weight"):
+        load_checkpoint(path, "rl")
+
+
+def test_the_newest_run_search_says_which_runs_it_skipped(tmp_path, capsys):
+    good = save_checkpoint(tmp_path / "old" / "checkpoints" / "last.pt", "rl", {}, {})
+    other = save_checkpoint(tmp_path / "vision" / "checkpoints" / "last.pt", "vision", {}, {})
+    broken = tmp_path / "new" / "checkpoints" / "last.pt"
+    broken.parent.mkdir(parents=True)
+    broken.write_bytes(b"torn")
+    for age, path in ((300, good), (200, other), (100, broken)):
+        os.utime(path, (os.path.getmtime(path) - age, os.path.getmtime(path) - age))
+    os.utime(broken, None)  # the newest
+    assert newest_checkpoint(tmp_path, "rl") == good
+    err = capsys.readouterr().err
+    assert f"warning: skipped {broken}" in err and "vision" not in err  # another phase's run is no warning
