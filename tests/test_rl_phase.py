@@ -9,7 +9,7 @@ import torch
 from conftest import ROOT, TINY, compose_train
 from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
 
-from dockbot.checkpoint import load_checkpoint
+from dockbot.checkpoint import load_checkpoint, save_checkpoint
 from dockbot.errors import DockbotError
 from dockbot.phases.rl import train_rl
 from dockbot.runtime.policy import load_rl_model
@@ -175,3 +175,20 @@ def test_a_checkpoint_folder_that_cannot_be_written_stops_the_run_at_once(tmp_pa
                              f"hydra.run.dir={run}"], capture_output=True, text=True, cwd=ROOT)  # fmt: skip
     assert result.returncode == 2 and time.monotonic() - started < 30
     assert "error: cannot write checkpoints into" in result.stderr and "Traceback" not in result.stderr
+
+
+@pytest.mark.parametrize(
+    "spoil",
+    [
+        lambda state: state.pop("counters"),
+        lambda state: state["learner"]["network"].update(weight=torch.zeros(3, 3)),
+        lambda state: state["learner"].pop("world"),
+    ],
+)
+def test_resuming_a_checkpoint_that_does_not_fit_is_one_clear_error(tiny_run, tmp_path, spoil):
+    payload = load_checkpoint(tiny_run / "checkpoints" / "last.pt", "rl")
+    spoil(payload["state"])
+    spoiled = save_checkpoint(tmp_path / "spoiled.pt", "rl", payload["config"], payload["state"])
+    message = r"spoiled\.pt does not match its config or is incomplete .*cannot be resumed"
+    with pytest.raises(DockbotError, match=message):
+        train_rl(compose_train(f"resume={spoiled}"), tmp_path / "run")

@@ -7,6 +7,8 @@ from __future__ import annotations
 
 import json
 import os
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -28,9 +30,23 @@ def resume_config(cfg: DictConfig, phase: str, counter: str) -> tuple[DictConfig
         return cfg, None
     payload = load_checkpoint(cfg.resume, phase)
     state = payload["state"]
-    print(f"resuming from {payload['path']} at {state['counters'][counter]} {counter.replace('_', ' ')} with the "
-          "checkpoint's config (other overrides given with resume= are ignored)")  # fmt: skip
-    return OmegaConf.create({**payload["config"], "resume": str(cfg.resume)}), state
+    with resuming(payload["path"]):
+        done = state["counters"][counter]
+        config = OmegaConf.create({**payload["config"], "resume": str(cfg.resume)})
+    print(f"resuming from {payload['path']} at {done} {counter.replace('_', ' ')} with the checkpoint's config "
+          "(other overrides given with resume= are ignored)")  # fmt: skip
+    return config, state
+
+
+@contextmanager
+def resuming(path: str | Path) -> Iterator[None]:
+    """Restoring a run's state from checkpoint ``path``: a state that does not fit is one clear error."""
+    try:
+        yield
+    except (KeyError, IndexError, TypeError, ValueError, RuntimeError, AttributeError) as error:
+        detail = f"{type(error).__name__}: {str(error).splitlines()[0] if str(error) else ''}"
+        raise DockbotError(f"checkpoint {path} does not match its config or is incomplete ({detail}); it cannot be "
+                           "resumed") from None  # fmt: skip
 
 
 def prepare_run_dir(cfg: DictConfig, run_dir: Path, checkpoints: bool = True) -> dict[str, Any]:

@@ -23,7 +23,7 @@ from dockbot.evaluation import Episodes, run_episodes
 from dockbot.figures import save_grey_png, save_top_view, weight_figure
 from dockbot.networks.actor_critic import ActorCritic
 from dockbot.perception import PerceptEncoder
-from dockbot.phases.common import log_hparams, prepare_run_dir, resume_config, save_summary
+from dockbot.phases.common import log_hparams, prepare_run_dir, resume_config, resuming, save_summary
 from dockbot.phases.loop import PhaseLoop
 from dockbot.phases.rl_learner import ActorCriticLearner
 from dockbot.runtime.policy import PHASE, build_configs, greedy_policy, sampled_policy
@@ -81,7 +81,8 @@ def train_rl(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
     config = prepare_run_dir(cfg, run_dir)
     learner = ActorCriticLearner(world, percept, learner_cfg, seed=whole_number(cfg, "seed", 0))
     if resumed:
-        learner.load_state_dict(resumed["learner"])
+        with resuming(cfg.resume):
+            learner.load_state_dict(resumed["learner"])
     checkpoints = run_dir / "checkpoints"
     counters = dict(start_counters)
 

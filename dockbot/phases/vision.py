@@ -24,7 +24,7 @@ from dockbot.data.preprocess import Preprocessor
 from dockbot.errors import DockbotError, TrainingDiverged
 from dockbot.figures import receptive_field_figure, save_rgb_png
 from dockbot.networks.helmholtz import WakeSleep
-from dockbot.phases.common import log_hparams, prepare_run_dir, resume_config, save_summary
+from dockbot.phases.common import log_hparams, prepare_run_dir, resume_config, resuming, save_summary
 from dockbot.phases.loop import PhaseLoop
 from dockbot.receptive_fields import active_share, field_shares, kurtosis
 from dockbot.runtime.vision import PHASE, TrainingConfig, VisionConfigs, VisionModel, build_vision
@@ -76,10 +76,11 @@ def train_vision(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
         raise DockbotError(f"the photos differ from those the checkpoint was trained on ({resumed.get('photos')}); "
                            "a resumed run must see the same photos")  # fmt: skip
     if resumed:
-        preprocessor.load_state_dict(resumed["preprocessor"])
-        network.load_state_dict(resumed["network"])
-        generator.set_state(resumed["generator"])
-        counters = dict(resumed["counters"])
+        with resuming(cfg.resume):
+            preprocessor.load_state_dict(resumed["preprocessor"])
+            network.load_state_dict(resumed["network"])
+            generator.set_state(resumed["generator"])
+            counters = dict(resumed["counters"])
     else:
         preprocessor.fit(train_set.crops(configs.preprocess.fit_crops, generator))
     start_steps = counters["steps"]

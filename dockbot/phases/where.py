@@ -31,7 +31,14 @@ from dockbot.data.stream import BatchStream
 from dockbot.errors import DockbotError, TrainingDiverged
 from dockbot.figures import lateral_field_figure, relaxation_figure, save_rgb_png
 from dockbot.perception import gaussian_at
-from dockbot.phases.common import log_hparams, prepare_run_dir, resume_config, save_summary, usable_cores
+from dockbot.phases.common import (
+    log_hparams,
+    prepare_run_dir,
+    resume_config,
+    resuming,
+    save_summary,
+    usable_cores,
+)
 from dockbot.phases.loop import PhaseLoop
 from dockbot.runtime.eye import PHASE, Eye, WhereConfigs, WhereTrainingConfig
 from dockbot.runtime.vision import vision_model_from_state
@@ -109,12 +116,10 @@ def train_where(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
         if resumed.get("photos") != photos:
             raise DockbotError("the photos differ from those the checkpoint was trained on; a resumed run must see "
                                "the same photos")  # fmt: skip
-        try:
+        with resuming(cfg.resume):
             associator.load_state_dict(resumed["associator"])
             generator.set_state(resumed["generator"])
             counters, threshold = dict(resumed["counters"]), float(resumed["threshold"])
-        except (KeyError, TypeError, ValueError, RuntimeError) as error:
-            raise DockbotError(f"checkpoint {cfg.resume} does not match its config: {error}") from None
     eye = Eye(vision, associator, configs.network.relax_steps, readout.window, threshold, configs.network.what_input)
     shape = associator.where_shape
     validation = _validation_set(split.validation, compositor, training.validation_crops, seed)
