@@ -79,10 +79,11 @@ def test_unknown_config_key(tmp_path):
     [
         ("x,y\n5,0\n", "lacks column(s) ['phi']"),
         ("x,y,phi\n5,13,0\n", "line 2: start x=5.0, y=13.0, phi=0.0 has the target outside the visual field"),
-        ("x,y,phi\n5,0,0\n-1,0,0.5\n", "line 3: start x=-1.0, y=0.0, phi=0.5 hits the table"),
+        ("x,y,phi\n5,0,0\n0.5,0,0.5\n", "line 3: start x=0.5, y=0.0, phi=0.5 hits the table"),
         ("x,y,phi\n5,zero,0\n", "must be numbers"),
         ("x,y,phi\n", "has no rows"),
         ("x,y,phi\n6,0,1e39\n", "line 2: x,y,phi must be finite numbers of at most 3.4e+38 in size"),
+        ("x,y,phi\n-2,0,0\n", "line 2: start x=-2.0, y=0.0, phi=0.0 lies inside the table (x < 0)"),
     ],
 )
 def test_bad_starts_file(tiny_run, tmp_path, content, needle):

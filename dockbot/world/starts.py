@@ -29,7 +29,8 @@ def read_starts(path: str | Path, world: WorldConfig) -> torch.Tensor:
     outcome = classify(world, starts[:, 0], starts[:, 1], starts[:, 2])
     for index in torch.nonzero(outcome != Outcome.RUNNING).flatten().tolist():
         x, y, phi = rows[index]
-        why = {Outcome.DOCKED: "is already docked", Outcome.HIT: "hits the table",
-               Outcome.LOST: "has the target outside the visual field"}[Outcome(int(outcome[index]))]  # fmt: skip
+        why = "lies inside the table (x < 0)" if x < 0 else {  # the paper's order would call it docked
+            Outcome.DOCKED: "is already docked", Outcome.HIT: "hits the table",
+            Outcome.LOST: "has the target outside the visual field"}[Outcome(int(outcome[index]))]  # fmt: skip
         raise DockbotError(f"starts file {path}, line {index + 2}: start x={x}, y={y}, phi={phi} {why}")
     return starts
