@@ -121,16 +121,12 @@ def _run_phase(cfg: DictConfig, run_dir: Path, name: str) -> dict[str, Any]:
     if name == "where":
         overrides["vision_checkpoint"] = str(run_dir / "vision" / "checkpoints" / LAST)
     sub = phase_config(cfg, name, **overrides)
+    sub.phase.resume_command = f"python train.py resume={run_dir}"  # what Ctrl-C says: continue all of the job
     if last.is_file():
         sub.resume = str(last)
     train = {"vision": train_vision, "where": train_where, "rl": train_rl}[name]
     print(f"main job: phase {name} into {folder}")
-    try:
-        return train(sub, folder)
-    except SystemExit as stop:
-        if stop.code in STOPPED_STATUSES:  # Ctrl-C or SIGTERM: the phase kept its checkpoint; the job goes on
-            print(f"main job stopped in phase {name}; continue all of it with: python train.py resume={run_dir}")
-        raise
+    return train(sub, folder)
 
 
 class _Beside:
@@ -142,9 +138,7 @@ class _Beside:
     def finish(self) -> tuple[dict[str, Any], float]:
         """Wait for the phase; its summary and seconds. Its failure or Ctrl-C is this job's."""
         self.process.join()
-        if self.process.exitcode in STOPPED_STATUSES:
-            print(f"main job stopped in phase {self.name}; continue all of it with: python train.py "
-                  f"resume={self.folder.parent}")  # fmt: skip
+        if self.process.exitcode in STOPPED_STATUSES:  # it said how to continue the job
             raise SystemExit(self.process.exitcode)
         if self.process.exitcode == DIVERGED_EXIT:
             raise TrainingDiverged(f"phase {self.name} of the main job diverged in its own process (its error is "

@@ -90,9 +90,8 @@ def test_an_interrupted_job_continues_in_place(tmp_path, monkeypatch, capsys, si
     with pytest.raises(SystemExit) as stopped:
         train_all(compose_train(tiny=ALL_TINY), tmp_path)
     assert stopped.value.code == status
-    assert f"main job stopped in phase where; continue all of it with: python train.py resume={tmp_path}" in (
-        capsys.readouterr().out
-    )
+    said = capsys.readouterr().err
+    assert said.count("continue with: ") == 1 and f"continue with: python train.py resume={tmp_path}\n" in said
     monkeypatch.undo()
     assert (tmp_path / "vision" / "eval.json").is_file() and not (tmp_path / "where" / "eval.json").exists()
     assert load_checkpoint(tmp_path / "where", "where")["state"]["counters"]["steps"] == 50

@@ -77,11 +77,14 @@ class Interrupt:
     def _request(self, signum: int, frame: Any) -> None:
         self.signal = signal.Signals(signum)
 
-    def stop(self, checkpoints: Path, progress: str) -> None:
-        """Report where the run stopped and how to continue it, then exit with 128 + the signal (130, 143)."""
+    def stop(self, checkpoints: Path, progress: str, command: str | None = None) -> None:
+        """Report where the run stopped and how to continue it, then exit with 128 + the signal (130, 143).
+
+        ``command`` says how to continue (default: ``python train.py resume=<checkpoints>/last.pt``).
+        """
         how = "interrupted" if self.signal == signal.SIGINT else f"stopped by {self.signal.name}"
-        print(f"\n{how} at {progress}; continue with: python train.py resume={checkpoints / LAST}",
-              file=sys.stderr)  # fmt: skip
+        command = command or f"python train.py resume={checkpoints / LAST}"
+        print(f"\n{how} at {progress}; continue with: {command}", file=sys.stderr)
         raise SystemExit(stop_status(self.signal))
 
     def restore(self) -> None:
@@ -173,6 +176,7 @@ class PhaseLoop:
         shown = self.progress.removeprefix("env_").removesuffix("s")  # step (steps, env steps) or trial
         self.bar = progress_bar(total, counters[self.progress], name, shown)
         self.interrupt = Interrupt()
+        self.resume_command = phase.get("resume_command")  # a main job's phase: the job's own command
         self.started, self.seconds = time.perf_counter(), 0.0
 
     def __enter__(self) -> PhaseLoop:
@@ -194,7 +198,8 @@ class PhaseLoop:
         while not self._finished():
             if self.interrupt.requested:  # Ctrl-C or SIGTERM: keep what was learnt, between two whole steps
                 self._final_checkpoint()
-                self.interrupt.stop(self.checkpoints, f"{self.counters[self.unit]} {self.unit.replace('_', ' ')}")
+                progress = f"{self.counters[self.unit]} {self.unit.replace('_', ' ')}"
+                self.interrupt.stop(self.checkpoints, progress, self.resume_command)
             yield
             self.bar.update(self.counters[self.progress] - shown)
             shown = self.counters[self.progress]
