@@ -95,7 +95,7 @@ class ActorCriticLearner:
             )
         beta = self.inverse_temperature(progress)
         action, probabilities = network.choose(drive, generator=self.generator, inverse_temperature=beta)
-        pose = torch.stack([self.world.x, self.world.y, self.world.phi], 1)
+        pose = None if self.memory is None else torch.stack([self.world.x, self.world.y, self.world.phi], 1)
         reward, outcome = self.world.step(action)
         ended = outcome != Outcome.RUNNING
         percept_next = self._perceive(self.world.x, self.world.y, self.world.phi, self.where_offset)
