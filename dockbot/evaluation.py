@@ -35,6 +35,19 @@ class Episodes:
     path: torch.Tensor | None
     blind_steps: torch.Tensor | None = None  # steps in which the eye saw no orange
 
+    @classmethod
+    def cat(cls, batches: list[Episodes]) -> Episodes:
+        """The episodes of consecutive batches as one (without paths, which differ in length)."""
+        blind = [b.blind_steps for b in batches]
+        return cls(
+            start=torch.cat([b.start for b in batches]),
+            outcome=torch.cat([b.outcome for b in batches]),
+            steps=torch.cat([b.steps for b in batches]),
+            final=torch.cat([b.final for b in batches]),
+            path=None,
+            blind_steps=None if any(b is None for b in blind) else torch.cat(blind),
+        )
+
     def summary(self) -> dict:
         """The JSON-ready summary: episodes, success rate, mean steps of docked episodes, outcome counts."""
         docked = self.outcome == Outcome.DOCKED

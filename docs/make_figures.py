@@ -16,7 +16,7 @@ simulated again. It writes into ``docs/images/`` (``--out``):
 - ``weights.png`` (Fig. 6): W^c and the four W^m, drawn by :func:`dockbot.figures.weight_figure` from
   ``rl/``'s last checkpoint;
 - ``top_views.png`` (Fig. 7): the first three episodes of the closed loop in the first scene, from their
-  ``paths/episode_NNNN.csv``, drawn by :func:`dockbot.figures.top_view`.
+  ``paths.csv``, drawn by :func:`dockbot.figures.top_view`.
 
 The eye's pictures ``eye_camera.png`` and ``eye_crops.png`` are made by ``bench/eye_pictures.py`` instead.
 """
@@ -109,21 +109,26 @@ def weights_picture(run: Path, out: Path) -> Path:
     return save_grey_png(out / "weights.png", weight_figure(model.network.weight, model.encoder.shape), zoom=3)
 
 
-def read_path(path: Path) -> np.ndarray:
-    """The poses ``(T, 3)`` (x, y, phi) of an episode's ``paths/episode_NNNN.csv``."""
+def read_paths(path: Path, episodes: int) -> list[np.ndarray]:
+    """The poses ``(T, 3)`` (x, y, phi) of the first ``episodes`` episodes in a ``paths.csv``."""
+    poses: dict[int, list] = {}
     with path.open(newline="") as handle:
-        rows = [(float(row["x"]), float(row["y"]), float(row["phi"])) for row in csv.DictReader(handle)]
-    return np.asarray(rows)
+        for row in csv.DictReader(handle):
+            episode = int(row["episode"])
+            if episode >= episodes:
+                break  # the rows come episode after episode
+            poses.setdefault(episode, []).append((float(row["x"]), float(row["y"]), float(row["phi"])))
+    return [np.asarray(rows) for _, rows in sorted(poses.items())]
 
 
 def top_views_picture(run: Path, out: Path, episodes: int = 3) -> Path:
     """Fig. 7: the first ``episodes`` episodes of the loop's first scene from above."""
     scene = first_scene(run)
     model = load_rl_model(run / "rl")
-    paths = sorted((scene / "paths").glob("episode_*.csv"))[:episodes]
+    paths = read_paths(scene / "paths.csv", episodes) if (scene / "paths.csv").is_file() else []
     if not paths:
-        raise DockbotError(f"{scene}: no paths/episode_*.csv")
-    return write_png(out / "top_views.png", side_by_side([top_view(model.world, read_path(p)) for p in paths]))
+        raise DockbotError(f"{scene}: no paths.csv with episodes in it")
+    return write_png(out / "top_views.png", side_by_side([top_view(model.world, poses) for poses in paths]))
 
 
 def copy_figure(run: Path, name: str, out: Path) -> Path:

@@ -32,8 +32,8 @@ def test_train_then_deploy(tmp_path):
     assert len(rows) == 5 and {r["outcome"] for r in rows} <= {"docked", "hit", "lost", "timeout"}
     assert sum(r["outcome"] == "docked" for r in rows) == summary["outcomes"]["docked"]
     assert (deploy_dir / "top_view_0.png").is_file() and (deploy_dir / "top_view_1.png").is_file()
-    path_rows = list(csv.DictReader((deploy_dir / "paths" / "episode_0000.csv").open()))
-    assert len(path_rows) == int(rows[0]["steps"]) + 1
+    path_rows = list(csv.DictReader((deploy_dir / "paths.csv").open()))
+    assert [sum(r["episode"] == str(i) for r in path_rows) for i in range(5)] == [int(r["steps"]) + 1 for r in rows]
 
 
 def test_deploy_from_starts_file(tiny_run, tmp_path):

@@ -77,8 +77,9 @@ def test_recorder_keeps_the_first_robots_and_knows_an_episode_s_frames():
 @pytest.mark.parametrize("perception", ["oracle", "vision"])
 def test_deploy_writes_one_movie_per_episode(tiny_run, where_run, tmp_path, perception):
     cfg = compose_deploy(f"checkpoint={tiny_run}", f"eye={where_run}", f"perception={perception}", "episodes=3",
-                         "video=true", "video_episodes=2", "calibration_frames=0", *PLAIN_OVERRIDES)  # fmt: skip
-    deploy_sim(cfg, tmp_path)
+                         "video=true", "video_episodes=2", "calibration_frames=0", "batch_episodes=1",
+                         *PLAIN_OVERRIDES)  # fmt: skip
+    deploy_sim(cfg, tmp_path)  # in batches of one robot, but the first holds both movies' robots
     movies = sorted((tmp_path / "movies").iterdir())
     assert [m.name for m in movies] == ["episode_0000.mp4", "episode_0001.mp4"]
     rows = list(csv.DictReader((tmp_path / "episodes.csv").open()))

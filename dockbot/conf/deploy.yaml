@@ -10,6 +10,8 @@ seed: 0
 starts: null       # CSV with columns x,y,phi (phi in radians; extra columns ignored)
 greedy: true       # false: draw motor units from Eq. 3
 top_views: 3       # Fig. 7-style PNGs of the first episodes
+batch_episodes: 100   # episodes simulated at a time: memory stays flat in the number of starts
+paths: true        # paths.csv: one row per pose of every episode (episode, step, x, y, phi); false: none
 torch_threads: null
 matmul_precision: auto  # auto: bf16 products where the CPU has them natively, else ieee (see train.yaml)
 runs_root: outputs  # where the newest rl (and where) run is looked for

@@ -19,6 +19,7 @@ from dockbot.errors import DockbotError
 from dockbot.evaluation import EPISODE_OUTCOMES, Episodes, run_episodes
 from dockbot.figures import save_top_view
 from dockbot.movies import FrameRecorder, episode_frames, write_movie
+from dockbot.perception import PerceptEncoder
 from dockbot.robots.common import load_matching_eye, load_motor_units
 from dockbot.runtime.calibration import ReadoutCalibration, fit_calibration
 from dockbot.runtime.eye import Eye
@@ -29,55 +30,107 @@ from dockbot.world.camera import Camera, CameraConfig
 from dockbot.world.docking import WorldConfig
 from dockbot.world.starts import fixed_starts, read_starts
 
+BATCH_EPISODES = 100  # conf/deploy.yaml's batch_episodes, for the configs of runs made before it existed
+EPISODE_COLUMNS = ["episode", "x", "y", "phi", "outcome", "steps", "final_x", "final_y", "final_phi"]
+PATH_COLUMNS = ["episode", "step", "x", "y", "phi"]
 
-def write_episodes(run_dir: Path, episodes: Episodes) -> None:
-    """``episodes.csv`` (one row an episode) and ``paths/episode_NNNN.csv`` (one row a pose)."""
-    with (run_dir / "episodes.csv").open("w", newline="") as handle:
-        out = csv.writer(handle)
-        out.writerow(["episode", "x", "y", "phi", "outcome", "steps", "final_x", "final_y", "final_phi"])
+
+class EpisodeWriter:
+    """``episodes.csv`` (one row an episode) and, with ``paths``, ``paths.csv`` (one row a pose), batch by batch.
+
+    Each batch's rows are written when it ends, so no more than one batch is ever held. Use it as a
+    context manager: the files are closed on every exit path.
+    """
+
+    def __init__(self, run_dir: Path, paths: bool) -> None:
+        self._files = [(run_dir / "episodes.csv").open("w", newline="")]
+        if paths:
+            self._files.append((run_dir / "paths.csv").open("w", newline=""))
+        self._writers = [csv.writer(handle) for handle in self._files]
+        for out, header in zip(self._writers, (EPISODE_COLUMNS, PATH_COLUMNS), strict=False):
+            out.writerow(header)
+        self.written = 0  # episodes so far: the first episode number of the next batch
+
+    def __enter__(self) -> EpisodeWriter:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        for handle in self._files:
+            handle.close()
+
+    def write(self, episodes: Episodes) -> None:
+        """The rows of the next batch of episodes (its ``path`` is needed with ``paths``)."""
+        episodes_out = self._writers[0]
         for i in range(episodes.outcome.numel()):
-            out.writerow([i, *_round(episodes.start[i]), EPISODE_OUTCOMES[int(episodes.outcome[i]) - 1],
-                          int(episodes.steps[i]), *_round(episodes.final[i])])  # fmt: skip
-    paths = run_dir / "paths"
-    paths.mkdir(exist_ok=True)
-    for i in range(episodes.outcome.numel()):
-        with (paths / f"episode_{i:04d}.csv").open("w", newline="") as handle:
-            out = csv.writer(handle)
-            out.writerow(["step", "x", "y", "phi"])
-            for step in range(int(episodes.steps[i]) + 1):
-                out.writerow([step, *_round(episodes.path[step, i])])
+            episodes_out.writerow([self.written + i, *_round(episodes.start[i]),
+                                   EPISODE_OUTCOMES[int(episodes.outcome[i]) - 1], int(episodes.steps[i]),
+                                   *_round(episodes.final[i])])  # fmt: skip
+        if len(self._writers) > 1:
+            if episodes.path is None:
+                raise ValueError("paths.csv needs the episodes' paths (run_episodes(record_path=True))")
+            paths_out = self._writers[1]
+            for i in range(episodes.outcome.numel()):
+                for step in range(int(episodes.steps[i]) + 1):
+                    paths_out.writerow([self.written + i, step, *_round(episodes.path[step, i])])
+        self.written += episodes.outcome.numel()
 
 
 def _round(pose: torch.Tensor) -> list[float]:
     return [round(float(v), 6) for v in pose]
 
 
+def batch_bounds(count: int, batch: int, first: int = 0) -> list[tuple[int, int]]:
+    """``(begin, end)`` of each batch of ``count`` episodes: ``batch`` at a time, the first at least ``first``."""
+    bounds, begin = [], 0
+    while begin < count:
+        end = min(count, begin + (max(batch, first) if begin == 0 else batch))
+        bounds.append((begin, end))
+        begin = end
+    return bounds
+
+
 def deploy_sim(cfg: DictConfig, run_dir: Path) -> dict[str, Any]:
-    """Load the checkpoint, run the episodes, write CSVs and top views; print the summary JSON last."""
+    """Load the checkpoint, run the episodes, write CSVs and top views; print the summary JSON last.
+
+    The episodes run ``batch_episodes`` at a time (the movies' robots all in the first batch), and each
+    batch's rows are written as it ends, so memory stays flat in the number of starts.
+    """
     model, path = load_motor_units(cfg)
     seed, top_views = whole_number(cfg, "seed", 0), whole_number(cfg, "top_views", 0)
     if cfg.starts:
         starts = read_starts(cfg.starts, model.world)
     else:
         starts = fixed_starts(model.world, whole_number(cfg, "episodes", 1), seed)
+    batch = whole_number(cfg, "batch_episodes", 1) if "batch_episodes" in cfg else BATCH_EPISODES
     policy = greedy_policy(model.network) if flag(cfg, "greedy") else sampled_policy(model.network)
     generator = torch.Generator().manual_seed(seed)
     recorder = _recorder(cfg, starts.shape[0])
     fps = positive_number(cfg, "video_fps", 4.0) if recorder is not None else None  # checked before any episode
-    sensing = _perception(cfg, model, recorder, starts.shape[0])
-    perceive, tracker = sensing.perceive, sensing.tracker
-    began = time.perf_counter()
-    episodes = run_episodes(model.world, model.encoder, policy, starts, generator, True, perceive,
-                            sensing.keep_blind_steps, tracker.moved if tracker else None)  # fmt: skip
-    seconds = time.perf_counter() - began
-    write_episodes(run_dir, episodes)
-    for i in range(min(top_views, starts.shape[0])):
-        save_top_view(run_dir / f"top_view_{i}.png", model.world, episodes.path[: episodes.steps[i] + 1, i].numpy())
-    if recorder is not None:
-        write_movies(run_dir / "movies", model.world, episodes, sensing.final_frames, recorder, fps, seed)
-    summary = {**episodes.summary(), "perception": cfg.get("perception", "oracle")}
-    if tracker is not None:
-        summary["tracked_steps"] = tracker.tracked_steps
+    sensing = _sensing(cfg, model, recorder is not None)
+    paths = flag(cfg, "paths") if "paths" in cfg else True
+    done: list[Episodes] = []
+    tracked_steps, seconds = 0, 0.0
+    with EpisodeWriter(run_dir, paths) as writer:
+        for begin, end in batch_bounds(starts.shape[0], batch, recorder.count if recorder else 0):
+            batch_recorder = recorder if begin == 0 else None
+            perception = sensing.batch(end - begin, batch_recorder)
+            began = time.perf_counter()
+            episodes = run_episodes(model.world, model.encoder, policy, starts[begin:end], generator,
+                                    paths or begin < top_views or batch_recorder is not None, perception.perceive,
+                                    sensing.keep_blind_steps,
+                                    perception.tracker.moved if perception.tracker else None)  # fmt: skip
+            seconds += time.perf_counter() - began
+            writer.write(episodes)
+            for i in range(begin, min(top_views, end)):
+                poses = episodes.path[: episodes.steps[i - begin] + 1, i - begin].numpy()
+                save_top_view(run_dir / f"top_view_{i}.png", model.world, poses)
+            if batch_recorder is not None:
+                write_movies(run_dir / "movies", model.world, episodes, perception.final_frames, recorder, fps, seed)
+            tracked_steps += perception.tracker.tracked_steps if perception.tracker else 0
+            done.append(replace(episodes, path=None))
+    summary = {**Episodes.cat(done).summary(), "perception": cfg.get("perception", "oracle")}
+    if sensing.track_steps:
+        summary["tracked_steps"] = tracked_steps
     record = {**summary, "checkpoint": str(path), "episodes_seconds": round(seconds, 2), **sensing.record}
     (run_dir / "summary.json").write_text(json.dumps(record, indent=2) + "\n")
     print(f"checkpoint: {path}")
@@ -116,12 +169,10 @@ def write_movies(folder: Path, world: WorldConfig, episodes: Episodes, perceive:
 
 
 @dataclass
-class SimPerception:
-    """How the simulated robots perceive: the perception (None: the shortcut), its blind-step handling, a record."""
+class BatchPerception:
+    """How one batch of simulated robots perceives: the perception (None: the shortcut) and its tracker."""
 
     perceive: Perception | None
-    keep_blind_steps: int = 0
-    record: dict = field(default_factory=lambda: {"eye": None})
     tracker: TargetTracker | None = None
     untracked: Perception | None = None  # the same without the tracker, for a movie's last frames
 
@@ -131,18 +182,41 @@ class SimPerception:
         return self.untracked or self.perceive
 
 
-def _perception(cfg: DictConfig, model: RLModel, recorder: FrameRecorder | None, robots: int) -> SimPerception:
-    """``perception=oracle``: None (f from the pose; rendered for a recorder); ``vision``: camera and chain.
+@dataclass
+class SimSensing:
+    """What every batch of simulated robots perceives with: the shortcut, or the camera and the chained network.
 
-    With ``vision`` and ``track_steps > 0`` a tracker of the ``robots`` keeps a lost orange for that many
+    Built once (the eye, its calibration); :meth:`batch` makes each batch's perception.
+    """
+
+    encoder: PerceptEncoder
+    camera: Camera | None = None
+    network: ChainedNetwork | None = None  # None: the paper's shortcut
+    keep_blind_steps: int = 0
+    track_steps: int = 0
+    record: dict = field(default_factory=lambda: {"eye": None})
+
+    def batch(self, robots: int, recorder: FrameRecorder | None) -> BatchPerception:
+        """The perception of a batch of ``robots`` (a fresh tracker for them), recorded by ``recorder``."""
+        if self.network is None:
+            if recorder is None:
+                return BatchPerception(None)
+            return BatchPerception(oracle_perception(self.encoder, self.camera, recorder))
+        tracker = TargetTracker(self.encoder.world, robots, self.track_steps) if self.track_steps else None
+        untracked = self.network.perception(self.camera, recorder) if tracker else None
+        return BatchPerception(self.network.perception(self.camera, recorder, tracker), tracker, untracked)
+
+
+def _sensing(cfg: DictConfig, model: RLModel, recorded: bool) -> SimSensing:
+    """``perception=oracle``: the shortcut (f from the pose; rendered if ``recorded``); ``vision``: camera and chain.
+
+    With ``vision`` and ``track_steps > 0`` a tracker of each batch's robots keeps a lost orange for that many
     decisions (:mod:`dockbot.runtime.tracking`); ``keep_blind_steps`` then repeats the last action after that.
     """
     mode = cfg.get("perception", "oracle")
     if mode == "oracle":
-        if recorder is None:
-            return SimPerception(None)
-        camera = Camera(CameraConfig.from_mapping(cfg.camera), model.world)
-        return SimPerception(oracle_perception(model.encoder, camera, recorder))
+        camera = Camera(CameraConfig.from_mapping(cfg.camera), model.world) if recorded else None
+        return SimSensing(model.encoder, camera)
     if mode != "vision":
         raise DockbotError(f"perception must be oracle or vision, got {mode!r}")
     eye, where, eye_path = load_matching_eye(cfg, model)
@@ -157,12 +231,10 @@ def _perception(cfg: DictConfig, model: RLModel, recorder: FrameRecorder | None,
     if track and where != "decoded":
         raise DockbotError("track_steps > 0 needs where_code=decoded (a position to move with the robot); "
                            "set track_steps=0 for where_code=relaxed")  # fmt: skip
-    tracker = TargetTracker(model.world, robots, track) if track else None
     scene = {"table_photo": config.table_photo, "floor_photo": config.floor_photo,
              "texture_contrast": config.texture_contrast}  # fmt: skip
     record = {"eye": str(eye_path), "calibration": report, "scene": scene, "track_steps": track}
-    untracked = network.perception(camera, recorder) if tracker else None
-    return SimPerception(network.perception(camera, recorder, tracker), keep, record, tracker, untracked)
+    return SimSensing(model.encoder, camera, network, keep, track, record)
 
 
 def _eye_photos(eye: Eye) -> PhotoSplit | None:

@@ -23,6 +23,8 @@ loop:                            # as deploy.py perception=vision (conf/deploy.y
   calibration_scene: validation  # the read-out is calibrated in a scene of the eye's validation photo
   texture_contrasts: [0.5, 1.0]  # one loop per test photo (as table and floor) and contrast: the unseen scenes
   top_views: 3
+  batch_episodes: 100
+  paths: true
   videos: 3                      # movies of the first episodes (loop/movies/); 0: none
   video_fps: 4
   parallel: true                 # with cores to spare, the scenes run at once, each in its own process
