@@ -46,7 +46,11 @@ def test_image_encodings_give_rgb():
 
 @pytest.mark.parametrize(
     ("data", "encoding", "message"),
-    [(b"\0" * 18, "yuv422", "not supported"), (b"\0" * 10, "rgb8", "has 10 bytes, a 3x2 rgb8 frame needs 18")],
+    [
+        (b"\0" * 18, "yuv422", "not supported"),
+        (b"\0" * 10, "rgb8", "has 10 bytes, a 3x2 rgb8 frame with 9 bytes a row has 18"),
+        (b"\0" * 24, "rgb8", "has 24 bytes, a 3x2 rgb8 frame with 9 bytes a row has 18"),  # more than described
+    ],
 )
 def test_bad_frames_are_clear_errors(data, encoding, message):
     with pytest.raises(DockbotError, match=message):

@@ -70,10 +70,10 @@ def image_to_rgb(data: bytes, width: int, height: int, encoding: str, step: int 
     if width <= 0 or height <= 0 or step < width * channels:
         raise DockbotError(f"camera frame {width}x{height} with {step} bytes a row does not hold {encoding} pixels")
     buffer = np.frombuffer(bytes(data), dtype=np.uint8)
-    if buffer.size < step * height:
-        raise DockbotError(f"camera frame has {buffer.size} bytes, a {width}x{height} {encoding} frame needs "
-                           f"{step * height}")  # fmt: skip
-    rows = buffer[: step * height].reshape(height, step)[:, : width * channels]
+    if buffer.size != step * height:  # more bytes than the header describes is a frame misread, too
+        raise DockbotError(f"camera frame has {buffer.size} bytes, a {width}x{height} {encoding} frame with "
+                           f"{step} bytes a row has {step * height}")  # fmt: skip
+    rows = buffer.reshape(height, step)[:, : width * channels]
     pixels = rows.reshape(height, width, channels)
     return np.ascontiguousarray(pixels[:, :, list(order)])
 
