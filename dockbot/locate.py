@@ -1,4 +1,4 @@
-"""Find the orange in your own images: ``python -m dockbot.locate checkpoint=PATH source=FOLDER|GLOB|VIDEO``.
+"""Find the orange in your own images: ``python -m dockbot.locate checkpoint=PATH source=FOLDER|GLOB|VIDEO|BAG``.
 
 Runs the eye of a where checkpoint (what -> where -> relaxation -> read-out) on every image or video
 frame, resized to the network's input, and writes ``locations.csv`` in the run folder, one row per image:
@@ -26,8 +26,11 @@ from dockbot.tasks import clear_errors, run_dir, set_compute
 COLUMNS = ("name", "found", "col", "row", "strength")
 
 
-def locate_source(eye: Eye, source: str, csv_path: Path, batch_size: int = 256) -> dict[str, Any]:
+def locate_source(eye: Eye, source: str, csv_path: Path, batch_size: int = 256,
+                  image_topic: str | None = None) -> dict[str, Any]:  # fmt: skip
     """Write the eye's sighting of every image of ``source`` to ``csv_path``; return counts.
+
+    ``image_topic``: the camera topic of a rosbag2 ``source`` (None: its only one).
 
     The CSV is written to a temporary file and renamed when complete, so a source that fails half-way
     (an unreadable image) leaves no CSV that looks whole.
@@ -35,7 +38,7 @@ def locate_source(eye: Eye, source: str, csv_path: Path, batch_size: int = 256) 
     csv_path.parent.mkdir(parents=True, exist_ok=True)
     counts = {"images": 0, "found": 0}
     partial = csv_path.with_name(f".{csv_path.name}.partial")
-    with open(partial, "w", newline="") as handle, closing(frames(source)) as sources:
+    with open(partial, "w", newline="") as handle, closing(frames(source, image_topic)) as sources:
         writer = csv.writer(handle)
         writer.writerow(COLUMNS)
         names: list[str] = []
@@ -74,7 +77,7 @@ def locate(cfg: DictConfig) -> float:
     path = cfg.checkpoint or newest_checkpoint(cfg.get("runs_root") or "outputs", PHASE)
     eye = load_eye(path)
     out = run_dir() / "locations.csv"
-    counts = locate_source(eye, str(cfg.source), out, whole_number(cfg, "batch_size", 1))
+    counts = locate_source(eye, str(cfg.source), out, whole_number(cfg, "batch_size", 1), cfg.get("image_topic"))
     print(f"locate: {counts['found']} of {counts['images']} images with an orange; wrote {out}")
     return counts["found"] / max(counts["images"], 1)
 

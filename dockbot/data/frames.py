@@ -1,7 +1,7 @@
-"""Images and video frames from the user's files: a folder, a glob pattern, one image or a video.
+"""Images and video frames from the user's files: a folder, a glob pattern, one image, a video or a rosbag2 bag.
 
-Every frame comes out as RGB uint8 ``(H, W, 3)`` with a name (the file name, or for a video the frame
-index counted from 0). A source that yields nothing or cannot be read is one :class:`DockbotError`.
+Every frame comes out as RGB uint8 ``(H, W, 3)`` with a name (the file name, or for a video or a bag the
+frame index counted from 0). A source that yields nothing or cannot be read is one :class:`DockbotError`.
 """
 
 from __future__ import annotations
@@ -13,6 +13,7 @@ from pathlib import Path
 import cv2
 import numpy as np
 
+from dockbot.data.bags import is_bag, read_bag
 from dockbot.data.photos import IMAGE_SUFFIXES
 from dockbot.errors import DockbotError
 
@@ -51,8 +52,15 @@ def image_paths(source: str) -> list[Path] | None:
     raise DockbotError(f"source not found: {source} (give a folder, a glob pattern, an image or a video file)")
 
 
-def frames(source: str) -> Iterator[tuple[str, np.ndarray]]:
-    """``(name, RGB uint8 image)`` for every image or video frame of ``source``, in order."""
+def frames(source: str, image_topic: str | None = None) -> Iterator[tuple[str, np.ndarray]]:
+    """``(name, RGB uint8 image)`` for every image, video frame or bag frame of ``source``, in order.
+
+    ``image_topic``: a bag's camera topic (None: its only one).
+    """
+    if is_bag(source):
+        for index, frame in enumerate(read_bag(source, image_topic)):
+            yield str(index), frame.rgb
+        return
     paths = image_paths(source)
     if paths is not None:
         for path in paths:

@@ -1,10 +1,11 @@
 """``deploy.py robot=video``: the trained network on real footage, to check the eye before the robot moves.
 
-Frames come from OpenCV's ``VideoCapture`` (a camera index, a video file or a stream URL); the heading φ
-from an odometry log (a CSV with columns time, phi: seconds from the first frame, radians) or a fixed
-value. For every frame the run folder gets a row of ``decisions.csv`` (what the eye saw, the chosen
-motor unit and its probability, the command it would send) and, by default, a frame of ``annotated.mp4``
-(the frame, the where activity, an arrow for the action). Nothing moves.
+Frames come from OpenCV's ``VideoCapture`` (a camera index, a video file or a stream URL) or from a
+rosbag2 bag (:mod:`dockbot.data.bags`); the heading φ from an odometry log (a CSV with columns time, phi:
+seconds from the first frame, radians), else from the bag's odometry, else a fixed value. For every
+frame the run folder gets a row of ``decisions.csv`` (what the eye saw, the chosen motor unit and its
+probability, the command it would send) and, by default, a frame of ``annotated.mp4`` (the frame, the
+where activity, an arrow for the action). Nothing moves.
 """
 
 from __future__ import annotations
@@ -13,6 +14,7 @@ import csv
 import json
 import math
 from collections import Counter
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -20,6 +22,7 @@ import cv2
 import numpy as np
 from omegaconf import DictConfig
 
+from dockbot.data.bags import is_bag, read_bag
 from dockbot.data.tables import read_number_table
 from dockbot.errors import DockbotError
 from dockbot.movies import PANEL_ZOOM, where_panel, write_movie
@@ -68,32 +71,54 @@ def annotated_frame(rgb: np.ndarray, decision: Decision) -> np.ndarray:
     return np.concatenate([frame, where_panel(activity, decision.found)], axis=1)
 
 
+def video_frames(robot: DictConfig) -> Iterator[tuple[float, np.ndarray, float]]:
+    """``(time s, RGB frame, φ)`` of every frame of ``robot.source``: a bag, or what OpenCV opens (module docstring)."""
+    times, angles = read_angle_log(robot.angle_log) if robot.get("angle_log") else (None, None)
+
+    def heading(time_s: float, recorded: float | None) -> float:
+        if times is not None:
+            return float(np.interp(time_s, times, angles))
+        return float(robot.angle) if recorded is None else recorded
+
+    if is_bag(robot.source):
+        for frame in read_bag(robot.source, robot.get("image_topic"), robot.get("odom_topic")):
+            yield frame.time_s, frame.rgb, heading(frame.time_s, frame.phi)
+        return
+    capture = open_source(robot.source)
+    try:
+        fps = float(robot.fps or capture.get(cv2.CAP_PROP_FPS) or 0)
+        if times is not None and not fps > 0:
+            raise DockbotError(f"video source {robot.source} does not say its frame rate; set robot.fps for the "
+                               "angle log")  # fmt: skip
+        index = 0
+        while True:
+            ok, bgr = capture.read()
+            if not ok:
+                return
+            time_s = index / fps if fps > 0 else math.nan
+            yield time_s, np.ascontiguousarray(bgr[:, :, ::-1]), heading(time_s, None)
+            index += 1
+    finally:
+        capture.release()
+
+
 def deploy_video(cfg: DictConfig, run_dir: Path) -> dict[str, Any]:
     """Run the chained network on every frame of ``robot.source``; write decisions.csv, annotated.mp4, summary."""
     robot = cfg.robot
     controller, rl_path, eye_path = load_controller(cfg)
-    times, angles = read_angle_log(robot.angle_log) if robot.get("angle_log") else (None, None)
-    capture = open_source(robot.source)
-    fps = float(robot.fps or capture.get(cv2.CAP_PROP_FPS) or 0)
-    if times is not None and not fps > 0:
-        capture.release()
-        raise DockbotError(f"video source {robot.source} does not say its frame rate; set robot.fps for the angle log")
     limit = robot.get("max_frames")
     rows, frames = [], []
+    source = video_frames(robot)
     try:
-        while limit is None or len(rows) < int(limit):
-            ok, bgr = capture.read()
-            if not ok:
+        for time_s, rgb, phi in source:
+            if limit is not None and len(rows) >= int(limit):
                 break
-            time_s = len(rows) / fps if fps > 0 else math.nan
-            phi = float(np.interp(time_s, times, angles)) if times is not None else float(robot.angle)
-            rgb = np.ascontiguousarray(bgr[:, :, ::-1])
             decision = controller.decide(rgb, phi)
             rows.append({"frame": len(rows), "time_s": round(time_s, 4), "phi": round(phi, 5), **decision.record()})
             if robot.get("video", True):
                 frames.append(annotated_frame(rgb, decision))
     finally:
-        capture.release()
+        source.close()
     if not rows:
         raise DockbotError(f"no camera frames from video source {robot.source}")
     with (run_dir / "decisions.csv").open("w", newline="") as handle:
@@ -101,7 +126,7 @@ def deploy_video(cfg: DictConfig, run_dir: Path) -> dict[str, Any]:
         writer.writeheader()
         writer.writerows(rows)
     if frames:
-        write_movie(run_dir / "annotated.mp4", frames, fps if fps > 0 else 10.0)
+        write_movie(run_dir / "annotated.mp4", frames, _frame_rate([row["time_s"] for row in rows]))
     actions = Counter(row["action"] for row in rows)
     summary = {"frames": len(rows), "seen": round(sum(row["found"] for row in rows) / len(rows), 4),
                "docked_frames": sum(row["docked"] for row in rows),
@@ -110,3 +135,10 @@ def deploy_video(cfg: DictConfig, run_dir: Path) -> dict[str, Any]:
                                                       "source": str(robot.source)}, indent=2) + "\n")  # fmt: skip
     print(json.dumps(summary))
     return summary
+
+
+def _frame_rate(times: list[float]) -> float:
+    """The movie's frame rate from the frames' times (their median gap); 10 where the times say nothing."""
+    gaps = np.diff(np.asarray(times, dtype=float))
+    gaps = gaps[np.isfinite(gaps) & (gaps > 0)]
+    return float(1 / np.median(gaps)) if gaps.size else 10.0

@@ -1,7 +1,10 @@
 # Real footage through the trained network, nothing moves (dockbot/robots/video.py).
 name: video
-source: null         # a camera index (0), a video file or a stream URL (OpenCV VideoCapture)
-angle: 0.0           # the heading phi (radians) of every frame when there is no angle_log
+source: null         # a camera index (0), a video file or a stream URL (OpenCV VideoCapture), or a
+                     # rosbag2 bag: an .mcap file or its folder (extra [bags]), frames and odometry
+image_topic: null    # a bag's camera topic (Image or CompressedImage); null: its only one
+odom_topic: null     # a bag's odometry topic (phi, unless angle_log is given); null: its only one, if any
+angle: 0.0           # the heading phi (radians) of every frame when there is no angle_log (nor bag odometry)
 angle_log: null      # a CSV with columns time,phi (seconds from the first frame, radians), interpolated
 fps: null            # frame rate for the frame times; null: the source's own
 max_frames: null     # stop after this many frames (a live camera never ends); null: until the source ends
