@@ -1,13 +1,18 @@
 """Benchmark deploy.py robot=ros2 against the fake ROS 2 base: docking on seeded starts, command rate, stop time.
 
     .venv-ros/bin/python bench/ros2_dock.py --rl outputs/all/<run>/rl --eye outputs/all/<run>/where
+    .venv-ros/bin/python bench/ros2_dock.py --rl ... --eye ... --episodes 20 --latency 0 --mode step
 
 Each start runs the fake base (``dockbot.robots.fake_base``, the default camera) and ``deploy.py robot=ros2``
-as two ROS 2 processes on this host, with one world step per command (10 Hz, 0.09 m/s at 100 px/m,
-1 rad/s). The starts are the first ``--episodes`` of the rl evaluation's seeded set (12345). Then
-``--silence-runs`` runs where the base goes silent 0.5 s after the first move measure the time from sensor
-silence to the first zero command (target: the 0.5 s timeout plus one 0.1 s command period). The same starts
-in the simulator with the same eye (ideal camera read-out, as the ROS driver reads) are the reference.
+as two ROS 2 processes on this host (``--parallel`` pairs at a time, each on its own ROS domain). By
+default the base is a real one (``--mode hold``): it holds each command over real time, each command
+taking effect up to ``--jitter`` s late, and its camera (30 Hz) shows the pose of ``--latency`` s ago;
+each latency given is one row. A start counts as docked only if the gripper command came while the base
+stood still on a pose the world calls docked; a gripper command anywhere else is a false dock. The starts
+are the first ``--episodes`` of the rl evaluation's seeded set (12345). Then ``--silence-runs`` runs
+where the base goes silent 0.5 s after the first move measure the time from sensor silence to the first
+zero command (target: the 0.5 s timeout plus one command period). The same starts in the simulator with
+the same eye (ideal camera read-out, as the ROS driver reads) are the reference row.
 """
 
 from __future__ import annotations
@@ -15,39 +20,57 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import random
+import statistics
 import subprocess
 import sys
 import tempfile
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 
-DRIVE = ["robot.rate_hz=10", "robot.drive.linear_speed=0.09", "robot.drive.angular_speed=1.0",
-         "robot.drive.max_angular=1.0"]  # fmt: skip
+# --drive fast: a quicker drive than the shipped defaults (conf/robot/ros2.yaml, --drive default), so that
+# hundreds of starts fit in a bench run; the moves are the same size either way.
+DRIVES = {"fast": ["robot.rate_hz=20", "robot.drive.linear_speed=0.09", "robot.drive.angular_speed=1.0",
+                   "robot.drive.max_angular=1.0"], "default": []}  # fmt: skip
+CAMERA_HZ = 30.0
 
 
-def episode(start: list[float], rl: str, eye: str, folder: Path, *base_args: str, driver_args: tuple = ()) -> dict:
-    """One run of the two peers; the fake base's result and the driver's summary."""
-    env = {**os.environ, "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST", "ROS_DOMAIN_ID": str(random.randint(1, 100)),
+def episode(start: list[float], rl: str, eye: str, folder: Path, domain: int, *base_args: str,
+            driver_args: tuple = (), drive: str = "fast") -> dict:  # fmt: skip
+    """One run of the two peers on ROS domain ``domain``; the fake base's result and the driver's summary."""
+    env = {**os.environ, "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST", "ROS_DOMAIN_ID": str(domain),
            "ROS_LOG_DIR": str(folder / "ros_log"), "PYTHONPATH": str(ROOT)}  # fmt: skip
     out = folder / "base.json"
     base = subprocess.Popen([sys.executable, "-m", "dockbot.robots.fake_base", "--start", ",".join(map(str, start)),
-                             "--out", str(out), "--duration", "90", *base_args], cwd=ROOT, env=env,
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)  # fmt: skip
+                             "--out", str(out), "--duration", "90", "--sensor-hz", str(CAMERA_HZ), *base_args],
+                            cwd=ROOT, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)  # fmt: skip
     try:
         driver = subprocess.run([sys.executable, str(ROOT / "deploy.py"), "robot=ros2", f"checkpoint={rl}",
-                                 f"eye={eye}", *DRIVE, *driver_args, f"hydra.run.dir={folder / 'run'}"],
+                                 f"eye={eye}", *DRIVES[drive], "robot.max_run_s=120", *driver_args,
+                                 f"hydra.run.dir={folder / 'run'}"],
                                 cwd=ROOT, env=env, capture_output=True, text=True, timeout=200)  # fmt: skip
         base.wait(timeout=100)
     finally:
         base.kill()
-    summary = json.loads(driver.stdout.strip().splitlines()[-1]) if driver.returncode == 0 else {"error": driver.stderr}
+    ended = driver.returncode in (0, 3)  # docked, or its run time was over (robots/ros2.py EXIT_STATUS)
+    summary = json.loads(driver.stdout.strip().splitlines()[-1]) if ended else {"error": driver.stderr}
     return {"driver": summary, "base": json.loads(out.read_text()) if out.is_file() else None}
 
 
+def outcomes(runs: list[dict]) -> dict:
+    """Docked (on a still, truly docked pose), false docks, the other outcomes and the command rate of runs."""
+    ends = [r["base"]["outcome"] if r["base"] else "no result" for r in runs]
+    rates = [r["base"]["command_rate_hz"] for r in runs if r["base"]]
+    seconds = [r["driver"]["seconds"] for r, end in zip(runs, ends, strict=True) if end == "docked"]
+    return {"episodes": len(runs), "docked": ends.count("docked"), "false_dock": ends.count("false_dock"),
+            "others": {end: ends.count(end) for end in sorted(set(ends)) if end not in ("docked", "false_dock")},
+            "median_command_hz": round(statistics.median(rates), 2) if rates else None,
+            "median_seconds_docked": round(statistics.median(seconds), 1) if seconds else None}  # fmt: skip
+
+
 def main() -> None:
-    """Run the starts and the silence runs; print JSON lines and a summary table."""
+    """Run the starts at each latency and the silence runs; print JSON lines and a summary table."""
     import torch
 
     from dockbot.evaluation import run_episodes
@@ -57,38 +80,50 @@ def main() -> None:
     from dockbot.world.camera import Camera, CameraConfig
     from dockbot.world.starts import fixed_starts
 
-    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--rl", required=True)
     parser.add_argument("--eye", required=True)
-    parser.add_argument("--episodes", type=int, default=20)
+    parser.add_argument("--episodes", type=int, default=200)
+    parser.add_argument("--mode", choices=["hold", "step"], default="hold", help="the fake base's --mode")
+    parser.add_argument("--latency", default="0,0.033", help="camera latencies (s), one row each")
+    parser.add_argument("--jitter", type=float, default=0.02, help="hold: commands take effect up to this late (s)")
+    parser.add_argument("--parallel", type=int, default=2, help="pairs of peers at a time")
+    parser.add_argument("--drive", choices=sorted(DRIVES), default="fast", help="the driver's speeds (DRIVES)")
     parser.add_argument("--silence-runs", type=int, default=5)
     args = parser.parse_args()
     model = load_rl_model(args.rl)
-    starts = fixed_starts(model.world, args.episodes, 12345)
+    starts = fixed_starts(model.world, args.episodes, 12345).tolist()
     network = ChainedNetwork(load_eye(args.eye), model.encoder, model.network)
     perceive = network.perception(Camera(CameraConfig(), model.world))
-    sim = run_episodes(model.world, model.encoder, greedy_policy(model.network), starts,
+    sim = run_episodes(model.world, model.encoder, greedy_policy(model.network), torch.tensor(starts),
                        torch.Generator().manual_seed(0), perceive=perceive)  # fmt: skip
-    runs = []
-    with tempfile.TemporaryDirectory() as scratch:
-        for i, start in enumerate(starts.tolist()):
-            runs.append(episode(start, args.rl, args.eye, Path(scratch) / f"e{i}"))
-            print(json.dumps({"start": [round(v, 3) for v in start], **runs[-1]}), flush=True)
+    rows = {}
+    with tempfile.TemporaryDirectory() as scratch, ThreadPoolExecutor(args.parallel) as pool:
+        for latency in (float(v) for v in args.latency.split(",")):
+            base_args = ("--mode", args.mode, "--latency", str(latency), "--jitter", str(args.jitter))
+            jobs = [pool.submit(episode, start, args.rl, args.eye, Path(scratch) / f"l{latency}_e{i}", 1 + i % 100,
+                                *base_args, "--seed", str(i), drive=args.drive)
+                    for i, start in enumerate(starts)]  # fmt: skip
+            runs = [job.result() for job in jobs]
+            for start, run in zip(starts, runs, strict=True):
+                print(json.dumps({"latency": latency, "start": [round(v, 3) for v in start], **run}), flush=True)
+            rows[latency] = outcomes(runs)
         silences = []
         for i in range(args.silence_runs):
-            result = episode([14.0, 0.5 * (i - 2), 0.0], args.rl, args.eye, Path(scratch) / f"s{i}", "--silent-after",
-                             "0.5", driver_args=("robot.max_run_s=4",))  # fmt: skip
+            result = episode([14.0, 0.5 * (i - 2), 0.0], args.rl, args.eye, Path(scratch) / f"s{i}", 101 + i,
+                             "--mode", args.mode, "--silent-after", "0.5",
+                             driver_args=("robot.max_run_s=4",), drive=args.drive)  # fmt: skip
             silences.append(result["base"]["zero_after_silence_s"] if result["base"] else None)
             print(json.dumps({"silence": i, **result}), flush=True)
-    docked = sum(r["base"] is not None and r["base"]["outcome"] == "docked" for r in runs)
-    rates = [r["base"]["command_rate_hz"] for r in runs if r["base"]]
-    grips = sum(r["base"] is not None and r["base"]["gripper"] for r in runs)
-    print("\n| through ROS 2 | docked | gripper command | median command rate | stop after silence (s) |")
-    print("|---|---|---|---|---|")
-    median_rate = sorted(rates)[len(rates) // 2]
-    print(f"| {args.episodes} starts | {docked} / {args.episodes} | {grips} | {median_rate:.2f} Hz | "
-          f"{', '.join(f'{s:.3f}' for s in silences if s is not None)} |")  # fmt: skip
+    drive = " ".join(DRIVES[args.drive]) or "the shipped defaults"
+    print(f"\nfake base --mode {args.mode}, jitter {args.jitter} s, {CAMERA_HZ:g} Hz camera; driver: {drive}")
+    print("| camera latency | docked | false docks | other ends | median command rate | median s to dock |")
+    print("|---|---|---|---|---|---|")
+    for latency, row in rows.items():
+        print(f"| {latency:g} s | {row['docked']} / {row['episodes']} | {row['false_dock']} | {row['others']} | "
+              f"{row['median_command_hz']} Hz | {row['median_seconds_docked']} |")  # fmt: skip
     print(f"simulator, same starts, same eye (ideal camera): {int((sim.outcome == 1).sum())} / {args.episodes} docked")
+    print(f"stop after sensor silence (s): {', '.join(f'{s:.3f}' for s in silences if s is not None)}")
 
 
 if __name__ == "__main__":

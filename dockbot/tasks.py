@@ -160,7 +160,8 @@ def _phase_to_run(cfg: DictConfig) -> str:
 def deploy(cfg: DictConfig) -> float:
     """``python deploy.py``: run a trained network on the configured robot; its metric (sim: success rate).
 
-    video: the share of frames in which the eye saw the orange.
+    video: the share of frames in which the eye saw the orange; ros2: 1.0 when docked, else it exits with
+    the outcome's status (:data:`dockbot.robots.ros2.EXIT_STATUS`).
     """
     set_compute(cfg)
     if cfg.robot.name == "sim":
@@ -172,7 +173,10 @@ def deploy(cfg: DictConfig) -> float:
 
         return float(deploy_video(cfg, run_dir())["seen"])
     if cfg.robot.name == "ros2":
-        from dockbot.robots.ros2 import deploy_ros2
+        from dockbot.robots.ros2 import EXIT_STATUS, deploy_ros2
 
-        return float(deploy_ros2(cfg, run_dir())["outcome"] == "docked")
+        outcome = deploy_ros2(cfg, run_dir())["outcome"]
+        if EXIT_STATUS[outcome]:  # not docked: a supervising script must be able to tell
+            raise SystemExit(EXIT_STATUS[outcome])
+        return 1.0
     raise DockbotError(f"robot {cfg.robot.name!r} is not available; choose robot=sim, robot=video or robot=ros2")

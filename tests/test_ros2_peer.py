@@ -14,7 +14,7 @@ import time
 from pathlib import Path
 
 import pytest
-from conftest import ROOT
+from conftest import ROOT, require_extra
 
 from dockbot.checkpoint import load_checkpoint, save_checkpoint
 
@@ -50,7 +50,7 @@ def forward_motor(tiny_run, tmp_path_factory):
     return path
 
 
-def run_peers(ros_python, tmp_path, start, rl, eye, *base_args, driver_args=()):
+def run_peers(ros_python, tmp_path, start, rl, eye, *base_args, driver_args=(), status=0):
     # Discovery stays on this host; a random domain keeps parallel runs apart; ROS logs go to the test's folder.
     env = {**os.environ, "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST", "ROS_DOMAIN_ID": str(random.randint(1, 100)),
            "ROS_LOG_DIR": str(tmp_path / "ros_log"), "PYTHONPATH": str(ROOT)}  # fmt: skip
@@ -65,16 +65,17 @@ def run_peers(ros_python, tmp_path, start, rl, eye, *base_args, driver_args=()):
         base_output = base.communicate(timeout=60)[0]
     finally:
         base.kill()
-    assert driver.returncode == 0, driver.stderr
+    assert driver.returncode == status, driver.stderr  # 0: docked, 3: its run time was over
     assert result_file.is_file(), base_output
     return json.loads(driver.stdout.strip().splitlines()[-1]), json.loads(result_file.read_text()), tmp_path / "run"
 
 
 def test_the_robot_docks_through_ros2_and_closes_the_gripper(ros_python, forward_motor, where_run, tmp_path):
-    driver, base, run = run_peers(ros_python, tmp_path, "4.0,0.3,0", forward_motor, where_run)
+    bag = tmp_path / "drive.mcap"  # the fake base records what it publishes, as a rosbag2 MCAP file
+    driver, base, run = run_peers(ros_python, tmp_path, "4.0,0.3,0", forward_motor, where_run, "--record", str(bag))
     assert driver["outcome"] == "docked" and base["outcome"] == "docked"
-    # 4.0 -> 3.1 -> 2.2 -> 1.3 px from the edge: docked (< 1.5) at the third move, 0.2 px inside.
-    assert base["gripper"] is True and base["moves"] == 3
+    # 4.0 -> 3.1 -> 2.2 -> 1.3 px from the edge, each step closed on odometry: docked (< 1.5), 0.2 px inside.
+    assert base["gripper"] is True and base["final"][0] == pytest.approx(1.3, abs=3 * 0.05 * 0.9)
     # 10 Hz asked. Over three moves one late timer tick and its catch-up move the median gap by tens of
     # ms on a loaded host (13.08 Hz seen in CI), so this only tells a periodic stream from a flood or a
     # stall; bench/ros2_dock.py measures the rate over longer runs.
@@ -84,12 +85,18 @@ def test_the_robot_docks_through_ros2_and_closes_the_gripper(ros_python, forward
     assert "docked" in events and "gripper" in events
     rows = (run / "decisions.csv").read_text().splitlines()
     assert rows[0].startswith("time_s,phi,found") and len(rows) - 1 == driver["decisions"]
+    require_extra("mcap_ros2", "bags")
+    from dockbot.data.bags import read_bag
+
+    recorded = list(read_bag(bag))
+    assert len(recorded) >= driver["decisions"] and recorded[0].rgb.shape == (160, 240, 3)
+    assert all(frame.phi == pytest.approx(0.0, abs=1e-9) for frame in recorded)  # it only drove forward
 
 
 def test_the_robot_stops_when_the_base_goes_silent(ros_python, forward_motor, where_run, tmp_path):
     # The run limit leaves room for slow discovery on a loaded machine: silence starts 0.3 s after the first move.
     driver, base, run = run_peers(ros_python, tmp_path, "14,0.3,0", forward_motor, where_run, "--silent-after", "0.3",
-                                  driver_args=["robot.max_run_s=8"])  # fmt: skip
+                                  driver_args=["robot.max_run_s=8"], status=3)  # fmt: skip
     assert base["moves"] >= 1 and base["zero_after_silence_s"] is not None
     # The stop comes within the sensor timeout (0.5 s) and one command period (0.1 s), with some slack.
     assert base["zero_after_silence_s"] <= 0.5 + 0.1 + 0.15
@@ -120,7 +127,7 @@ def test_sigterm_stops_the_robot(ros_python, forward_motor, where_run, tmp_path)
     finally:
         driver.kill()
         base.kill()
-    assert driver.returncode == 0, err
+    assert driver.returncode == 143, err  # SIGTERM's status: stopped, not docked
     assert json.loads(out.strip().splitlines()[-1])["outcome"] == "SIGTERM"
     result = json.loads(result_file.read_text())
     assert result["outcome"] == "running"  # stopped before the table

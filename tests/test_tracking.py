@@ -101,6 +101,11 @@ def test_the_driver_decides_on_a_tracked_target_then_stops(where_run, tiny_run):
     driver.decide(empty, 0.0)
     assert driver.decide(empty, 0.0).unit == -1  # a third blind frame: it stops
     assert DockingController(chain, DriveConfig()).decide(empty, 0.0).unit == -1  # no tracking: stop at once
+    # Seen before the last move, carried into the gripper by it: docked, though out of view now; not a move later.
+    for age, docked in ((0, True), (1, False)):
+        driver.tracker.fwd[0], driver.tracker.lat[0], driver.tracker.age[0] = 1.2, 0.1, age
+        decision = driver.decide(empty, 0.0)
+        assert decision.docked is docked and (decision.unit == -1) is docked
 
 
 def test_tracking_needs_a_decoded_where_code(where_run, tiny_run):

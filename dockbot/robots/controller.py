@@ -11,6 +11,7 @@ come from :class:`DriveConfig`, and :func:`limit_speeds` is the one place speed 
 from __future__ import annotations
 
 import math
+import sys
 from dataclasses import dataclass
 from typing import Any
 
@@ -22,34 +23,57 @@ from dockbot.errors import DockbotError
 from dockbot.robots.messages import FrameCrop
 from dockbot.runtime.pilot import ChainedNetwork
 from dockbot.runtime.tracking import TargetTracker
-from dockbot.world.docking import ACTION_NAMES
+from dockbot.world.docking import ACTION_NAMES, WorldConfig
 
 STOP = "stop"
 
 
 @dataclass(frozen=True)
 class DriveConfig:
-    """Speeds of the four motor units and the limits no command may pass."""
+    """How a decision becomes motion: cruise speeds, the limits no command may pass, and each move's size.
 
-    linear_speed: float = 0.05  # m/s of 'forward' (and of 'backward', reversed)
-    angular_speed: float = 0.25  # rad/s of 'left' (counter-clockwise; 'right' reversed)
+    A real robot carries each decision out as one closed-loop move on odometry (:mod:`dockbot.robots.moves`):
+    its size comes from the world (0.1 rad, or 0.9 px of the 24 px visual field, ``field_width_m`` wide on
+    the floor), the speeds only say how fast.
+    """
+
+    linear_speed: float = 0.05  # m/s of 'forward' (and of 'backward', reversed), at most
+    angular_speed: float = 0.25  # rad/s of 'left' (counter-clockwise; 'right' reversed), at most
     max_linear: float = 0.1  # m/s: no command is faster, whatever the config above says
     max_angular: float = 0.5  # rad/s
+    field_width_m: float = 0.24  # the visual field's width on the floor (its 24 px), in metres
+    heading_tolerance_deg: float = 0.1  # a turn ends this close to its heading (docking needs |phi| < 0.5 deg)
+    distance_tolerance: float = 0.05  # a step ends this close to its length, as a share of it
+    settle_s: float = 0.1  # after a move, the robot stands this long; frames from after it are decided on
+    move_timeout_s: float = 3.0  # a move not done by then is given up (the base does not follow)
 
     @classmethod
     def from_mapping(cls, values: Any, section: str = "robot.drive") -> DriveConfig:
-        """Build from a config node; every speed must be a positive finite number."""
+        """Build from a config node; every number must be positive and finite; say so when a limit clamps."""
         config = build_section(cls, values, section)
-        speeds = (config.linear_speed, config.angular_speed, config.max_linear, config.max_angular)
-        if not all(math.isfinite(s) and s > 0 for s in speeds):
-            raise DockbotError(f"{section}: speeds and limits must be positive numbers, got {speeds}")
+        numbers = {key: getattr(config, key) for key in config.__dataclass_fields__}
+        bad = {key: value for key, value in numbers.items() if not (math.isfinite(value) and value > 0)}
+        if bad:
+            raise DockbotError(f"{section}: speeds, limits and move settings must be positive numbers, got {bad}")
+        for speed, limit, unit in (("linear_speed", "max_linear", "m/s"), ("angular_speed", "max_angular", "rad/s")):
+            if numbers[speed] > numbers[limit]:
+                print(f"warning: {section}.{speed} {numbers[speed]} is above {section}.{limit} {numbers[limit]}: "
+                      f"commands are clamped to {numbers[limit]} {unit}", file=sys.stderr)  # fmt: skip
         return config
 
     def speeds(self, unit: int) -> tuple[float, float]:
-        """The (linear m/s, angular rad/s) command of motor unit ``unit`` (0 forward ... 3 right), limited."""
+        """The (linear m/s, angular rad/s) cruise command of motor unit ``unit`` (0 forward ... 3 right), limited."""
         linear = {0: self.linear_speed, 1: -self.linear_speed}.get(unit, 0.0)
         angular = {2: self.angular_speed, 3: -self.angular_speed}.get(unit, 0.0)
+        return self.limit(linear, angular)
+
+    def limit(self, linear: float, angular: float) -> tuple[float, float]:
+        """A command within this config's limits (:func:`limit_speeds`)."""
         return limit_speeds(linear, angular, self)
+
+    def step_m(self, world: WorldConfig) -> float:
+        """The length of one forward step on the floor, in metres: the world's step over its field's width."""
+        return world.speed * world.dt * self.field_width_m / world.field_width
 
 
 def limit_speeds(linear: float, angular: float, config: DriveConfig) -> tuple[float, float]:
@@ -101,7 +125,8 @@ class DockingController:
         """Decide on an RGB frame ``(H, W, 3)`` of any size and the heading φ (radians since the start).
 
         No orange seen (nor tracked): stop. Docked by perception (the world's condition on a target seen in
-        this frame, never a tracked one, and φ): stop, with ``docked`` set. Otherwise the greedy motor unit
+        this frame or in the one before the last move, carried by that move, and φ): stop, with ``docked``
+        set. Otherwise the greedy motor unit
         and its command.
         """
         if not math.isfinite(phi):
@@ -124,7 +149,10 @@ class DockingController:
         if not found:
             col = row = nan
         world = self.network.encoder.world
-        docked = found and (abs(phi) < math.radians(world.dock_max_abs_phi_deg) and 0 <= fwd < world.dock_max_fwd
+        # A target seen in this frame, or in the frame before the last move: close to the gripper the orange
+        # leaves the camera's view, and one move of dead reckoning from a sighting is still exact.
+        fresh = found or (self.tracker is not None and int(self.tracker.age[0]) <= 1)
+        docked = fresh and (abs(phi) < math.radians(world.dock_max_abs_phi_deg) and 0 <= fwd < world.dock_max_fwd
                             and abs(lat) < world.dock_max_abs_lat)  # fmt: skip
         if docked:
             return Decision(True, col, row, fwd, lat, -1, STOP, 1.0, True, 0.0, 0.0, activity)

@@ -2,14 +2,17 @@
 
 The node subscribes to the camera (``sensor_msgs/Image`` or ``CompressedImage``) and the odometry
 (``nav_msgs/Odometry``: φ is the yaw turned since the first message, unwrapped), and publishes a
-``geometry_msgs/Twist`` (or ``TwistStamped``) on the command topic at a fixed rate: the winning motor
-unit's speeds (:class:`~dockbot.robots.controller.DockingController`). When the robot is docked by its own
-perception it sends a zero command and the gripper command, and ends.
+``geometry_msgs/Twist`` (or ``TwistStamped``) on the command topic at a fixed rate. Each decision of the
+network (:class:`~dockbot.robots.controller.DockingController`) is carried out as one closed-loop move on
+the odometry, then the robot stands and the next decision is taken on a frame of the settled pose
+(:class:`~dockbot.robots.moves.MoveCycle`). When the robot is docked by its own perception (on a settled
+pose) it sends a zero command and the gripper command, and ends.
 
 Safety: a zero command on docking, on every error, on Ctrl-C and SIGTERM, while the camera or the
 odometry is silent for longer than ``sensor_timeout_s`` (and before both have spoken), and when
 ``max_run_s`` is over; speeds are limited in one place (:func:`~dockbot.robots.controller.limit_speeds`).
-Every decision goes to ``decisions.csv`` and TensorBoard, every stop and start to ``events.log``.
+Every decision goes to ``decisions.csv`` and TensorBoard, every stop and start to ``events.log``. The
+exit status says how the run ended (:data:`EXIT_STATUS`).
 rclpy is imported only here, so the core install needs no ROS (extra ``[ros2]``).
 """
 
@@ -37,10 +40,14 @@ from dockbot.robots.messages import (
     image_to_rgb,
     yaw_from_quaternion,
 )
+from dockbot.robots.moves import MoveCycle, Odometry
 
 COLUMNS = ("time_s", "phi", "found", "col", "row", "fwd", "lat", "action", "probability", "docked", "linear",
            "angular", "stopped_because")  # fmt: skip
 ZERO_REPEATS = 3  # a stop is sent a few times: one lost message must not leave the robot moving
+# deploy.py robot=ros2's exit status for each outcome, so a supervising script knows whether the robot docked
+# (a bad input or option is 2, as everywhere in dockbot; any other failure 1).
+EXIT_STATUS: dict[str, int] = {"docked": 0, "timeout": 3, "SIGINT": 130, "SIGTERM": 143}
 
 
 def import_rclpy() -> Any:
@@ -90,8 +97,11 @@ class RosDriver:
         self.watchdog = Watchdog(("camera", "odometry"), float(robot.sensor_timeout_s), float(robot.max_run_s),
                                  self.start)  # fmt: skip
         self.heading = HeadingTracker()
+        self.cycle = MoveCycle(controller, self.period)
+        self.use_stamps = bool(robot.get("use_stamps", True))
         self.frame: np.ndarray | None = None
-        self.phi = 0.0
+        self.frame_time = -math.inf  # when the newest frame was taken (ROS clock)
+        self.odometry = Odometry()
         self.next_tick = self.start
         self.outcome: str | None = None
         self.stopped_because: str | None = None
@@ -103,16 +113,28 @@ class RosDriver:
         self.writer = SummaryWriter(str(run_dir / "tensorboard"))
         self.event("started", topics={k: robot[k] for k in ("camera_topic", "odom_topic", "command_topic")})
 
+    def clock(self) -> float:
+        """Now on the ROS clock (seconds): the clock of message stamps, and of the move cycle."""
+        return self.node.get_clock().now().nanoseconds * 1e-9
+
+    def taken_at(self, message: Any) -> float:
+        """When a message was measured: its header stamp (with ``robot.use_stamps``, where set), else now."""
+        stamp = message.header.stamp
+        seconds = stamp.sec + stamp.nanosec * 1e-9
+        return seconds if self.use_stamps and seconds > 0 else self.clock()
+
     def _on_camera(self, message: Any) -> None:
         if hasattr(message, "encoding"):
             self.frame = image_to_rgb(message.data, message.width, message.height, message.encoding, message.step)
         else:
             self.frame = compressed_to_rgb(message.data)
+        self.frame_time = self.taken_at(message)
         self.watchdog.heard("camera", time.monotonic())
 
     def _on_odometry(self, message: Any) -> None:
-        q = message.pose.pose.orientation
-        self.phi = self.heading.update(yaw_from_quaternion(q.x, q.y, q.z, q.w))
+        q, p = message.pose.pose.orientation, message.pose.pose.position
+        yaw = yaw_from_quaternion(q.x, q.y, q.z, q.w)
+        self.odometry = Odometry(self.taken_at(message), self.heading.update(yaw), float(p.x), float(p.y), yaw)
         self.watchdog.heard("odometry", time.monotonic())
 
     def event(self, what: str, **details: Any) -> None:
@@ -138,11 +160,15 @@ class RosDriver:
         if self.stopped_because is not None:
             self.event("drive", after=self.stopped_because)
             self.stopped_because = None
-        decision = self.controller.decide(self.frame, self.phi)
-        self.record(now, decision)
-        self.send(decision.linear, decision.angular)
-        if decision.docked:
-            self.event("docked", fwd=decision.fwd, lat=decision.lat, phi=self.phi)
+        step = self.cycle.tick(self.clock(), self.frame, self.frame_time, self.odometry)
+        if step.event is not None:
+            self.event(step.event, phi=self.odometry.phi, x=self.odometry.x, y=self.odometry.y)
+        decision = step.decision
+        if decision is not None:
+            self.record(now, decision)
+        self.send(step.linear, step.angular)
+        if decision is not None and decision.docked:
+            self.event("docked", fwd=decision.fwd, lat=decision.lat, phi=self.odometry.phi)
             self.halt()
             if self.gripper is not None:
                 self.gripper.publish(self._gripper_message())
@@ -153,15 +179,15 @@ class RosDriver:
         """One decision to ``decisions.csv`` and TensorBoard."""
         step = self.counts["decisions"]
         self.counts["decisions"] += 1
-        self.rows.writerow({"time_s": round(now - self.start, 4), "phi": round(self.phi, 5), **decision.record(),
-                            "stopped_because": ""})  # fmt: skip
+        self.rows.writerow({"time_s": round(now - self.start, 4), "phi": round(self.odometry.phi, 5),
+                            **decision.record(), "stopped_because": ""})  # fmt: skip
         self.log.flush()
         self.writer.add_scalar("ros2/found", float(decision.found), step)
         self.writer.add_scalar("ros2/unit", decision.unit, step)
         self.writer.add_scalar("ros2/probability", decision.probability, step)
         self.writer.add_scalar("ros2/linear", decision.linear, step)
         self.writer.add_scalar("ros2/angular", decision.angular, step)
-        self.writer.add_scalar("ros2/phi", self.phi, step)
+        self.writer.add_scalar("ros2/phi", self.odometry.phi, step)
 
     def send(self, linear: float, angular: float) -> None:
         """Publish one command (speeds already limited by the controller; zero is always allowed)."""

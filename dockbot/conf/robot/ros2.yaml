@@ -11,6 +11,8 @@ gripper_type: std_msgs/msg/Bool
 gripper_value: true
 rate_hz: 10.0                             # commands a second (rosaria stops after 600 ms without one)
 sensor_timeout_s: 0.5                     # zero command while the camera or the odometry is silent longer
+use_stamps: true                          # when a frame or odometry was taken: its header stamp (false: its
+                                          # arrival; for a robot whose clock is not this computer's)
 max_run_s: 120.0                          # then a zero command and the run ends (outcome timeout)
 track_steps: 5                            # the eye lost the orange: decide on where the commanded moves put
                                           # the last sighting, up to this many decisions, then stop; 0: stop
@@ -19,8 +21,13 @@ crop:                                     # shares of the camera frame cut off b
   bottom: 0.0
   left: 0.0
   right: 0.0
-drive:                                    # one command period of a unit moves the robot one world step
-  linear_speed: 0.05                      # m/s of 'forward' / 'backward'
-  angular_speed: 0.25                     # rad/s of 'left' / 'right'
-  max_linear: 0.1                         # limits no command passes
+drive:                                    # each decision is one move closed on odometry (dockbot/robots/moves.py)
+  field_width_m: 0.24                     # the visual field's 24 px on the floor, in metres: a step is 0.9 px of it
+  linear_speed: 0.05                      # m/s of 'forward' / 'backward' at most (slower as a move ends)
+  angular_speed: 0.25                     # rad/s of 'left' / 'right' at most: a turn is 0.1 rad, to the 0.1 rad grid
+  max_linear: 0.1                         # limits no command passes (a speed above its limit is said at start)
   max_angular: 0.5
+  heading_tolerance_deg: 0.1              # a turn ends this close to its heading (docking needs |phi| < 0.5 deg)
+  distance_tolerance: 0.05                # a step ends this close to its length, as a share of it
+  settle_s: 0.1                           # after a move the robot stands this long; decisions on frames taken after
+  move_timeout_s: 3.0                     # a move the base has not carried out by then is given up
