@@ -20,6 +20,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import signal
 import statistics
 import subprocess
 import sys
@@ -41,21 +42,32 @@ def episode(start: list[float], rl: str, eye: str, folder: Path, domain: int, *b
     """One run of the two peers on ROS domain ``domain``; the fake base's result and the driver's summary."""
     env = {**os.environ, "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST", "ROS_DOMAIN_ID": str(domain),
            "ROS_LOG_DIR": str(folder / "ros_log"), "PYTHONPATH": str(ROOT)}  # fmt: skip
-    out = folder / "base.json"
+    result = folder / "base.json"
+    duration = 60 if drive == "fast" else 180  # an episode that has not ended by then is a timeout
     base = subprocess.Popen([sys.executable, "-m", "dockbot.robots.fake_base", "--start", ",".join(map(str, start)),
-                             "--out", str(out), "--duration", "90", "--sensor-hz", str(CAMERA_HZ), *base_args],
+                             "--out", str(result), "--duration", str(duration), "--sensor-hz", str(CAMERA_HZ),
+                             *base_args],
                             cwd=ROOT, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)  # fmt: skip
+    driver = subprocess.Popen([sys.executable, str(ROOT / "deploy.py"), "robot=ros2", f"checkpoint={rl}",
+                               f"eye={eye}", *DRIVES[drive], f"robot.max_run_s={duration + 10}", *driver_args,
+                               f"hydra.run.dir={folder / 'run'}"],
+                              cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)  # fmt: skip
     try:
-        driver = subprocess.run([sys.executable, str(ROOT / "deploy.py"), "robot=ros2", f"checkpoint={rl}",
-                                 f"eye={eye}", *DRIVES[drive], "robot.max_run_s=120", *driver_args,
-                                 f"hydra.run.dir={folder / 'run'}"],
-                                cwd=ROOT, env=env, capture_output=True, text=True, timeout=200)  # fmt: skip
-        base.wait(timeout=100)
+        try:
+            base.wait(timeout=duration + 30)  # the base ends the episode (hit, lost, gripper or its duration)
+        except subprocess.TimeoutExpired:  # it wrote its result but hangs in shutting ROS down
+            base.kill()
+        try:
+            driver.wait(timeout=3)
+        except subprocess.TimeoutExpired:  # it cannot know the episode ended: stop it as a user would
+            driver.send_signal(signal.SIGINT)
+        out, err = driver.communicate(timeout=30)
     finally:
         base.kill()
-    ended = driver.returncode in (0, 3)  # docked, or its run time was over (robots/ros2.py EXIT_STATUS)
-    summary = json.loads(driver.stdout.strip().splitlines()[-1]) if ended else {"error": driver.stderr}
-    return {"driver": summary, "base": json.loads(out.read_text()) if out.is_file() else None}
+        driver.kill()
+    ended = driver.returncode in (0, 3, 130)  # docked, its run time over, or stopped (robots/ros2.py EXIT_STATUS)
+    summary = json.loads(out.strip().splitlines()[-1]) if ended else {"error": err}
+    return {"driver": summary, "base": json.loads(result.read_text()) if result.is_file() else None}
 
 
 def outcomes(runs: list[dict]) -> dict:
@@ -104,9 +116,10 @@ def main() -> None:
             jobs = [pool.submit(episode, start, args.rl, args.eye, Path(scratch) / f"l{latency}_e{i}", 1 + i % 100,
                                 *base_args, "--seed", str(i), drive=args.drive)
                     for i, start in enumerate(starts)]  # fmt: skip
-            runs = [job.result() for job in jobs]
-            for start, run in zip(starts, runs, strict=True):
-                print(json.dumps({"latency": latency, "start": [round(v, 3) for v in start], **run}), flush=True)
+            runs = []
+            for start, job in zip(starts, jobs, strict=True):  # each printed as it is done: nothing lost on a crash
+                runs.append(job.result())
+                print(json.dumps({"latency": latency, "start": [round(v, 3) for v in start], **runs[-1]}), flush=True)
             rows[latency] = outcomes(runs)
         silences = []
         for i in range(args.silence_runs):

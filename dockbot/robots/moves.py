@@ -22,8 +22,8 @@ from dockbot.robots.controller import STOP, Decision, DockingController, DriveCo
 from dockbot.world.docking import WorldConfig
 
 FORWARD, BACKWARD, LEFT, RIGHT = range(4)
-# Each command asks for this share of what is left in one period: odometry a period old and a command that
-# takes effect late then still land short of the target, not beyond it.
+# Each command asks for this share of what is left, over one period plus the odometry's age: a command that
+# takes effect late (or is held longer) then still lands short of the target, not beyond it.
 GAIN = 0.5
 
 
@@ -65,16 +65,22 @@ class Move:
                  + (odometry.y - self.origin.y) * math.sin(self.origin.yaw))  # fmt: skip
         return self.length_m - (ahead if self.unit == FORWARD else -ahead)
 
-    def command(self, odometry: Odometry, period: float, drive: DriveConfig) -> tuple[float, float] | None:
-        """The (linear, angular) command that covers what is left in one ``period`` (an overshoot: back); None: done."""
+    def command(self, odometry: Odometry, period: float, drive: DriveConfig,
+                now: float = -math.inf) -> tuple[float, float] | None:  # fmt: skip
+        """The (linear, angular) command toward what is left (an overshoot: back); None: done.
+
+        It asks for :data:`GAIN` of what is left over one ``period`` plus the odometry's age at ``now``:
+        the robot has been moving since that reading.
+        """
         left = self.remaining(odometry)
+        horizon = period + max(0.0, now - odometry.time)
         if self.unit in (LEFT, RIGHT):
             if abs(left) <= math.radians(drive.heading_tolerance_deg):
                 return None
-            return 0.0, math.copysign(min(drive.angular_speed, GAIN * abs(left) / period), left)
+            return 0.0, math.copysign(min(drive.angular_speed, GAIN * abs(left) / horizon), left)
         if abs(left) <= drive.distance_tolerance * self.length_m:
             return None
-        speed = math.copysign(min(drive.linear_speed, GAIN * abs(left) / period), left)
+        speed = math.copysign(min(drive.linear_speed, GAIN * abs(left) / horizon), left)
         return (speed if self.unit == FORWARD else -speed), 0.0
 
 
@@ -115,7 +121,7 @@ class MoveCycle:
         if self.move is not None:
             if not self.moving and (now < self.settled_at or odometry.time < self.settled_at):
                 return CycleStep(0.0, 0.0)  # standing, until odometry from after the settle time is here
-            command = self.move.command(odometry, self.period, self.drive)
+            command = self.move.command(odometry, self.period, self.drive, now)
             if command is not None and now - self.move.started > self.drive.move_timeout_s:
                 self.move, self.moving, self.settled_at = None, False, now + self.drive.settle_s
                 return CycleStep(0.0, 0.0, event="move timed out")  # the base does not follow: give it up
@@ -134,5 +140,5 @@ class MoveCycle:
             return CycleStep(0.0, 0.0, decision)
         self.move = Move.begin(decision.unit, odometry, self.world, self.drive, now)
         self.moving = True
-        command = self.move.command(odometry, self.period, self.drive)
+        command = self.move.command(odometry, self.period, self.drive, now)
         return CycleStep(*self.drive.limit(*(command or (0.0, 0.0))), decision)
