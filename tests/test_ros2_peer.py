@@ -90,7 +90,8 @@ def test_the_robot_docks_through_ros2_and_closes_the_gripper(ros_python, forward
 
     recorded = list(read_bag(bag))
     assert len(recorded) >= driver["decisions"] and recorded[0].rgb.shape == (160, 240, 3)
-    assert all(frame.phi == pytest.approx(0.0, abs=1e-9) for frame in recorded)  # it only drove forward
+    # It only drove forward (a frame before the first odometry reading has no heading).
+    assert all(frame.phi == pytest.approx(0.0, abs=1e-9) for frame in recorded[1:])
 
 
 def test_the_robot_stops_when_the_base_goes_silent(ros_python, forward_motor, where_run, tmp_path):

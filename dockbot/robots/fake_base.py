@@ -188,9 +188,9 @@ def main(argv: list[str] | None = None) -> None:
         odom.header.stamp = now.to_msg()
         odom.pose.pose.position.x, odom.pose.pose.position.y = state["odom"]
         yaw = math.remainder(START_YAW + state["pose"][2], 2 * math.pi)
-        if recorder is not None:
-            recorder.image(Time.from_msg(image.header.stamp).nanoseconds, rgb)
+        if recorder is not None:  # the odometry first: a frame and its odometry can have the same stamp
             recorder.odometry(now.nanoseconds, yaw)
+            recorder.image(Time.from_msg(image.header.stamp).nanoseconds, rgb)
         odom.pose.pose.orientation.z, odom.pose.pose.orientation.w = math.sin(yaw / 2), math.cos(yaw / 2)
         odometry.publish(odom)
 
