@@ -50,12 +50,22 @@ class PerceptConfig:
 # otherwise be subnormal floats, which x86 CPUs handle tens of times slower in every product with f;
 # the value is 7.4 sigma out, far below anything that could change a decision.
 TAIL_CUTOFF = 1e-12
+_TAIL_EXPONENT = math.log(TAIL_CUTOFF) - 1.0
 
 
 def gaussian(distance: torch.Tensor, sigma: float) -> torch.Tensor:
     """A unit-peak Gaussian tuning curve, exp(-d^2 / (2 sigma^2)), with tails below TAIL_CUTOFF zeroed."""
-    value = torch.exp(-(distance**2) / (2 * sigma**2))
-    return torch.where(value < TAIL_CUTOFF, 0.0, value)
+    return _standard_gaussian_(distance / sigma)
+
+
+def _standard_gaussian_(z: torch.Tensor) -> torch.Tensor:
+    """exp(-z^2 / 2) in place of ``z`` (distances in units of sigma), tails below TAIL_CUTOFF zeroed.
+
+    The exponent is clamped just below ln(TAIL_CUTOFF) first: the far tail is zeroed all the same, and
+    exp never returns a subnormal, which costs x86 CPUs many times a normal result.
+    """
+    exponent = z.square_().mul_(-0.5).clamp_min_(_TAIL_EXPONENT)
+    return torch.nn.functional.threshold_(exponent.exp_(), TAIL_CUTOFF, 0.0)
 
 
 def gaussian_at(col: torch.Tensor, row: torch.Tensor, width: int, height: int, sigma: float) -> torch.Tensor:
@@ -144,6 +154,7 @@ class PerceptEncoder:
         """Keep the field size from ``world`` and the code widths from ``percept``."""
         self.world, self.percept = world, percept
         self.centres = percept.heading_centres()
+        self._view_to_distances = _view_to_distances(world, percept, self.centres)
 
     @property
     def shape(self) -> tuple[int, int, int]:
@@ -163,10 +174,27 @@ class PerceptEncoder:
 
         ``offset`` ``(B, 2)`` moves each robot's Gaussian by (fwd, lat) px: an eye with a systematic error.
         """
-        fwd, lat = target_in_view(x, y, phi)
+        return self.codes_from_view(*target_in_view(x, y, phi), phi, offset)[0]
+
+    def codes_from_view(
+        self, fwd: torch.Tensor, lat: torch.Tensor, phi: torch.Tensor, offset: torch.Tensor | None = None
+    ) -> tuple[torch.Tensor, torch.Tensor]:
+        """The where code p ``(B, H, W)`` of a target seen at (fwd, lat) and the heading code Phi ``(B, K)``.
+
+        The Gaussians of :func:`where_code` and :func:`heading_code`, computed together: one product
+        maps each robot's (fwd, lat, phi) to its distances from every row, column and heading centre in
+        units of sigma, and one exponential gives all three profiles. A handful of tensor operations
+        instead of some thirty is what makes perception cheap for many robots at once on a CPU.
+        ``offset`` ``(B, 2)`` moves each Gaussian by (fwd, lat) px. Phi is a view into a larger tensor.
+        """
+        view = torch.stack([fwd, lat, phi], 1)
         if offset is not None:
-            fwd, lat = fwd + offset[:, 0], lat + offset[:, 1]
-        return where_code(fwd, lat, self.world.field_width, self.world.field_height, self.percept.where_sigma)
+            view[:, :2] += offset
+        scale, shift = self._view_to_distances
+        profiles = _standard_gaussian_(torch.addmm(shift.to(view.dtype), view, scale.to(view.dtype)))
+        rows, cols = self.world.field_height, self.world.field_width
+        where = profiles[:, :rows, None] * profiles[:, None, rows : rows + cols]
+        return where, profiles[:, rows + cols :]
 
     def heading(self, phi: torch.Tensor) -> torch.Tensor:
         """The heading code Phi of these headings, ``(B, K)``."""
@@ -178,4 +206,24 @@ class PerceptEncoder:
 
     def from_pose(self, x: torch.Tensor, y: torch.Tensor, phi: torch.Tensor) -> torch.Tensor:
         """f at these poses with the paper's shortcut (a Gaussian placed directly on the where area)."""
-        return self.from_where(self.where_from_pose(x, y, phi), phi)
+        return perceptual_state(*self.codes_from_view(*target_in_view(x, y, phi), phi))
+
+
+def _view_to_distances(
+    world: WorldConfig, percept: PerceptConfig, centres: torch.Tensor
+) -> tuple[torch.Tensor, torch.Tensor]:
+    """The map ``(scale (3, H + W + K), shift (H + W + K,))`` from views to distances in units of sigma.
+
+    (fwd, lat, phi) @ scale + shift is the distance of each row, column and heading centre from the
+    perceived target and heading. As in :func:`where_code`: the target's row is H - fwd, its column
+    lat + W / 2, pixel centres at +0.5.
+    """
+    rows, cols, sigma = world.field_height, world.field_width, percept.where_sigma
+    heading_sigma = math.radians(percept.heading_sigma_deg)
+    scale = torch.zeros(3, rows + cols + centres.numel())
+    scale[0, :rows] = 1 / sigma  # (row centre - (H - fwd)) / sigma
+    scale[1, rows : rows + cols] = -1 / sigma  # (column centre - (lat + W / 2)) / sigma
+    scale[2, rows + cols :] = 1 / heading_sigma  # (phi - heading centre) / sigma
+    shift = torch.cat([(torch.arange(rows) + 0.5 - rows) / sigma, (torch.arange(cols) + 0.5 - cols / 2) / sigma,
+                       -centres / heading_sigma])  # fmt: skip
+    return scale, shift

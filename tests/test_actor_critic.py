@@ -70,3 +70,23 @@ def test_factored_paths_equal_the_dense_ones():
     delta, factors = torch.randn(4, generator=generator), torch.rand(4, 5, generator=generator)
     assert torch.allclose(weight_change(delta, factors, f), factored_weight_change(delta, factors, where, heading),
                           atol=1e-5)  # fmt: skip
+    fused, before = ActorCritic(num_features=2 * 3 * 5), net.weight.clone()
+    with torch.no_grad():
+        fused.weight.copy_(net.weight)
+    net.learn(factored_weight_change(delta, factors, where, heading), 0.2, 0.05)
+    fused.learn_factored(delta, factors, where, heading, 0.2, 0.05)  # the same rule and rates, in one product
+    assert torch.allclose(fused.weight, net.weight, atol=1e-5) and (fused.weight - before).abs().max() > 0.01
+
+
+def test_drawing_a_motor_unit_is_torch_multinomial():
+    """The exponential race in :meth:`ActorCritic.choose` draws what torch.multinomial draws, from its numbers."""
+    probabilities = torch.softmax(torch.randn(500, 4, generator=torch.Generator().manual_seed(2)), -1)
+    net, ours, torchs = ActorCritic(num_features=1), torch.Generator(), torch.Generator()
+    for seed in range(5):
+        ours.manual_seed(seed), torchs.manual_seed(seed)
+        drive = torch.log(probabilities) / net.inverse_temperature
+        action, _ = net.choose(drive, generator=ours)
+        expected = torch.multinomial(net.motor_probabilities(drive), 1, generator=torchs).squeeze(1)
+        assert torch.equal(action, expected)
+    counts = torch.bincount(net.choose(torch.tensor([[0.0, 0.0, 0.0, 1.0]]).expand(20000, 4), generator=ours)[0])
+    assert counts.tolist() == pytest.approx((20000 * torch.softmax(torch.tensor([0, 0, 0, 2.0]), 0)).tolist(), rel=0.05)

@@ -33,3 +33,30 @@ def test_perceptual_state_is_p_times_phi():
     p = encoder.where_from_pose(x, y, phi)
     heading = heading_code(phi, encoder.centres, 15.0)
     assert torch.allclose(f.view(2, 7, 16, 24), heading[:, :, None, None] * p[:, None])
+
+
+def test_codes_from_view_are_the_where_and_heading_codes():
+    """The fused path (one product and one exponential) gives the Gaussians of where_code and heading_code."""
+    percept = PerceptConfig(where_sigma=1.3, heading_cells=21, heading_min_deg=-57.3, heading_max_deg=57.3,
+                            heading_sigma_deg=5.73)  # fmt: skip
+    encoder = PerceptEncoder(WorldConfig(), percept)
+    generator = torch.Generator().manual_seed(0)
+    fwd, lat = 18 * torch.rand(300, generator=generator) - 1, 28 * torch.rand(300, generator=generator) - 14
+    phi, offset = 2 * torch.rand(300, generator=generator) - 1, 0.3 * torch.randn(300, 2, generator=generator)
+    where, heading = encoder.codes_from_view(fwd, lat, phi, offset)
+    expected = where_code(fwd + offset[:, 0], lat + offset[:, 1], 24, 16, 1.3)
+    assert torch.allclose(where, expected, rtol=1e-4, atol=1e-7)
+    assert torch.allclose(heading, heading_code(phi, encoder.centres, 5.73), rtol=1e-4, atol=1e-7)
+    assert torch.equal(where == 0, expected == 0) or (where - expected).abs().max() < 1e-11  # tails cut alike
+
+
+def test_gaussian_tails_are_zero_never_subnormal():
+    from dockbot.perception import TAIL_CUTOFF, gaussian
+
+    distance = torch.linspace(0, 40, 4001)
+    value = gaussian(distance, 1.0)
+    exact = torch.exp(-(distance.double() ** 2) / 2)
+    kept = exact >= 2 * TAIL_CUTOFF
+    assert torch.allclose(value[kept].double(), exact[kept], rtol=1e-5)
+    assert not value[exact < TAIL_CUTOFF / 2].any()
+    assert not ((value > 0) & (value < torch.finfo(torch.float32).tiny)).any()

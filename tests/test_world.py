@@ -103,3 +103,18 @@ def test_wrong_value_type_is_a_clear_error():
     with pytest.raises(DockbotError, match=r"world.max_steps must be of type int, got 'abc'"):
         WorldConfig.from_mapping({"max_steps": "abc"})
     assert WorldConfig.from_mapping({"speed": 1}).speed == 1  # an int where a float is asked is fine
+
+
+def test_a_negative_shoulder_half_width_is_a_clear_error():
+    with pytest.raises(DockbotError, match="shoulder_half_width must not be negative"):
+        WorldConfig.from_mapping({"shoulder_half_width": -1.0})
+
+
+def test_restart_by_indices_equals_restart_by_mask():
+    worlds = [DockingWorld(WorldConfig(), 12, torch.Generator().manual_seed(4)) for _ in range(2)]
+    mask = torch.zeros(12, dtype=torch.bool)
+    mask[[1, 5, 6]] = True
+    worlds[0].restart(mask)
+    worlds[1].restart(mask.nonzero().squeeze(1))
+    states = [world.state_dict() for world in worlds]
+    assert states[0].keys() == states[1].keys() and all(torch.equal(states[0][k], states[1][k]) for k in states[0])

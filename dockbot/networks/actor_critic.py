@@ -31,9 +31,9 @@ def postsynaptic_factors(
     - ``"advantage"``: m_i - P(m_i), so the other units are pushed the opposite way (still local: each
       unit knows only its own activity and firing probability).
     """
-    active = nn.functional.one_hot(action, num_motors).to(probabilities.dtype)
+    active = torch.eye(num_motors, dtype=probabilities.dtype)[action]
     motor = active if actor_rule == "active" else active - probabilities
-    return torch.cat([torch.ones_like(motor[:, :1]), motor], dim=1)
+    return nn.functional.pad(motor, (1, 0), value=1.0)
 
 
 def weight_change(delta: torch.Tensor, factors: torch.Tensor, f: torch.Tensor) -> torch.Tensor:
@@ -130,7 +130,10 @@ class ActorCritic(nn.Module):
         probabilities = self.motor_probabilities(drive, inverse_temperature)
         if greedy:
             return drive.argmax(dim=-1), probabilities
-        return torch.multinomial(probabilities, 1, generator=generator).squeeze(1), probabilities
+        # torch.multinomial's own path for one draw (an exponential race, the same random numbers and
+        # choices), without the input checks that cost it twice as much on a small batch.
+        race = torch.empty_like(probabilities).exponential_(generator=generator)
+        return (probabilities / race).argmax(dim=-1), probabilities
 
     def factored_forward(self, where: torch.Tensor, heading: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """:meth:`forward` for f = p (x) Phi given as its factors ``(B, H, W)`` and ``(B, K)``.
@@ -150,3 +153,22 @@ class ActorCritic(nn.Module):
         """Apply a rule's weight change (``(1 + motors, N)``) with the critic's and the motors' rates."""
         self.weight[0].add_(change[0], alpha=critic_rate)
         self.weight[1:].add_(change[1:], alpha=motor_rate)
+
+    @torch.no_grad()
+    def learn_factored(
+        self,
+        delta: torch.Tensor,
+        factors: torch.Tensor,
+        where: torch.Tensor,
+        heading: torch.Tensor,
+        critic_rate: float,
+        motor_rate: float,
+    ) -> None:
+        """``learn(factored_weight_change(delta, factors, where, heading), critic_rate, motor_rate)``.
+
+        The same change added into the weights by one product, with the rates folded into the gate: no
+        ``(units, N)`` temporary and no separate additions.
+        """
+        rates = torch.tensor([critic_rate] + [motor_rate] * self.num_motors, dtype=factors.dtype)
+        gated = (delta[:, None] * factors * rates)[:, :, None] * heading[:, None, :]  # (B, units, K)
+        self.weight.view(-1, where[0].numel()).addmm_(gated.flatten(1).T, where.flatten(1))

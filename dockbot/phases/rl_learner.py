@@ -8,6 +8,7 @@ algorithm exactly; the other settings are dockbot's extensions, all local rules 
 
 from __future__ import annotations
 
+import math
 from dataclasses import asdict, dataclass
 from typing import Any
 
@@ -17,7 +18,6 @@ from dockbot.errors import TrainingDiverged
 from dockbot.networks.actor_critic import (
     ActorCritic,
     accumulate_traces,
-    factored_weight_change,
     postsynaptic_factors,
     td_error,
     trace_weight_change,
@@ -25,7 +25,7 @@ from dockbot.networks.actor_critic import (
 from dockbot.perception import PerceptConfig, PerceptEncoder, perceptual_state
 from dockbot.phases.rl_replay import ReplayMemory
 from dockbot.runtime.policy import LearnerConfig
-from dockbot.world.docking import DockingWorld, Outcome, WorldConfig
+from dockbot.world.docking import DockingWorld, Outcome, WorldConfig, target_in_view
 
 
 @dataclass
@@ -68,8 +68,7 @@ class ActorCriticLearner:
     def _perceive(self, x: torch.Tensor, y: torch.Tensor, phi: torch.Tensor,
                   offset: torch.Tensor) -> tuple[torch.Tensor, ...]:  # fmt: skip
         """Step 1 at these poses: ``(f,)`` with traces, else the factors ``(where, heading)``."""
-        where = self.encoder.where_from_pose(x, y, phi, offset)
-        heading = self.encoder.heading(phi)
+        where, heading = self.encoder.codes_from_view(*target_in_view(x, y, phi), phi, offset)
         return (perceptual_state(where, heading),) if self.traces is not None else (where, heading)
 
     def _read(self, percept: tuple[torch.Tensor, ...]) -> tuple[torch.Tensor, torch.Tensor]:
@@ -88,7 +87,7 @@ class ActorCriticLearner:
         """Steps 1-10 for every robot; finished trials restart at once from fresh random starts."""
         network, cfg = self.network, self.cfg
         value, drive = self._read(self.percept)
-        if not bool(torch.isfinite(drive).all()):
+        if not math.isfinite(float(drive.sum())):  # a NaN or infinity anywhere makes the sum one
             raise TrainingDiverged(
                 "rl training diverged: the motor drives are no longer finite; lower rl.learner.critic_rate and "
                 "rl.learner.motor_rate (weight changes add up over rl.learner.num_robots robots)"
@@ -108,9 +107,9 @@ class ActorCriticLearner:
             accumulate_traces(self.traces, factors, self.percept[0], cfg.gamma * cfg.trace_decay)
             change = trace_weight_change(delta, self.traces)
             self.traces[ended] = 0.0
+            network.learn(change, cfg.critic_rate, cfg.motor_rate)
         else:
-            change = factored_weight_change(delta, factors, *self.percept)
-        network.learn(change, cfg.critic_rate, cfg.motor_rate)
+            network.learn_factored(delta, factors, *self.percept, cfg.critic_rate, cfg.motor_rate)
         if self.memory is not None:
             next_pose = torch.stack([self.world.x, self.world.y, self.world.phi], 1)
             chosen = probabilities.gather(1, action[:, None]).squeeze(1)
@@ -118,17 +117,17 @@ class ActorCriticLearner:
                             probability=chosen, reward=reward, terminal=terminal)  # fmt: skip
             for _ in range(cfg.replay_updates if self.memory.size >= cfg.replay_start else 0):
                 self._replay(beta)
-        lengths = self.world.steps[ended].clone()
-        if ended.any():
-            self.world.restart(ended)
-            self.where_offset[ended] = self._draw_offsets(int(ended.sum()))
-            restarted = self._perceive(
-                self.world.x[ended], self.world.y[ended], self.world.phi[ended], self.where_offset[ended]
-            )
+        ended_at = ended.nonzero().squeeze(1)  # indices, so that no mask is turned into them again below
+        lengths = self.world.steps[ended_at]  # a copy: restarting zeroes the steps
+        if ended_at.numel():
+            self.world.restart(ended_at)
+            self.where_offset[ended_at] = self._draw_offsets(ended_at.numel())
+            restarted = self._perceive(self.world.x[ended_at], self.world.y[ended_at], self.world.phi[ended_at],
+                                       self.where_offset[ended_at])  # fmt: skip
             for code, fresh in zip(percept_next, restarted, strict=True):
-                code[ended] = fresh
+                code[ended_at] = fresh
         self.percept = percept_next
-        return StepReport(outcome=outcome[ended], length=lengths, abs_delta=float(delta.abs().mean()))
+        return StepReport(outcome=outcome[ended_at], length=lengths, abs_delta=float(delta.abs().mean()))
 
     def _replay(self, inverse_temperature: float) -> None:
         """Learn from a batch of remembered transitions as from new ones (:mod:`dockbot.phases.rl_replay`)."""
@@ -146,8 +145,7 @@ class ActorCriticLearner:
         now = probabilities.gather(1, memory["action"][:, None]).squeeze(1)
         weight = (now / memory["probability"].clamp_min(1e-6)).clamp_max(1.0)
         factors = postsynaptic_factors(memory["action"], probabilities, network.num_motors, cfg.actor_rule)
-        change = factored_weight_change(delta * weight, factors, *percept)
-        network.learn(change, cfg.critic_rate, cfg.motor_rate)
+        network.learn_factored(delta * weight, factors, *percept, cfg.critic_rate, cfg.motor_rate)
 
     def state_dict(self) -> dict[str, Any]:
         """Everything needed to continue bit-for-bit: weights, robots, traces and the random stream."""

@@ -67,6 +67,8 @@ class WorldConfig:
             raise DockbotError("world.start_phi_min_deg must not exceed world.start_phi_max_deg")
         if config.max_steps < 1:
             raise DockbotError(f"world.max_steps must be at least 1, got {config.max_steps}")
+        if config.shoulder_half_width < 0:
+            raise DockbotError(f"world.shoulder_half_width must not be negative, got {config.shoulder_half_width}")
         return config
 
     @property
@@ -77,20 +79,28 @@ class WorldConfig:
 
 def target_in_view(x: torch.Tensor, y: torch.Tensor, phi: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
     """Where the robot sees the target: ``(fwd, lat)`` in pixels of its visual field."""
-    cos_phi, sin_phi = torch.cos(phi), torch.sin(phi)
+    return _rotate(x, y, torch.cos(phi), torch.sin(phi))
+
+
+def _rotate(
+    x: torch.Tensor, y: torch.Tensor, cos_phi: torch.Tensor, sin_phi: torch.Tensor
+) -> tuple[torch.Tensor, torch.Tensor]:
+    """:func:`target_in_view` from the heading's cosine and sine."""
     return x * cos_phi + y * sin_phi, y * cos_phi - x * sin_phi
 
 
 def classify(cfg: WorldConfig, x: torch.Tensor, y: torch.Tensor, phi: torch.Tensor) -> torch.Tensor:
     """The outcome of being at a pose, checked in the paper's order: docked, hit, lost (int64)."""
-    fwd, lat = target_in_view(x, y, phi)
+    sin_phi = torch.sin(phi)
+    fwd, lat = _rotate(x, y, torch.cos(phi), sin_phi)
+    abs_lat = lat.abs()
     docked = (phi.abs() < math.radians(cfg.dock_max_abs_phi_deg)) & (fwd < cfg.dock_max_fwd)
-    docked &= lat.abs() < cfg.dock_max_abs_lat
-    hit = (x < torch.sin(phi).abs() * cfg.shoulder_half_width) | (x < 0)
-    lost = (fwd < 0) | (fwd >= cfg.field_height) | (lat.abs() >= cfg.half_width)
-    outcome = torch.full_like(x, int(Outcome.RUNNING), dtype=torch.int64)
-    outcome = torch.where(lost, int(Outcome.LOST), outcome)
-    outcome = torch.where(hit, int(Outcome.HIT), outcome)
+    docked &= abs_lat < cfg.dock_max_abs_lat
+    # A shoulder reaches the table edge, or the front is past it (x < 0): with shoulder_half_width >= 0
+    # (checked) the first test holds whenever the second does.
+    hit = x < sin_phi.abs() * cfg.shoulder_half_width
+    lost = (fwd < 0) | (fwd >= cfg.field_height) | (abs_lat >= cfg.half_width)
+    outcome = torch.where(hit, int(Outcome.HIT), lost * int(Outcome.LOST))
     return torch.where(docked, int(Outcome.DOCKED), outcome)
 
 
@@ -98,9 +108,9 @@ def move(
     cfg: WorldConfig, x: torch.Tensor, y: torch.Tensor, phi: torch.Tensor, action: torch.Tensor
 ) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
     """Eq. 1: the pose after each robot's motor unit ``action`` (0 fwd, 1 back, 2 left, 3 right)."""
-    speed, turn = _motor_tables(cfg, x.device)
-    distance = speed[action] * cfg.dt
-    return x - distance * torch.cos(phi), y - distance * torch.sin(phi), phi + turn[action] * cfg.dt
+    distance_table, turn_table = _motor_tables(cfg, x.device)
+    distance = distance_table[action]
+    return x - distance * torch.cos(phi), y - distance * torch.sin(phi), phi + turn_table[action]
 
 
 def reward_of(cfg: WorldConfig, outcome: torch.Tensor) -> torch.Tensor:
@@ -110,9 +120,10 @@ def reward_of(cfg: WorldConfig, outcome: torch.Tensor) -> torch.Tensor:
 
 @functools.cache
 def _motor_tables(cfg: WorldConfig, device: torch.device) -> tuple[torch.Tensor, torch.Tensor]:
-    """Speed v and turn rate phi_dot of each motor unit (looked up, not branched: one op a step)."""
+    """Distance v * dt and turn phi_dot * dt of each motor unit's move (looked up, not branched)."""
     speed = torch.tensor([cfg.speed, -cfg.speed, 0.0, 0.0], device=device)
-    return speed, torch.tensor([0.0, 0.0, cfg.turn_rate, -cfg.turn_rate], device=device)
+    turn = torch.tensor([0.0, 0.0, cfg.turn_rate, -cfg.turn_rate], device=device)
+    return speed * cfg.dt, turn * cfg.dt
 
 
 @functools.cache
@@ -196,17 +207,17 @@ class DockingWorld:
         outcome = torch.where(timeout, int(Outcome.TIMEOUT), outcome)
         return reward_of(self.cfg, outcome), outcome
 
-    def restart(self, mask: torch.Tensor) -> None:
-        """Draw fresh random starts for the robots where ``mask`` is true."""
-        count = int(mask.sum())
+    def restart(self, which: torch.Tensor) -> None:
+        """Draw fresh random starts for the robots ``which`` names: a boolean mask or their indices."""
+        count = int(which.sum()) if which.dtype == torch.bool else which.numel()
         if count == 0:
             return
         if self.pool.shape[0] < count:
             fresh = sample_starts(self.cfg, max(self.pool_size, count), self.generator, self.device)
             self.pool = torch.cat([self.pool, torch.stack(fresh, dim=1)])
         starts, self.pool = self.pool[:count], self.pool[count:]
-        self.x[mask], self.y[mask], self.phi[mask] = starts.unbind(1)
-        self.steps[mask] = 0
+        self.x[which], self.y[which], self.phi[which] = starts.unbind(1)
+        self.steps[which] = 0
 
     def state_dict(self) -> dict[str, torch.Tensor]:
         """The robots' poses, step counts and unused pre-drawn starts, for checkpoints."""
