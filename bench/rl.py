@@ -18,6 +18,7 @@ from pathlib import Path
 import torch
 from hydra import compose, initialize_config_dir
 
+from dockbot.compute import MATMUL_PRECISIONS, set_matmul_precision
 from dockbot.conf import CONFIG_DIR
 from dockbot.errors import DockbotError
 from dockbot.evaluation import path_vs_shortest
@@ -110,7 +111,10 @@ def main() -> None:
     parser.add_argument("--only", choices=["paper", "default", "throughput", "ablation"], action="append")
     parser.add_argument("--threads", type=int, default=2)
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--matmul-precision", default="auto", choices=MATMUL_PRECISIONS,
+                        help="float32 products, as train.py's matmul_precision (default auto, as there)")  # fmt: skip
     args = parser.parse_args()
+    print(f"matmul precision: {set_matmul_precision(args.matmul_precision)}")
     parts = args.only or ["default", "throughput", "paper"]
     base = preset("default", f"seed={args.seed}")
     world = build_configs(base)[0]

@@ -181,17 +181,19 @@ class PerceptEncoder:
     ) -> tuple[torch.Tensor, torch.Tensor]:
         """The where code p ``(B, H, W)`` of a target seen at (fwd, lat) and the heading code Phi ``(B, K)``.
 
-        The Gaussians of :func:`where_code` and :func:`heading_code`, computed together: one product
-        maps each robot's (fwd, lat, phi) to its distances from every row, column and heading centre in
-        units of sigma, and one exponential gives all three profiles. A handful of tensor operations
+        The Gaussians of :func:`where_code` and :func:`heading_code`, computed together: one scaled
+        gather maps each robot's (fwd, lat, phi) to its distances from every row, column and heading
+        centre in units of sigma, and one exponential gives all three profiles. A handful of tensor operations
         instead of some thirty is what makes perception cheap for many robots at once on a CPU.
         ``offset`` ``(B, 2)`` moves each Gaussian by (fwd, lat) px. Phi is a view into a larger tensor.
         """
         view = torch.stack([fwd, lat, phi], 1)
         if offset is not None:
             view[:, :2] += offset
-        scale, shift = self._view_to_distances
-        profiles = _standard_gaussian_(torch.addmm(shift.to(view.dtype), view, scale.to(view.dtype)))
+        source, scale, shift = (t.to(view.device) for t in self._view_to_distances)
+        # Elementwise, not a matrix product: one this small costs 6x more through oneDNN (matmul_precision=bf16).
+        distances = torch.addcmul(shift.to(view.dtype), view.index_select(1, source), scale.to(view.dtype))
+        profiles = _standard_gaussian_(distances)
         rows, cols = self.world.field_height, self.world.field_width
         where = profiles[:, :rows, None] * profiles[:, None, rows : rows + cols]
         return where, profiles[:, rows + cols :]
@@ -211,19 +213,18 @@ class PerceptEncoder:
 
 def _view_to_distances(
     world: WorldConfig, percept: PerceptConfig, centres: torch.Tensor
-) -> tuple[torch.Tensor, torch.Tensor]:
-    """The map ``(scale (3, H + W + K), shift (H + W + K,))`` from views to distances in units of sigma.
+) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+    """The map ``(source, scale, shift)``, each ``(H + W + K,)``, from views to distances in units of sigma.
 
-    (fwd, lat, phi) @ scale + shift is the distance of each row, column and heading centre from the
-    perceived target and heading. As in :func:`where_code`: the target's row is H - fwd, its column
-    lat + W / 2, pixel centres at +0.5.
+    view[:, source] * scale + shift, with view = (fwd, lat, phi), is the distance of each row, column and
+    heading centre from the perceived target and heading. As in :func:`where_code`: the target's row is
+    H - fwd, its column lat + W / 2, pixel centres at +0.5.
     """
     rows, cols, sigma = world.field_height, world.field_width, percept.where_sigma
     heading_sigma = math.radians(percept.heading_sigma_deg)
-    scale = torch.zeros(3, rows + cols + centres.numel())
-    scale[0, :rows] = 1 / sigma  # (row centre - (H - fwd)) / sigma
-    scale[1, rows : rows + cols] = -1 / sigma  # (column centre - (lat + W / 2)) / sigma
-    scale[2, rows + cols :] = 1 / heading_sigma  # (phi - heading centre) / sigma
+    cells = centres.numel()
+    source = torch.tensor([0] * rows + [1] * cols + [2] * cells)
+    scale = torch.tensor([1 / sigma] * rows + [-1 / sigma] * cols + [1 / heading_sigma] * cells)
     shift = torch.cat([(torch.arange(rows) + 0.5 - rows) / sigma, (torch.arange(cols) + 0.5 - cols / 2) / sigma,
                        -centres / heading_sigma])  # fmt: skip
-    return scale, shift
+    return source, scale, shift

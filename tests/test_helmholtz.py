@@ -111,6 +111,18 @@ def test_rules_on_a_hand_case():
     assert torch.equal(hard_threshold(torch.tensor([0.5, 1.5, -1.0]), 1.0), torch.tensor([0, 1.5, 0]))
 
 
+def test_rules_added_in_place_equal_the_changes_times_the_rate():
+    generator = torch.Generator().manual_seed(3)
+    image, reconstruction = torch.randn(8, 6, generator=generator), torch.randn(8, 6, generator=generator)
+    code, code_rec = torch.rand(8, 4, generator=generator), torch.rand(8, 4, generator=generator)
+    w_td, w_bu = torch.randn(6, 4, generator=generator), torch.randn(4, 6, generator=generator)
+    expected_td = w_td + 0.3 * wake_weight_change(image, reconstruction, code)
+    expected_bu = w_bu + 0.7 * sleep_weight_change(code, code_rec, image)
+    assert wake_weight_change(image, reconstruction, code, out=w_td, rate=0.3) is w_td
+    assert sleep_weight_change(code, code_rec, image, out=w_bu, rate=0.7) is w_bu
+    assert torch.allclose(w_td, expected_td, atol=1e-6) and torch.allclose(w_bu, expected_bu, atol=1e-6)
+
+
 def test_td_columns_keep_their_norm():
     net = tiny(td_column_norm=2.0)
     net.wake(torch.randn(8, 6), rate=0.5)

@@ -43,7 +43,14 @@ def test_codes_from_view_are_the_where_and_heading_codes():
     generator = torch.Generator().manual_seed(0)
     fwd, lat = 18 * torch.rand(300, generator=generator) - 1, 28 * torch.rand(300, generator=generator) - 14
     phi, offset = 2 * torch.rand(300, generator=generator) - 1, 0.3 * torch.randn(300, 2, generator=generator)
-    where, heading = encoder.codes_from_view(fwd, lat, phi, offset)
+    from dockbot.compute import matmul_precision, set_matmul_precision
+
+    before = matmul_precision()
+    try:  # the codes are as exact with bfloat16 matrix products (the main job's setting on most CPUs)
+        set_matmul_precision("bf16")
+        where, heading = encoder.codes_from_view(fwd, lat, phi, offset)
+    finally:
+        set_matmul_precision(before)
     expected = where_code(fwd + offset[:, 0], lat + offset[:, 1], 24, 16, 1.3)
     assert torch.allclose(where, expected, rtol=1e-4, atol=1e-7)
     assert torch.allclose(heading, heading_code(phi, encoder.centres, 5.73), rtol=1e-4, atol=1e-7)

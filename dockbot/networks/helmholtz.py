@@ -47,14 +47,44 @@ def relaxation_step(
     return transfer(code + rate * residual_drive)
 
 
-def wake_weight_change(image: torch.Tensor, reconstruction: torch.Tensor, code: torch.Tensor) -> torch.Tensor:
-    """Wake step 4 averaged over a batch: dW^td = (I_orig - I_rec) u^T, ``(inputs, units)``."""
-    return torch.mm((image - reconstruction).T, code).div_(image.shape[0])
+def wake_weight_change(
+    image: torch.Tensor,
+    reconstruction: torch.Tensor,
+    code: torch.Tensor,
+    out: torch.Tensor | None = None,
+    rate: float = 1.0,
+) -> torch.Tensor:
+    """Wake step 4 averaged over a batch: dW^td = (I_orig - I_rec) u^T, ``(inputs, units)``.
+
+    With ``out`` (W^td), ``rate`` times the change is added into it in place and ``out`` is returned.
+    """
+    return _batch_product((image - reconstruction).T, code, out, rate)
 
 
-def sleep_weight_change(code: torch.Tensor, reconstruction: torch.Tensor, image: torch.Tensor) -> torch.Tensor:
-    """Sleep step 4 averaged over a batch: dW^bu = (u_orig - u_rec) I^T, ``(units, inputs)``."""
-    return torch.mm((code - reconstruction).T, image).div_(code.shape[0])
+def sleep_weight_change(
+    code: torch.Tensor,
+    reconstruction: torch.Tensor,
+    image: torch.Tensor,
+    out: torch.Tensor | None = None,
+    rate: float = 1.0,
+) -> torch.Tensor:
+    """Sleep step 4 averaged over a batch: dW^bu = (u_orig - u_rec) I^T, ``(units, inputs)``.
+
+    With ``out`` (W^bu), ``rate`` times the change is added into it in place and ``out`` is returned.
+    """
+    return _batch_product((code - reconstruction).T, image, out, rate)
+
+
+def _batch_product(left: torch.Tensor, right: torch.Tensor, out: torch.Tensor | None, rate: float) -> torch.Tensor:
+    """left @ right over the batch size; or, into ``out``, ``out += rate`` times that in one product.
+
+    Added by the product itself, the change needs no weight-sized temporary and no second pass over the
+    weights: about 6% of a one-thread vision step (3000 steps: 9.1 s against 9.7 s).
+    """
+    batch = right.shape[0]
+    if out is None:
+        return torch.mm(left, right).div_(batch)
+    return out.addmm_(left, right, alpha=rate / batch)
 
 
 def threshold_change(code: torch.Tensor, target_active: float) -> torch.Tensor:
@@ -210,7 +240,7 @@ class WakeSleep(nn.Module):
         code = self.infer(images)
         reconstruction = self.generate(code)
         error = (images - reconstruction).pow(2).sum() / images.pow(2).sum().clamp_min(1e-12)
-        self.w_td.add_(wake_weight_change(images, reconstruction, code), alpha=rate)
+        wake_weight_change(images, reconstruction, code, out=self.w_td, rate=rate)
         if self.td_column_norm is not None:
             # square().sum(0) is a contiguous reduction, several times faster than norm(dim=0) down the columns.
             norms = self.w_td.square().sum(0, keepdim=True).sqrt_().clamp_min_(1e-12)
@@ -226,6 +256,6 @@ class WakeSleep(nn.Module):
         code = self.sample_code(batch, generator)
         image = self.imagine(code, generator)
         reconstruction = self.recognise(image)
-        self.w_bu.add_(sleep_weight_change(code, reconstruction, image), alpha=rate)
+        sleep_weight_change(code, reconstruction, image, out=self.w_bu, rate=rate)
         error = (code - reconstruction).pow(2).sum() / code.pow(2).sum().clamp_min(1e-12)
         return WakeSleepStats(float(error), float((code > 0).float().mean()))
