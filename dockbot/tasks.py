@@ -18,7 +18,7 @@ from hydra.core.hydra_config import HydraConfig
 from hydra.types import RunMode
 from omegaconf import DictConfig, open_dict
 
-from dockbot.checkpoint import load_checkpoint
+from dockbot.checkpoint import LAST, load_checkpoint
 from dockbot.compute import set_matmul_precision
 from dockbot.config import whole_number
 from dockbot.errors import DockbotError, TrainingDiverged
@@ -109,6 +109,7 @@ def train(cfg: DictConfig) -> float:
     its worst value instead (0 success, NaN error), so one bad point does not end the sweep.
     """
     set_compute(cfg)
+    resume_own_folder(cfg)
     phase = _phase_to_run(cfg)
     try:
         return _train_phase(cfg, phase)
@@ -118,6 +119,32 @@ def train(cfg: DictConfig) -> float:
         value = 0.0 if phase in ("all", "rl") else math.nan
         print(f"error: {error}\nthis sweep job returns {value} and the sweep goes on", file=sys.stderr)
         return value
+
+
+AUTO_RESUME = "auto"
+
+
+def resume_own_folder(cfg: DictConfig) -> None:
+    """``resume=auto``: continue what an earlier start of this run left in its own folder, else start afresh.
+
+    A requeued cluster job starts again with the same overrides in the same folder (``launcher=slurm``):
+    a main job's folder is continued in place, a phase from its ``checkpoints/last.pt``. ``cfg.resume``
+    becomes that folder or file, or null.
+    """
+    if cfg.get("resume") != AUTO_RESUME:
+        return
+    from dockbot.main_job import is_job_folder
+
+    folder = run_dir()
+    if cfg.phase.name == "all":
+        found = folder if is_job_folder(folder) else None
+    else:
+        last = folder / "checkpoints" / LAST
+        found = last if last.is_file() else None
+    with open_dict(cfg):
+        cfg.resume = None if found is None else str(found)
+    print(f"resume=auto: continuing {found}" if found else f"resume=auto: nothing to continue in {folder}, "
+          "starting afresh", file=sys.stderr)  # fmt: skip
 
 
 def in_sweep() -> bool:

@@ -32,3 +32,25 @@ def test_a_main_job_resumed_runs_in_its_own_folder(tmp_path):
     assert resume_in_place(mine) == mine  # a folder the user chose stays theirs
     checkpoint = [f"resume={job / 'rl' / 'checkpoints' / 'last.pt'}"]
     assert resume_in_place(checkpoint) == checkpoint  # a phase resumed from a checkpoint is a new run
+
+
+def test_resume_auto_finds_what_an_earlier_start_left_in_the_run_folder(tmp_path, monkeypatch):
+    """A requeued job's resume=auto: its main job folder, its phase's last.pt, or nothing (start afresh)."""
+    from dockbot import tasks
+
+    monkeypatch.setattr(tasks, "run_dir", lambda: tmp_path)
+
+    def resolved(phase: str) -> str | None:
+        cfg = OmegaConf.create({"resume": "auto", "phase": {"name": phase}})
+        tasks.resume_own_folder(cfg)
+        return cfg.resume
+
+    assert resolved("rl") is None and resolved("all") is None  # a fresh folder (Hydra's .hydra/ only)
+    (tmp_path / "checkpoints").mkdir()
+    (tmp_path / "checkpoints" / "last.pt").write_bytes(b"")
+    assert resolved("rl") == str(tmp_path / "checkpoints" / "last.pt")
+    (tmp_path / "resolved_config.yaml").write_text("phase:\n  name: all\n")
+    assert resolved("all") == str(tmp_path)
+    cfg = OmegaConf.create({"resume": "elsewhere.pt", "phase": {"name": "rl"}})
+    tasks.resume_own_folder(cfg)
+    assert cfg.resume == "elsewhere.pt"  # only auto is resolved

@@ -166,6 +166,37 @@ def test_sigterm_keeps_the_checkpoint_and_says_how_to_resume(tmp_path):
     assert 0 < saved["state"]["counters"]["env_steps"] < 100000000
 
 
+def test_a_requeue_signal_saves_then_hands_over_and_resume_auto_continues(tmp_path):
+    """launcher=slurm: SIGUSR2 writes last.pt, then the launcher's own handler requeues; the same command continues."""
+    run, marker = tmp_path / "run", tmp_path / "requeued"
+    launcher = (f"import runpy, signal, sys\n"
+                f"def requeue(signum, frame):  # as submitit's: record the requeue, then exit with -1\n"
+                f"    open({str(marker)!r}, 'w').write('requeued')\n"
+                f"    sys.exit(-1)\n"
+                f"signal.signal(signal.SIGUSR2, requeue)\n"
+                f"sys.argv = sys.argv[1:]\n"
+                f"runpy.run_path(sys.argv[0], run_name='__main__')\n")  # fmt: skip
+    train = [str(ROOT / "train.py"), *TINY, "rl.budget.env_steps=400000", "resume=auto", f"hydra.run.dir={run}"]
+    command = [sys.executable, "-c", launcher, *train]
+    process = subprocess.Popen(command, cwd=ROOT, stderr=subprocess.PIPE, text=True)
+    try:
+        deadline = time.monotonic() + 120
+        while not (run / "tensorboard").is_dir() and time.monotonic() < deadline:  # the loop has begun
+            time.sleep(0.2)
+        time.sleep(1.0)
+        process.send_signal(signal.SIGUSR2)
+        _, err = process.communicate(timeout=120)
+    finally:
+        process.kill()
+    assert process.returncode == 255 and marker.read_text() == "requeued", err[-2000:]  # the launcher's exit
+    assert "resume=auto: nothing to continue" in err and "stopped by SIGUSR2 at" in err and "requeues" in err
+    saved = load_checkpoint(run / "checkpoints" / "last.pt", "rl")["state"]["counters"]["env_steps"]
+    assert 0 < saved < 400000
+    again = subprocess.run([sys.executable, *train], cwd=ROOT, capture_output=True, text=True, timeout=300)
+    assert again.returncode == 0 and f"resume=auto: continuing {run / 'checkpoints' / 'last.pt'}" in again.stderr
+    assert json.loads((run / "eval.json").read_text())["env_steps"] >= 400000
+
+
 def test_a_checkpoint_folder_that_cannot_be_written_stops_the_run_at_once(tmp_path):
     run = tmp_path / "run"
     run.mkdir()

@@ -59,6 +59,8 @@ def test_the_slurm_launcher_composes_and_gives_each_job_its_cpus(hydra_job):
     assert launcher._target_.endswith("SlurmLauncher")
     assert (launcher.partition, launcher.array_parallelism, launcher.gpus_per_node) == ("cpu", 32, 0)
     assert launcher.timeout_min > 0 and launcher.mem_gb > 0
+    assert cfg.resume == "auto" and launcher.max_num_timeout > 0  # a requeued job continues in its own folder
+    assert compose_with_hydra("launcher=slurm", "resume=null", *MULTIRUN).resume is None  # the command line rules
     hydra_job(cfg)
     assert launcher_share() == 3
 

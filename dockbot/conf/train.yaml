@@ -5,9 +5,10 @@ defaults:
   - rl: default
   - vision: default
   - where: default
-  - optional launcher: null        # local_pool (joblib) or slurm (submitit): how -m sweeps run their jobs
   - optional hparams_search: null  # rl_optuna: an Optuna study of the rl preset
   - _self_
+  - optional launcher: null        # local_pool (joblib) or slurm (submitit): how -m sweeps run their jobs (after
+                                   # _self_: launcher=slurm sets resume=auto)
 
 seed: 0
 # torch CPU threads for this job (null: one, or the job's share of the cores under launcher=local_pool
@@ -17,7 +18,8 @@ torch_threads: null
 # float32 matrix products: auto (bf16 where the CPU multiplies bfloat16 natively, AMX or AVX512-BF16,
 # 3-4x faster; else ieee) | ieee (exact float32) | bf16. The resolved config records the one used.
 matmul_precision: auto
-# a checkpoint file or run folder to continue from (its config is used, so it ends where it would have).
+# a checkpoint file or run folder to continue from (its config is used, so it ends where it would have);
+# auto: this run's own folder, if an earlier start of it left a checkpoint there (a requeued cluster job).
 resume: null
 # phase where: the vision checkpoint (file or run folder) to start from; null: the newest vision run under runs_root.
 vision_checkpoint: null

@@ -53,14 +53,18 @@ class Schedule:
 
 
 STOP_SIGNALS: tuple[signal.Signals, ...] = (signal.SIGINT, signal.SIGTERM)  # Ctrl-C; kill, timeout, systemd, SLURM
+# submitit's: SLURM sends it ahead of a job's time limit or preemption, and submitit's handler requeues the job
+REQUEUE_SIGNAL = signal.SIGUSR2
 
 
 class Interrupt:
     """Turns Ctrl-C (SIGINT) and SIGTERM into a flag that a training loop checks between steps.
 
     So a checkpoint is never written from a half-done step, and a run stopped by ``kill``, ``timeout``,
-    systemd or a scheduler's preemption keeps what it learnt, as on Ctrl-C. Only the main thread can own
-    signal handlers.
+    systemd or a scheduler's preemption keeps what it learnt, as on Ctrl-C. Where a launcher handles
+    REQUEUE_SIGNAL (submitit under ``launcher=slurm``), that signal stops the loop the same way, and the
+    launcher's handler then requeues the job, which continues from the checkpoint (``resume=auto``).
+    Only the main thread can own signal handlers.
     """
 
     def __init__(self) -> None:
@@ -68,6 +72,8 @@ class Interrupt:
         self._previous: dict[signal.Signals, Any] = {}
         if threading.current_thread() is threading.main_thread():
             self._previous = {sig: signal.signal(sig, self._request) for sig in STOP_SIGNALS}
+            if callable(signal.getsignal(REQUEUE_SIGNAL)):  # a launcher's handler, not the default or ignore
+                self._previous[REQUEUE_SIGNAL] = signal.signal(REQUEUE_SIGNAL, self._request)
 
     @property
     def requested(self) -> bool:
@@ -83,6 +89,12 @@ class Interrupt:
         ``command`` says how to continue (default: ``python train.py resume=<checkpoints>/last.pt``).
         """
         how = "interrupted" if self.signal == signal.SIGINT else f"stopped by {self.signal.name}"
+        if self.signal == REQUEUE_SIGNAL:  # the checkpoint is written: now the launcher requeues the job
+            launcher = self._previous[REQUEUE_SIGNAL]
+            print(f"\n{how} at {progress}; {checkpoints / LAST} is written and the launcher requeues the job, "
+                  "which continues from it (resume=auto)", file=sys.stderr)  # fmt: skip
+            self.restore()
+            launcher(int(self.signal), None)
         command = command or f"python train.py resume={checkpoints / LAST}"
         print(f"\n{how} at {progress}; continue with: {command}", file=sys.stderr)
         raise SystemExit(stop_status(self.signal))
