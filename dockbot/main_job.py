@@ -36,7 +36,7 @@ from dockbot.config import flag, whole_number
 from dockbot.data.photos import DataConfig, load_photo_sets
 from dockbot.errors import DockbotError, TrainingDiverged
 from dockbot.phases.common import prepare_run_dir, usable_cores
-from dockbot.phases.loop import STOPPED_STATUSES
+from dockbot.phases.loop import REQUEUE_SIGNAL, STOPPED_STATUSES
 
 PHASE = "all"
 PHASES: tuple[str, ...] = ("vision", "where", "rl")
@@ -175,6 +175,8 @@ def _phase_process(config: dict, run_dir: str, name: str, threads: int, timing: 
     If the job's process dies, this one keeps its checkpoint and stops, as on Ctrl-C.
     """
     end_with_parent(parent)
+    # A scheduler's requeue signal is the job's: it saves and requeues, then stops this phase by SIGINT.
+    signal.signal(REQUEUE_SIGNAL, signal.SIG_IGN)
     torch.set_num_threads(threads)
     set_matmul_precision(config.get("matmul_precision") or "auto")  # the job's, as resolved there
     began = time.perf_counter()
