@@ -12,7 +12,7 @@ stood still on a pose the world calls docked; a gripper command anywhere else is
 are the first ``--episodes`` of the rl evaluation's seeded set (12345). Then ``--silence-runs`` runs
 where the base goes silent 0.5 s after the first move measure the time from sensor silence to the first
 zero command (target: the 0.5 s timeout plus one command period). The same starts in the simulator with
-the same eye (ideal camera read-out, as the ROS driver reads) are the reference row.
+the same eye (read out as the driver reads it: the ideal camera, or ``--calibration``) are the reference row.
 """
 
 from __future__ import annotations
@@ -86,6 +86,7 @@ def main() -> None:
     import torch
 
     from dockbot.evaluation import run_episodes
+    from dockbot.runtime.calibration import ReadoutCalibration
     from dockbot.runtime.eye import load_eye
     from dockbot.runtime.pilot import ChainedNetwork
     from dockbot.runtime.policy import greedy_policy, load_rl_model
@@ -102,10 +103,15 @@ def main() -> None:
     parser.add_argument("--parallel", type=int, default=2, help="pairs of peers at a time")
     parser.add_argument("--drive", choices=sorted(DRIVES), default="fast", help="the driver's speeds (DRIVES)")
     parser.add_argument("--silence-runs", type=int, default=5)
+    parser.add_argument("--calibration", help="the driver's robot.calibration (a calibration.json of deploy.py "
+                        "robot=sim); the simulator's row reads the eye the same way")  # fmt: skip
     args = parser.parse_args()
     model = load_rl_model(args.rl)
     starts = fixed_starts(model.world, args.episodes, 12345).tolist()
-    network = ChainedNetwork(load_eye(args.eye), model.encoder, model.network)
+    field = model.world.field_width, model.world.field_height
+    calibration = ReadoutCalibration.load(args.calibration, *field) if args.calibration else None
+    network = ChainedNetwork(load_eye(args.eye), model.encoder, model.network, calibration=calibration)
+    calibrated = (f"robot.calibration={Path(args.calibration).resolve()}",) if args.calibration else ()
     perceive = network.perception(Camera(CameraConfig(), model.world))
     sim = run_episodes(model.world, model.encoder, greedy_policy(model.network), torch.tensor(starts),
                        torch.Generator().manual_seed(0), perceive=perceive)  # fmt: skip
@@ -114,7 +120,7 @@ def main() -> None:
         for latency in (float(v) for v in args.latency.split(",")):
             base_args = ("--mode", args.mode, "--latency", str(latency), "--jitter", str(args.jitter))
             jobs = [pool.submit(episode, start, args.rl, args.eye, Path(scratch) / f"l{latency}_e{i}", 1 + i % 100,
-                                *base_args, "--seed", str(i), drive=args.drive)
+                                *base_args, "--seed", str(i), driver_args=calibrated, drive=args.drive)
                     for i, start in enumerate(starts)]  # fmt: skip
             runs = []
             for start, job in zip(starts, jobs, strict=True):  # each printed as it is done: nothing lost on a crash
@@ -125,7 +131,7 @@ def main() -> None:
         for i in range(args.silence_runs):
             result = episode([14.0, 0.5 * (i - 2), 0.0], args.rl, args.eye, Path(scratch) / f"s{i}", 101 + i,
                              "--mode", args.mode, "--silent-after", "0.5",
-                             driver_args=("robot.max_run_s=4",), drive=args.drive)  # fmt: skip
+                             driver_args=("robot.max_run_s=4", *calibrated), drive=args.drive)  # fmt: skip
             silences.append(result["base"]["zero_after_silence_s"] if result["base"] else None)
             print(json.dumps({"silence": i, **result}), flush=True)
     drive = " ".join(DRIVES[args.drive]) or "the shipped defaults"
@@ -135,7 +141,8 @@ def main() -> None:
     for latency, row in rows.items():
         print(f"| {latency:g} s | {row['docked']} / {row['episodes']} | {row['false_dock']} | {row['others']} | "
               f"{row['median_command_hz']} Hz | {row['median_seconds_docked']} |")  # fmt: skip
-    print(f"simulator, same starts, same eye (ideal camera): {int((sim.outcome == 1).sum())} / {args.episodes} docked")
+    reading = "calibrated read-out" if calibration else "ideal camera"
+    print(f"simulator, same starts, same eye ({reading}): {int((sim.outcome == 1).sum())} / {args.episodes} docked")
     print(f"stop after sensor silence (s): {', '.join(f'{s:.3f}' for s in silences if s is not None)}")
 
 

@@ -91,3 +91,23 @@ def test_the_chain_reads_the_floor_through_its_calibration(where_run, tiny_run):
     assert torch.allclose(where, expected, atol=1e-5)
     with pytest.raises(ValueError, match="applies to where='decoded' only"):
         ChainedNetwork(eye, rl.encoder, rl.network, "relaxed", shifted)
+
+
+def test_a_saved_calibration_loads_as_it_was_and_a_bad_file_is_a_clear_error(tmp_path):
+    generator = torch.Generator().manual_seed(1)
+    col, row = 24 * torch.rand(100, generator=generator), 16 * torch.rand(100, generator=generator)
+    calibration = ReadoutCalibration.fit(col, row, 16 - row + 0.2, 12 - col, 2, 24, 16)
+    calibration.save(tmp_path / "calibration.json")
+    loaded = ReadoutCalibration.load(tmp_path / "calibration.json", 24, 16)
+    assert loaded.degree == 2 and torch.equal(loaded.coefficients, calibration.coefficients)
+    assert not list(tmp_path.glob("*.tmp"))
+    with pytest.raises(DockbotError, match="does not exist"):
+        ReadoutCalibration.load(tmp_path / "missing.json", 24, 16)
+    with pytest.raises(DockbotError, match="fitted for a 24x16 visual field, the motor units read a 32x16 one"):
+        ReadoutCalibration.load(tmp_path / "calibration.json", 32, 16)
+    (tmp_path / "bad.json").write_text('{"degree": 2}')
+    with pytest.raises(DockbotError, match="is not a read-out calibration .*KeyError"):
+        ReadoutCalibration.load(tmp_path / "bad.json", 24, 16)
+    (tmp_path / "short.json").write_text('{"degree": 2, "width": 24, "height": 16, "coefficients": [[1, 2]]}')
+    with pytest.raises(DockbotError, match="needs 6 x 2 finite coefficients"):
+        ReadoutCalibration.load(tmp_path / "short.json", 24, 16)

@@ -111,6 +111,10 @@ def test_deploy_warns_of_a_scene_the_eye_saw_and_of_photos_it_cannot_read(where_
     seen = load_photo_sets(sim.DataConfig.from_mapping(load_eye(where_run).vision.config["vision"]["data"])).paths
     sim.deploy_sim(compose_deploy(*tiny, f"camera.table_photo={seen['grey0.png']}"), tmp_path / "a")
     assert "camera.table_photo" in capsys.readouterr().err  # grey0.png is one of the eye's training photos
+    from dockbot.runtime.calibration import ReadoutCalibration
+
+    left = ReadoutCalibration.load(tmp_path / "a" / "calibration.json", 24, 16)  # for a robot's robot.calibration
+    assert left.degree == 2 and left.coefficients.shape == (6, 2)
 
     def gone(data):
         raise DockbotError("vision.data.images_dir is not a folder: /gone")

@@ -10,6 +10,7 @@ from omegaconf import DictConfig
 from dockbot.checkpoint import newest_checkpoint
 from dockbot.config import whole_number
 from dockbot.errors import DockbotError
+from dockbot.runtime.calibration import ReadoutCalibration
 from dockbot.runtime.eye import Eye, load_eye
 from dockbot.runtime.pilot import WHERE_CODES, ChainedNetwork
 from dockbot.runtime.policy import RLModel, load_rl_model
@@ -51,7 +52,13 @@ def load_controller(cfg: DictConfig) -> tuple[DockingController, Path, Path]:
 
     model, rl_path = load_motor_units(cfg)
     eye, where, eye_path = load_matching_eye(cfg, model)
-    network = ChainedNetwork(eye, model.encoder, model.network, where)
+    calibration = None
+    if cfg.robot.get("calibration"):
+        if where != "decoded":
+            raise DockbotError("robot.calibration maps a decoded position; it needs where_code=decoded")
+        calibration = ReadoutCalibration.load(cfg.robot.calibration, model.world.field_width,
+                                              model.world.field_height)  # fmt: skip
+    network = ChainedNetwork(eye, model.encoder, model.network, where, calibration)
     drive = DriveConfig.from_mapping(cfg.robot.drive)
     crop = FrameCrop.from_mapping(cfg.robot.crop, "robot.crop")
     track = whole_number(cfg.robot, "track_steps", 0) if "track_steps" in cfg.robot else 0

@@ -21,7 +21,7 @@ from dockbot.figures import save_top_view
 from dockbot.movies import FrameRecorder, episode_frames, write_movie
 from dockbot.perception import PerceptEncoder
 from dockbot.robots.common import load_matching_eye, load_motor_units
-from dockbot.runtime.calibration import ReadoutCalibration, fit_calibration
+from dockbot.runtime.calibration import CALIBRATION_FILE, ReadoutCalibration, fit_calibration
 from dockbot.runtime.eye import Eye
 from dockbot.runtime.pilot import ChainedNetwork, Perception, oracle_perception
 from dockbot.runtime.policy import RLModel, greedy_policy, sampled_policy
@@ -107,6 +107,8 @@ def deploy_sim(cfg: DictConfig, run_dir: Path) -> dict[str, Any]:
     recorder = _recorder(cfg, starts.shape[0])
     fps = positive_number(cfg, "video_fps", 4.0) if recorder is not None else None  # checked before any episode
     sensing = _sensing(cfg, model, recorder is not None)
+    if sensing.network is not None and sensing.network.calibration is not None:  # for a robot's robot.calibration
+        sensing.network.calibration.save(run_dir / CALIBRATION_FILE)
     paths = flag(cfg, "paths") if "paths" in cfg else True
     done: list[Episodes] = []
     tracked_steps, seconds = 0, 0.0

@@ -11,8 +11,10 @@ its reading up) and the camera's geometry (a tilt). In simulation the poses come
 
 from __future__ import annotations
 
+import json
 import math
 from dataclasses import dataclass
+from pathlib import Path
 
 import torch
 
@@ -20,6 +22,8 @@ from dockbot.errors import DockbotError
 from dockbot.runtime.eye import Eye
 from dockbot.world.camera import Camera
 from dockbot.world.docking import Outcome, WorldConfig, classify, target_in_view
+
+CALIBRATION_FILE = "calibration.json"  # what deploy.py robot=sim leaves in its run folder
 
 
 def polynomial_features(col: torch.Tensor, row: torch.Tensor, degree: int, width: int, height: int) -> torch.Tensor:
@@ -51,6 +55,37 @@ class ReadoutCalibration:
         target = torch.stack([fwd, lat], dim=1).double()
         solution = torch.linalg.lstsq(features, target).solution
         return cls(degree, solution.float(), width, height)
+
+    def save(self, path: str | Path) -> None:
+        """Write it as JSON (``deploy.py robot=sim`` leaves one for ``robot.calibration`` of a real robot)."""
+        fields = {"degree": self.degree, "width": self.width, "height": self.height,
+                  "coefficients": self.coefficients.tolist()}  # fmt: skip
+        path = Path(path)
+        temporary = path.with_name(path.name + ".tmp")
+        temporary.write_text(json.dumps(fields, indent=2) + "\n")
+        temporary.replace(path)  # whole or not at all
+
+    @classmethod
+    def load(cls, path: str | Path, width: int, height: int) -> ReadoutCalibration:
+        """Read what :meth:`save` wrote, for a ``width`` x ``height`` field (a :class:`DockbotError` if unfit)."""
+        path = Path(path).expanduser()
+        try:
+            fields = json.loads(path.read_text())
+            degree, coefficients = int(fields["degree"]), torch.tensor(fields["coefficients"], dtype=torch.float32)
+            size = (int(fields["width"]), int(fields["height"]))
+        except FileNotFoundError:
+            raise DockbotError(f"the read-out calibration {path} does not exist") from None
+        except (OSError, ValueError, TypeError, KeyError, RuntimeError) as error:
+            raise DockbotError(f"{path} is not a read-out calibration (deploy.py robot=sim writes one as "
+                               f"calibration.json): {type(error).__name__}: {error}") from None  # fmt: skip
+        terms = (degree + 1) * (degree + 2) // 2
+        if degree < 0 or coefficients.shape != (terms, 2) or not bool(torch.isfinite(coefficients).all()):
+            raise DockbotError(f"{path}: a degree-{degree} calibration needs {terms} x 2 finite coefficients, "
+                               f"got {tuple(coefficients.shape)}")  # fmt: skip
+        if size != (width, height):
+            raise DockbotError(f"{path} was fitted for a {size[0]}x{size[1]} visual field, the motor units "
+                               f"read a {width}x{height} one")  # fmt: skip
+        return cls(degree, coefficients, width, height)
 
     def view(self, col: torch.Tensor, row: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """The floor positions ``(fwd, lat)`` of readings at image positions (col, row)."""
