@@ -146,21 +146,27 @@ def test_a_negative_where_offset_is_a_clear_error(tmp_path):
         train_rl(compose_train("rl.learner.where_offset_px=-0.1"), tmp_path)
 
 
-def test_sigterm_keeps_the_checkpoint_and_says_how_to_resume(tmp_path):
-    """``kill``, ``timeout``, systemd and SLURM stop a run with SIGTERM: it saves and exits 143, as on Ctrl-C."""
-    run = tmp_path / "run"
-    command = [sys.executable, str(ROOT / "train.py"), *TINY, "rl.budget.env_steps=100000000", f"hydra.run.dir={run}"]
+def signal_mid_run(command: list[str], run, sig: signal.Signals) -> tuple[int, str]:
+    """Start ``command`` (a training run into ``run``), send ``sig`` a second into its loop; its status and stderr."""
     process = subprocess.Popen(command, cwd=ROOT, stderr=subprocess.PIPE, text=True)
     try:
         deadline = time.monotonic() + 120
         while not (run / "tensorboard").is_dir() and time.monotonic() < deadline:  # the loop has begun
             time.sleep(0.2)
         time.sleep(1.0)
-        process.send_signal(signal.SIGTERM)
+        process.send_signal(sig)
         _, err = process.communicate(timeout=120)
     finally:
         process.kill()
-    assert process.returncode == 143, err[-2000:]
+    return process.returncode, err
+
+
+def test_sigterm_keeps_the_checkpoint_and_says_how_to_resume(tmp_path):
+    """``kill``, ``timeout``, systemd and SLURM stop a run with SIGTERM: it saves and exits 143, as on Ctrl-C."""
+    run = tmp_path / "run"
+    command = [sys.executable, str(ROOT / "train.py"), *TINY, "rl.budget.env_steps=100000000", f"hydra.run.dir={run}"]
+    status, err = signal_mid_run(command, run, signal.SIGTERM)
+    assert status == 143, err[-2000:]
     assert "stopped by SIGTERM at" in err and f"resume={run / 'checkpoints' / 'last.pt'}" in err
     saved = load_checkpoint(run / "checkpoints" / "last.pt", "rl")
     assert 0 < saved["state"]["counters"]["env_steps"] < 100000000
@@ -177,18 +183,8 @@ def test_a_requeue_signal_saves_then_hands_over_and_resume_auto_continues(tmp_pa
                 f"sys.argv = sys.argv[1:]\n"
                 f"runpy.run_path(sys.argv[0], run_name='__main__')\n")  # fmt: skip
     train = [str(ROOT / "train.py"), *TINY, "rl.budget.env_steps=400000", "resume=auto", f"hydra.run.dir={run}"]
-    command = [sys.executable, "-c", launcher, *train]
-    process = subprocess.Popen(command, cwd=ROOT, stderr=subprocess.PIPE, text=True)
-    try:
-        deadline = time.monotonic() + 120
-        while not (run / "tensorboard").is_dir() and time.monotonic() < deadline:  # the loop has begun
-            time.sleep(0.2)
-        time.sleep(1.0)
-        process.send_signal(signal.SIGUSR2)
-        _, err = process.communicate(timeout=120)
-    finally:
-        process.kill()
-    assert process.returncode == 255 and marker.read_text() == "requeued", err[-2000:]  # the launcher's exit
+    status, err = signal_mid_run([sys.executable, "-c", launcher, *train], run, signal.SIGUSR2)
+    assert status == 255 and marker.read_text() == "requeued", err[-2000:]  # the launcher's exit
     assert "resume=auto: nothing to continue" in err and "stopped by SIGUSR2 at" in err and "requeues" in err
     saved = load_checkpoint(run / "checkpoints" / "last.pt", "rl")["state"]["counters"]["env_steps"]
     assert 0 < saved < 400000
