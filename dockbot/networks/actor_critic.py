@@ -54,15 +54,25 @@ def trace_weight_change(delta: torch.Tensor, traces: torch.Tensor) -> torch.Tens
 
 
 def factored_weight_change(
-    delta: torch.Tensor, factors: torch.Tensor, where: torch.Tensor, heading: torch.Tensor
+    delta: torch.Tensor,
+    factors: torch.Tensor,
+    where: torch.Tensor,
+    heading: torch.Tensor,
+    out: torch.Tensor | None = None,
+    rates: torch.Tensor | None = None,
 ) -> torch.Tensor:
     """:func:`weight_change` for f = p (x) Phi given as its factors ``(B, H, W)`` and ``(B, K)``.
 
     dW_{u,k,j} = sum_b delta_b * factor_bu * Phi_bk * p_bj: the same local rule, summed in another order.
+    With ``out`` (weights ``(units, N)``) and ``rates`` (one a unit), rate_u times the change is added into
+    it by the product itself (no ``(units, N)`` temporary) and ``out`` is returned.
     """
-    gated = (delta[:, None] * factors)[:, :, None] * heading[:, None, :]  # (B, units, K)
-    change = gated.flatten(1).T @ where.flatten(1)  # (units * K, H * W)
-    return change.view(factors.shape[1], -1)
+    gate = delta[:, None] * factors if rates is None else delta[:, None] * factors * rates
+    gated = (gate[:, :, None] * heading[:, None, :]).flatten(1).T  # (units * K, B)
+    if out is None:
+        return (gated @ where.flatten(1)).view(factors.shape[1], -1)
+    out.view(gated.shape[0], -1).addmm_(gated, where.flatten(1))
+    return out
 
 
 def accumulate_traces(traces: torch.Tensor, factors: torch.Tensor, f: torch.Tensor, decay: float) -> torch.Tensor:
@@ -164,11 +174,9 @@ class ActorCritic(nn.Module):
         critic_rate: float,
         motor_rate: float,
     ) -> None:
-        """``learn(factored_weight_change(delta, factors, where, heading), critic_rate, motor_rate)``.
+        """``learn(factored_weight_change(...), critic_rate, motor_rate)`` in one product into the weights.
 
-        The same change added into the weights by one product, with the rates folded into the gate: no
-        ``(units, N)`` temporary and no separate additions.
+        The rates are folded into the gate, so no ``(units, N)`` change is built and added separately.
         """
         rates = torch.tensor([critic_rate] + [motor_rate] * self.num_motors, dtype=factors.dtype)
-        gated = (delta[:, None] * factors * rates)[:, :, None] * heading[:, None, :]  # (B, units, K)
-        self.weight.view(-1, where[0].numel()).addmm_(gated.flatten(1).T, where.flatten(1))
+        factored_weight_change(delta, factors, where, heading, out=self.weight, rates=rates)
