@@ -5,6 +5,7 @@ import torch
 
 from dockbot.networks.helmholtz import (
     WakeSleep,
+    firing_shares,
     hard_threshold,
     relaxation_step,
     shifted_relu,
@@ -105,8 +106,8 @@ def test_rules_on_a_hand_case():
         torch.tensor([[0.5, 2.5]]),
         torch.tensor([[2.0, 0.0, 1.0]]),
     )
-    assert torch.equal(wake_weight_change(image, reconstruction, code), torch.tensor([[1.0, 0, 0.5], [-1.0, 0, -0.5]]))
-    assert torch.equal(sleep_weight_change(code, code * 0.5, image), torch.tensor([[1.0, 2.0], [0, 0], [0.5, 1.0]]))
+    assert torch.equal(wake_weight_change(image - reconstruction, code), torch.tensor([[1.0, 0, 0.5], [-1.0, 0, -0.5]]))
+    assert torch.equal(sleep_weight_change(code - code * 0.5, image), torch.tensor([[1.0, 2.0], [0, 0], [0.5, 1.0]]))
     assert torch.equal(shifted_relu(torch.tensor([0.5, 1.5, -1.0]), 1.0), torch.tensor([0, 0.5, 0]))
     assert torch.equal(hard_threshold(torch.tensor([0.5, 1.5, -1.0]), 1.0), torch.tensor([0, 1.5, 0]))
 
@@ -116,10 +117,10 @@ def test_rules_added_in_place_equal_the_changes_times_the_rate():
     image, reconstruction = torch.randn(8, 6, generator=generator), torch.randn(8, 6, generator=generator)
     code, code_rec = torch.rand(8, 4, generator=generator), torch.rand(8, 4, generator=generator)
     w_td, w_bu = torch.randn(6, 4, generator=generator), torch.randn(4, 6, generator=generator)
-    expected_td = w_td + 0.3 * wake_weight_change(image, reconstruction, code)
-    expected_bu = w_bu + 0.7 * sleep_weight_change(code, code_rec, image)
-    assert wake_weight_change(image, reconstruction, code, out=w_td, rate=0.3) is w_td
-    assert sleep_weight_change(code, code_rec, image, out=w_bu, rate=0.7) is w_bu
+    expected_td = w_td + 0.3 * wake_weight_change(image - reconstruction, code)
+    expected_bu = w_bu + 0.7 * sleep_weight_change(code - code_rec, image)
+    assert wake_weight_change(image - reconstruction, code, out=w_td, rate=0.3) is w_td
+    assert sleep_weight_change(code - code_rec, image, out=w_bu, rate=0.7) is w_bu
     assert torch.allclose(w_td, expected_td, atol=1e-6) and torch.allclose(w_bu, expected_bu, atol=1e-6)
 
 
@@ -144,7 +145,8 @@ def test_sparse_code_and_topography():
 
 def test_homeostasis_moves_thresholds_toward_the_target():
     code = torch.tensor([[1.0, 0.0], [1.0, 0.0], [0.0, 0.0], [1.0, 1.0]])
-    assert torch.equal(threshold_change(code, 0.25), torch.tensor([0.5, 0.0]))
+    assert torch.equal(firing_shares(code), torch.tensor([0.75, 0.25]))
+    assert torch.equal(threshold_change(firing_shares(code), 0.25), torch.tensor([0.5, 0.0]))
     net = tiny(threshold=0.0, code_active_share=0.05)
     net.wake(torch.randn(64, 6), rate=0.1, threshold_rate=0.1)
     assert (net.threshold > 0).any()  # units firing more often than 5% raise their threshold

@@ -27,7 +27,9 @@ TRANSFERS: tuple[str, ...] = ("hard_threshold", "shifted_relu")
 
 def hard_threshold(drive: torch.Tensor, threshold: torch.Tensor | float) -> torch.Tensor:
     """u = drive where drive > threshold, else 0: silent below threshold, undiminished above it."""
-    return drive * (drive > threshold)
+    # sign(relu(drive - threshold)) is the 0/1 mask itself: two fused passes, twice as fast as a bool
+    # comparison multiplied in (a silent unit may read -0.0, which equals 0).
+    return torch.relu(drive - threshold).sign_().mul_(drive)
 
 
 def shifted_relu(drive: torch.Tensor, threshold: torch.Tensor | float) -> torch.Tensor:
@@ -48,31 +50,25 @@ def relaxation_step(
 
 
 def wake_weight_change(
-    image: torch.Tensor,
-    reconstruction: torch.Tensor,
-    code: torch.Tensor,
-    out: torch.Tensor | None = None,
-    rate: float = 1.0,
+    image_error: torch.Tensor, code: torch.Tensor, out: torch.Tensor | None = None, rate: float = 1.0
 ) -> torch.Tensor:
     """Wake step 4 averaged over a batch: dW^td = (I_orig - I_rec) u^T, ``(inputs, units)``.
 
-    With ``out`` (W^td), ``rate`` times the change is added into it in place and ``out`` is returned.
+    ``image_error`` is I_orig - I_rec ``(B, inputs)``, ``code`` is u ``(B, units)``. With ``out`` (W^td),
+    ``rate`` times the change is added into it in place and ``out`` is returned.
     """
-    return _batch_product((image - reconstruction).T, code, out, rate)
+    return _batch_product(image_error.T, code, out, rate)
 
 
 def sleep_weight_change(
-    code: torch.Tensor,
-    reconstruction: torch.Tensor,
-    image: torch.Tensor,
-    out: torch.Tensor | None = None,
-    rate: float = 1.0,
+    code_error: torch.Tensor, image: torch.Tensor, out: torch.Tensor | None = None, rate: float = 1.0
 ) -> torch.Tensor:
     """Sleep step 4 averaged over a batch: dW^bu = (u_orig - u_rec) I^T, ``(units, inputs)``.
 
-    With ``out`` (W^bu), ``rate`` times the change is added into it in place and ``out`` is returned.
+    ``code_error`` is u_orig - u_rec ``(B, units)``, ``image`` the imagined I ``(B, inputs)``. With ``out``
+    (W^bu), ``rate`` times the change is added into it in place and ``out`` is returned.
     """
-    return _batch_product((code - reconstruction).T, image, out, rate)
+    return _batch_product(code_error.T, image, out, rate)
 
 
 def _batch_product(left: torch.Tensor, right: torch.Tensor, out: torch.Tensor | None, rate: float) -> torch.Tensor:
@@ -87,9 +83,23 @@ def _batch_product(left: torch.Tensor, right: torch.Tensor, out: torch.Tensor | 
     return out.addmm_(left, right, alpha=rate / batch)
 
 
-def threshold_change(code: torch.Tensor, target_active: float) -> torch.Tensor:
-    """Homeostasis: a unit active more often than ``target_active`` raises its threshold, and vice versa."""
-    return (code > 0).float().mean(0) - target_active
+def relative_square_error(error: torch.Tensor, target: torch.Tensor) -> float:
+    """|error|^2 / |target|^2 over the whole batch (0 where the target is all zeros)."""
+    # vector_norm reads each tensor once; pow(2).sum() writes a temporary first.
+    return (float(torch.linalg.vector_norm(error)) / max(float(torch.linalg.vector_norm(target)), 1e-6)) ** 2
+
+
+def firing_shares(code: torch.Tensor) -> torch.Tensor:
+    """The share of the batch in which each unit is active (codes are never negative), ``(units,)``."""
+    return torch.count_nonzero(code, dim=0).div(len(code))
+
+
+def threshold_change(firing: torch.Tensor, target_active: float) -> torch.Tensor:
+    """Homeostasis: a unit active more often than ``target_active`` raises its threshold, and vice versa.
+
+    ``firing`` is each unit's share of active samples (:func:`firing_shares`).
+    """
+    return firing - target_active
 
 
 def topographic_kernel(sheet: tuple[int, int], sigma: float) -> torch.Tensor:
@@ -113,10 +123,12 @@ def sparse_random_code(
     With a topographic ``kernel`` each firing spreads to its neighbours on the sheet (the total stays the
     same), so neighbouring units are co-active in the imagined images and learn similar features.
     """
-    fires = torch.rand(batch, units, generator=generator) < active_share
-    # -log(1 - U) is exponential; it is several times faster than Tensor.exponential_ with a generator.
-    size = torch.rand(batch, units, generator=generator).neg_().log1p_().mul_(-amplitude)
-    code = fires * size
+    # One uniform U per unit decides both: the unit fires where U < active_share, and given that, U /
+    # active_share is uniform on (0, 1), so -log(1 - U / active_share) is an exponential amplitude. One
+    # draw instead of two halves the generator's share of a sleep step (torch's CPU generator is serial).
+    uniform = torch.rand(batch, units, generator=generator)
+    silent = uniform >= active_share
+    code = uniform.div_(active_share).neg_().log1p_().mul_(-amplitude).masked_fill_(silent, 0.0)
     return code if kernel is None else code @ kernel.T
 
 
@@ -176,7 +188,9 @@ class WakeSleep(nn.Module):
         generator = generator or torch.Generator().manual_seed(0)
         w_td = torch.randn(inputs, self.units, generator=generator)
         w_td *= (td_column_norm or 1.0) / w_td.norm(dim=0, keepdim=True)
-        self.w_td = nn.Parameter(w_td, requires_grad=False)
+        # Stored column-major (each unit's generative weights contiguous), so keeping their norms reads
+        # memory in order: 13 us a step against 95 us row-major. Loading a state dict keeps this layout.
+        self.w_td = nn.Parameter(w_td.T.contiguous().T, requires_grad=False)
         # Recognition starts blank: random W^bu components outside the span of W^td would never be unlearnt.
         self.w_bu = nn.Parameter(torch.zeros(self.units, inputs), requires_grad=False)
         self.register_buffer("threshold", torch.full((self.units,), float(threshold)))
@@ -210,9 +224,11 @@ class WakeSleep(nn.Module):
             code = relaxation_step(code, drive - code @ overlap.T, self.wake_relaxation_rate, self.code)
         return code
 
-    def generate(self, code: torch.Tensor) -> torch.Tensor:
-        """The image W^td u that a code stands for, ``(B, inputs)``."""
-        return code @ self.w_td.T
+    def generate(self, code: torch.Tensor, noise: torch.Tensor | None = None, noise_scale: float = 0.0) -> torch.Tensor:
+        """The image W^td u that a code stands for, ``(B, inputs)``; plus ``noise_scale * noise`` if given."""
+        if noise is None:
+            return code @ self.w_td.T
+        return torch.addmm(noise, code, self.w_td.T, beta=noise_scale)
 
     def reconstruct(self, images: torch.Tensor) -> torch.Tensor:
         """The image that recognition's code stands for, W^td g(W^bu I)."""
@@ -226,11 +242,10 @@ class WakeSleep(nn.Module):
 
     def imagine(self, code: torch.Tensor, generator: torch.Generator) -> torch.Tensor:
         """Sleep step 2: the imagined picture W^td u_orig, with the generative model's pixel noise."""
-        image = self.generate(code)
-        if self.sleep_noise > 0:
-            noise = torch.randn(image.shape, generator=generator)
-            image = image + noise * (self.sleep_noise / math.sqrt(self.inputs))
-        return image
+        if self.sleep_noise <= 0:
+            return self.generate(code)
+        noise = torch.randn(len(code), self.inputs, generator=generator)
+        return self.generate(code, noise, self.sleep_noise / math.sqrt(self.inputs))
 
     # --- plasticity: the only methods that change weights -------------------------------------------
     @torch.no_grad()
@@ -238,24 +253,23 @@ class WakeSleep(nn.Module):
              target_active: float | None = None) -> WakeSleepStats:  # fmt: skip
         """One wake phase on a batch of preprocessed images: only W^td (and the thresholds) change."""
         code = self.infer(images)
-        reconstruction = self.generate(code)
-        error = (images - reconstruction).pow(2).sum() / images.pow(2).sum().clamp_min(1e-12)
-        wake_weight_change(images, reconstruction, code, out=self.w_td, rate=rate)
+        image_error = images - self.generate(code)
+        wake_weight_change(image_error, code, out=self.w_td, rate=rate)
         if self.td_column_norm is not None:
-            # square().sum(0) is a contiguous reduction, several times faster than norm(dim=0) down the columns.
-            norms = self.w_td.square().sum(0, keepdim=True).sqrt_().clamp_min_(1e-12)
-            self.w_td.mul_(self.td_column_norm / norms)
+            norms = torch.linalg.vector_norm(self.w_td, dim=0, keepdim=True).clamp_min_(1e-12)
+            self.w_td.mul_(norms.reciprocal_().mul_(self.td_column_norm))
+        firing = firing_shares(code)
         if threshold_rate > 0:
             target = self.code_active_share if target_active is None else target_active
-            self.threshold.add_(threshold_change(code, target), alpha=threshold_rate).clamp_(min=0.0)
-        return WakeSleepStats(float(error), float((code > 0).float().mean()))
+            self.threshold.add_(threshold_change(firing, target), alpha=threshold_rate).clamp_(min=0.0)
+        return WakeSleepStats(relative_square_error(image_error, images), float(firing.mean()))
 
     @torch.no_grad()
     def sleep(self, batch: int, rate: float, generator: torch.Generator) -> WakeSleepStats:
         """One sleep phase on ``batch`` random codes: only W^bu changes."""
         code = self.sample_code(batch, generator)
         image = self.imagine(code, generator)
-        reconstruction = self.recognise(image)
-        sleep_weight_change(code, reconstruction, image, out=self.w_bu, rate=rate)
-        error = (code - reconstruction).pow(2).sum() / code.pow(2).sum().clamp_min(1e-12)
-        return WakeSleepStats(float(error), float((code > 0).float().mean()))
+        code_error = code - self.recognise(image)
+        sleep_weight_change(code_error, image, out=self.w_bu, rate=rate)
+        share = float(torch.count_nonzero(code)) / code.numel()
+        return WakeSleepStats(relative_square_error(code_error, code), share)

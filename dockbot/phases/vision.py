@@ -148,7 +148,7 @@ def _batch_source(
         chunks = [preprocessor(train_set.crops(n, pool_generator))
                   for n in [5000] * (training.pool_crops // 5000) + [training.pool_crops % 5000] if n]  # fmt: skip
     pool = torch.cat(chunks)
-    return lambda generator: pool[torch.randint(len(pool), (training.batch_size,), generator=generator)]
+    return lambda generator: pool.index_select(0, torch.randint(len(pool), (training.batch_size,), generator=generator))
 
 
 def _log_window(writer: SummaryWriter, window: dict, network: WakeSleep, validation: torch.Tensor, step: int) -> None:
