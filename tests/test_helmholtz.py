@@ -32,7 +32,7 @@ def test_shapes_and_inference_leaves_weights_alone():
     assert net.recognise(images).shape == (7, 20) and net.reconstruct(images).shape == (7, 30)
     assert net.recognise(images).any()  # real codes, not all silent
     assert net.w_bu.shape == (20, 30) and net.w_td.shape == (30, 20)
-    assert net.imagine(net.sample_code(3, torch.Generator()), torch.Generator()).shape == (3, 30)
+    assert net.imagine(net.draw_dream(3, torch.Generator())).shape == (3, 30)
     assert all(torch.equal(before[k], v) for k, v in net.state_dict().items())
     assert not any(p.requires_grad for p in net.parameters())  # only local rules change them
 

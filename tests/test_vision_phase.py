@@ -64,6 +64,7 @@ def test_resume_equals_uninterrupted_run(vision_run, tmp_path):
     for part in ("network", "preprocessor"):
         assert all(torch.equal(resumed[part][k], straight[part][k]) for k in straight[part])
     assert resumed["counters"] == straight["counters"] and torch.equal(resumed["generator"], straight["generator"])
+    assert torch.equal(resumed["dream_generator"], straight["dream_generator"])
 
 
 def test_resume_refuses_other_photos(vision_run, tmp_path, monkeypatch):
@@ -151,7 +152,7 @@ def test_ctrl_c_saves_a_checkpoint_that_resumes_exactly(vision_run, tmp_path, mo
 
     handler = signal.getsignal(signal.SIGINT)  # default, or SIG_IGN when run in the background
 
-    interrupt_at_call(monkeypatch, WakeSleep, "sleep", 100)
+    interrupt_at_call(monkeypatch, WakeSleep, "sleep_on", 100)
     with pytest.raises(SystemExit) as stopped:
         train_vision(compose_vision(), tmp_path / "a")
     assert stopped.value.code == 130

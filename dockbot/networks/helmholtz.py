@@ -133,6 +133,15 @@ def sparse_random_code(
 
 
 @dataclass(frozen=True)
+class Dream:
+    """What chance decides in one sleep phase: the codes u_orig ``(B, units)`` and the pixel noise ``(B,
+    inputs)`` (None: no noise). Drawn apart from the weights, so it can be drawn ahead of its step."""
+
+    code: torch.Tensor
+    noise: torch.Tensor | None
+
+
+@dataclass(frozen=True)
 class WakeSleepStats:
     """What one wake or sleep step measured: relative reconstruction error and the code's active share."""
 
@@ -240,12 +249,17 @@ class WakeSleep(nn.Module):
             batch, self.units, self.code_active_share, self.code_amplitude, generator, self.kernel
         )
 
-    def imagine(self, code: torch.Tensor, generator: torch.Generator) -> torch.Tensor:
+    def draw_dream(self, batch: int, generator: torch.Generator) -> Dream:
+        """The random part of a sleep phase: the codes of step 1 and the pixel noise of step 2."""
+        code = self.sample_code(batch, generator)
+        noise = torch.randn(batch, self.inputs, generator=generator) if self.sleep_noise > 0 else None
+        return Dream(code, noise)
+
+    def imagine(self, dream: Dream) -> torch.Tensor:
         """Sleep step 2: the imagined picture W^td u_orig, with the generative model's pixel noise."""
-        if self.sleep_noise <= 0:
-            return self.generate(code)
-        noise = torch.randn(len(code), self.inputs, generator=generator)
-        return self.generate(code, noise, self.sleep_noise / math.sqrt(self.inputs))
+        if dream.noise is None:
+            return self.generate(dream.code)
+        return self.generate(dream.code, dream.noise, self.sleep_noise / math.sqrt(self.inputs))
 
     # --- plasticity: the only methods that change weights -------------------------------------------
     @torch.no_grad()
@@ -267,9 +281,13 @@ class WakeSleep(nn.Module):
     @torch.no_grad()
     def sleep(self, batch: int, rate: float, generator: torch.Generator) -> WakeSleepStats:
         """One sleep phase on ``batch`` random codes: only W^bu changes."""
-        code = self.sample_code(batch, generator)
-        image = self.imagine(code, generator)
-        code_error = code - self.recognise(image)
+        return self.sleep_on(self.draw_dream(batch, generator), rate)
+
+    @torch.no_grad()
+    def sleep_on(self, dream: Dream, rate: float) -> WakeSleepStats:
+        """One sleep phase on a drawn :class:`Dream` (see :meth:`draw_dream`): only W^bu changes."""
+        image = self.imagine(dream)
+        code_error = dream.code - self.recognise(image)
         sleep_weight_change(code_error, image, out=self.w_bu, rate=rate)
-        share = float(torch.count_nonzero(code)) / code.numel()
-        return WakeSleepStats(relative_square_error(code_error, code), share)
+        share = float(torch.count_nonzero(dream.code)) / dream.code.numel()
+        return WakeSleepStats(relative_square_error(code_error, dream.code), share)

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
+from functools import partial
 from pathlib import Path
 from typing import Any
 
@@ -24,12 +25,13 @@ from dockbot.data.preprocess import Preprocessor
 from dockbot.errors import DockbotError, TrainingDiverged
 from dockbot.figures import receptive_field_figure, save_rgb_png
 from dockbot.networks.helmholtz import WakeSleep
-from dockbot.phases.common import log_hparams, prepare_run_dir, resume_config, resuming, save_summary
+from dockbot.phases.common import Prefetch, log_hparams, prepare_run_dir, resume_config, resuming, save_summary
 from dockbot.phases.loop import PhaseLoop
 from dockbot.receptive_fields import active_share, field_shares, kurtosis
 from dockbot.runtime.vision import PHASE, TrainingConfig, VisionConfigs, VisionModel, build_vision
 
 POOL_SEED_OFFSET = 7919  # the crop pool's generator is seeded apart from the training generator
+DREAM_SEED_OFFSET = 104729  # so is the sleep phase's (its codes and noise are drawn ahead, on a thread)
 
 
 @torch.no_grad()
@@ -71,6 +73,7 @@ def train_vision(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
     preprocessor, network, generator = build_vision(configs, seed)
     model = VisionModel(preprocessor, network, config)
     counters = {"steps": 0, "crops": 0}
+    dream_generator = torch.Generator().manual_seed(seed + DREAM_SEED_OFFSET)
     photos = split.record()
     if resumed and resumed.get("photos") != photos:
         raise DockbotError(f"the photos differ from those the checkpoint was trained on ({resumed.get('photos')}); "
@@ -81,6 +84,10 @@ def train_vision(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
             network.load_state_dict(resumed["network"])
             generator.set_state(resumed["generator"])
             counters = dict(resumed["counters"])
+            if "dream_generator" in resumed:
+                dream_generator.set_state(resumed["dream_generator"])
+            else:  # a checkpoint from before the sleep draws had their own generator: a fresh, seeded stream
+                dream_generator.manual_seed(seed + DREAM_SEED_OFFSET + counters["steps"])
     else:
         preprocessor.fit(train_set.crops(configs.preprocess.fit_crops, generator))
     start_steps = counters["steps"]
@@ -88,18 +95,21 @@ def train_vision(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
     validation = preprocessor(eval_crops(held_out, configs.data)[:500])
     checkpoints = run_dir / "checkpoints"
 
+    dreams = Prefetch(partial(network.draw_dream, training.batch_size), dream_generator)
+
     def checkpoint(name: str) -> None:
         state = {"preprocessor": preprocessor.state_dict(), "network": network.state_dict(),
-                 "generator": generator.get_state(), "counters": dict(counters), "photos": photos}  # fmt: skip
+                 "generator": generator.get_state(), "dream_generator": dreams.state(),
+                 "counters": dict(counters), "photos": photos}  # fmt: skip
         save_checkpoint(checkpoints / name, PHASE, config, state)
 
     window = {"wake": 0.0, "sleep": 0.0, "active": 0.0, "steps": 0}
-    with PhaseLoop(PHASE, run_dir, cfg.phase, counters, "steps", training.steps, checkpoint) as loop:
+    with dreams, PhaseLoop(PHASE, run_dir, cfg.phase, counters, "steps", training.steps, checkpoint) as loop:
         for _ in loop:
             images = draw(generator)
             share = training.rate_share(counters["steps"])
             wake = network.wake(images, training.wake_rate * share, training.threshold_rate)
-            sleep = network.sleep(training.batch_size, training.sleep_rate * share, generator)
+            sleep = network.sleep_on(dreams.next(), training.sleep_rate * share)
             if not math.isfinite(wake.error + sleep.error):
                 raise TrainingDiverged(
                     f"vision training diverged at step {counters['steps']}; lower vision.training.wake_rate "
