@@ -6,7 +6,8 @@ as ``(fwd, lat)`` in the world's visual field. Without calibration the chain ass
 reading to the floor with a low-degree polynomial fitted by least squares on frames taken at known
 poses: it absorbs the eye's systematic errors in the scene it works in (the table above the orange pulls
 its reading up) and the camera's geometry (a tilt). In simulation the poses come from the world
-(:func:`fit_calibration`); on a robot, :meth:`ReadoutCalibration.fit` takes readings and measured positions.
+(:func:`fit_calibration`); for a real camera, ``python -m dockbot.calibrate`` (:mod:`dockbot.calibrate`) fits
+it on frames taken where the orange's place was measured.
 """
 
 from __future__ import annotations
@@ -94,6 +95,18 @@ class ReadoutCalibration:
         return floor[:, 0], floor[:, 1]
 
 
+def ideal_readout(col: torch.Tensor, row: torch.Tensor, width: int, height: int) -> tuple[torch.Tensor, torch.Tensor]:
+    """``(fwd, lat)`` of readings (col, row) for the ideal camera: straight down, the image the visual field."""
+    return height - row, width / 2 - col
+
+
+def floor_errors(fwd_read: torch.Tensor, lat_read: torch.Tensor, fwd: torch.Tensor,
+                 lat: torch.Tensor) -> dict[str, float]:  # fmt: skip
+    """The median and 95th percentile of the distance between read and true floor positions (px)."""
+    error = torch.hypot(fwd_read - fwd, lat_read - lat)
+    return {"median_px": round(float(error.median()), 3), "p95_px": round(float(error.quantile(0.95)), 3)}
+
+
 def calibration_poses(world: WorldConfig, count: int, max_abs_phi: float,
                       generator: torch.Generator) -> torch.Tensor:  # fmt: skip
     """Poses ``(n <= count, 3)`` whose target lies uniformly over the visual field, headings in +-max_abs_phi.
@@ -127,18 +140,14 @@ def fit_calibration(eye: Eye, camera: Camera, frames: int, degree: int, generato
         raise DockbotError("calibration: the eye saw the orange in none of the rendered frames")
     fwd, lat = (v[found] for v in target_in_view(x, y, phi))
     col, row = sighting.col[found], sighting.row[found]
-    calibration = ReadoutCalibration.fit(col, row, fwd, lat, degree, world.field_width, world.field_height)
-
-    def errors(fwd_read: torch.Tensor, lat_read: torch.Tensor) -> dict:
-        error = torch.hypot(fwd_read - fwd, lat_read - lat)
-        return {"median_px": round(float(error.median()), 3), "p95_px": round(float(error.quantile(0.95)), 3)}
-
+    width, height = world.field_width, world.field_height
+    calibration = ReadoutCalibration.fit(col, row, fwd, lat, degree, width, height)
     report = {
         "frames": int(poses.shape[0]),
         "seen": round(float(found.float().mean()), 4),
         "degree": degree,
-        "ideal_camera": errors(world.field_height - row, world.half_width - col),
-        "calibrated": errors(*calibration.view(col, row)),
+        "ideal_camera": floor_errors(*ideal_readout(col, row, width, height), fwd, lat),
+        "calibrated": floor_errors(*calibration.view(col, row), fwd, lat),
     }
     if not all(math.isfinite(v) for v in report["calibrated"].values()):
         raise DockbotError("calibration: the fit is not finite; use fewer terms (a lower degree) or more frames")

@@ -1,0 +1,161 @@
+"""Calibrate the eye's read-out for a real camera: ``python -m dockbot.calibrate checkpoint=PATH source=... truth=CSV``.
+
+The simulator fits its own calibration (``deploy.py robot=sim perception=vision`` leaves ``calibration.json``);
+a real camera, with its own height, tilt and lens, needs frames taken where the orange's place is known.
+Photograph it (or record a rosbag2 bag) from places in front of the robot, measure each time where the
+orange lay on the floor, and write ``truth.csv``: ``name, fwd_m, lat_m``, one row a frame, named as
+``python -m dockbot.locate`` names them. ``fwd_m`` is the orange's distance ahead of the point between the
+gripper tips, ``lat_m`` its offset to the robot's left, both in metres; ``field_width_m`` (as
+``robot.drive.field_width_m``) turns them into pixels of the visual field.
+
+The program runs the eye on every frame (as ``dockbot.locate``, writing ``locations.csv``), pairs each
+sighting with its measured place, fits the map on all but a seeded ``holdout_share`` of the pairs and
+measures its floor error on those it was not fitted on, beside the ideal camera's on the same frames.
+Then it fits on every pair and writes ``calibration.json`` (for ``robot.calibration``) and
+``calibration_report.json`` in the run folder.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+from pathlib import Path
+from typing import Any
+
+import hydra
+import torch
+from omegaconf import DictConfig
+
+from dockbot.checkpoint import newest_checkpoint
+from dockbot.config import whole_number
+from dockbot.errors import DockbotError
+from dockbot.locate import locate_source
+from dockbot.runtime.calibration import CALIBRATION_FILE, ReadoutCalibration, floor_errors, ideal_readout
+from dockbot.runtime.eye import PHASE, load_eye
+from dockbot.tasks import clear_errors, run_dir, set_compute
+
+TRUTH_COLUMNS = ("name", "fwd_m", "lat_m")
+REPORT_FILE = "calibration_report.json"
+
+
+def read_truth(path: str | Path) -> dict[str, tuple[float, float]]:
+    """``name -> (fwd_m, lat_m)`` from a truth CSV; a missing file, column or number is one clear error."""
+    path = Path(path).expanduser()
+    if not path.is_file():
+        raise DockbotError(f"truth file {path} does not exist (a CSV with columns {', '.join(TRUTH_COLUMNS)})")
+    truth: dict[str, tuple[float, float]] = {}
+    with open(path, newline="") as handle:
+        reader = csv.DictReader(handle)
+        missing = [column for column in TRUTH_COLUMNS if column not in (reader.fieldnames or [])]
+        if missing:
+            raise DockbotError(f"truth file {path} lacks the column(s) {', '.join(missing)} "
+                               f"(it needs {', '.join(TRUTH_COLUMNS)})")  # fmt: skip
+        for line, row in enumerate(reader, start=2):
+            try:
+                place = (float(row["fwd_m"]), float(row["lat_m"]))
+            except (TypeError, ValueError):
+                raise DockbotError(f"{path}, line {line}: fwd_m and lat_m must be numbers, got "
+                                   f"{row['fwd_m']!r}, {row['lat_m']!r}") from None  # fmt: skip
+            if not all(math.isfinite(v) for v in place):
+                raise DockbotError(f"{path}, line {line}: fwd_m and lat_m must be finite, got {place}")
+            if row["name"] in truth:
+                raise DockbotError(f"{path}, line {line}: frame {row['name']!r} is measured twice")
+            truth[row["name"]] = place
+    if not truth:
+        raise DockbotError(f"truth file {path} has no rows")
+    return truth
+
+
+def pair_sightings(locations: Path, truth: dict[str, tuple[float, float]]) -> tuple[dict[str, torch.Tensor], dict]:
+    """The eye's sightings in ``locations.csv`` joined with the measured places by frame name.
+
+    Returns the pairs (``col``, ``row`` in px of the input; ``fwd_m``, ``lat_m``) of the frames in which the eye
+    found the orange, and counts: frames read, measured, measured but not seen, measured but not in the source.
+    """
+    with open(locations, newline="") as handle:
+        rows = list(csv.DictReader(handle))
+    names = {row["name"] for row in rows}
+    seen = [row for row in rows if row["name"] in truth and row["found"] == "1"]
+    counts = {"frames": len(rows), "measured": sum(row["name"] in truth for row in rows),
+              "measured_not_seen": sum(row["name"] in truth and row["found"] != "1" for row in rows),
+              "measured_not_in_source": sum(name not in names for name in truth)}  # fmt: skip
+    if not counts["measured"]:
+        example = ", ".join(repr(name) for name in list(truth)[:3])
+        raise DockbotError(f"no frame of the source is named in the truth file (it names {example}, ...); "
+                           "name its rows as python -m dockbot.locate names the frames")  # fmt: skip
+    pairs = {
+        "col": torch.tensor([float(row["col"]) for row in seen]),
+        "row": torch.tensor([float(row["row"]) for row in seen]),
+        "fwd_m": torch.tensor([truth[row["name"]][0] for row in seen]),
+        "lat_m": torch.tensor([truth[row["name"]][1] for row in seen]),
+    }
+    return pairs, counts
+
+
+def fit_with_holdout(pairs: dict[str, torch.Tensor], px_per_m: float, degree: int, width: int, height: int,
+                     holdout_share: float, seed: int) -> tuple[ReadoutCalibration, dict[str, Any]]:  # fmt: skip
+    """Fit on all pairs; report the floor error (px and m) of a fit without a seeded held-out share on that share."""
+    if not 0 <= holdout_share < 1:
+        raise DockbotError(f"holdout_share must be in [0, 1), got {holdout_share}")
+    col, row = pairs["col"], pairs["row"]
+    fwd, lat = pairs["fwd_m"] * px_per_m, pairs["lat_m"] * px_per_m
+    calibration = ReadoutCalibration.fit(col, row, fwd, lat, degree, width, height)
+    report: dict[str, Any] = {"pairs": len(col), "degree": degree, "px_per_m": px_per_m}
+    held = round(holdout_share * len(col))
+    if held:
+        order = torch.randperm(len(col), generator=torch.Generator().manual_seed(seed))
+        test, train = order[:held], order[held:]
+        partial = ReadoutCalibration.fit(col[train], row[train], fwd[train], lat[train], degree, width, height)
+
+        def on_held(fwd_read: torch.Tensor, lat_read: torch.Tensor) -> dict[str, float]:
+            error = floor_errors(fwd_read, lat_read, fwd[test], lat[test])
+            return {**error, **{key.replace("_px", "_m"): round(value / px_per_m, 4) for key, value in error.items()}}
+
+        report["held_out"] = {
+            "pairs": held,
+            "ideal_camera": on_held(*ideal_readout(col[test], row[test], width, height)),
+            "calibrated": on_held(*partial.view(col[test], row[test])),
+        }
+    return calibration, report
+
+
+@clear_errors
+def calibrate(cfg: DictConfig) -> dict[str, Any]:
+    """The task behind ``python -m dockbot.calibrate``; returns the report it writes."""
+    set_compute(cfg)
+    truth = read_truth(cfg.truth)
+    path = cfg.checkpoint or newest_checkpoint(cfg.get("runs_root") or "outputs", PHASE)
+    eye = load_eye(path)
+    out = run_dir()
+    located = locate_source(eye, str(cfg.source), out / "locations.csv", whole_number(cfg, "batch_size", 1),
+                            cfg.get("image_topic"))  # fmt: skip
+    pairs, counts = pair_sightings(out / "locations.csv", truth)
+    field_width_m = float(cfg.field_width_m)
+    if not field_width_m > 0:
+        raise DockbotError(f"field_width_m must be > 0, got {field_width_m}")
+    _, height, width = eye.input_shape
+    calibration, report = fit_with_holdout(pairs, width / field_width_m, whole_number(cfg, "degree", 0), width,
+                                           height, float(cfg.holdout_share), whole_number(cfg, "seed", 0))  # fmt: skip
+    report = {"eye": str(path), "source": str(cfg.source), "images": located["images"], **counts, **report}
+    calibration.save(out / CALIBRATION_FILE)
+    temporary = out / (REPORT_FILE + ".tmp")
+    temporary.write_text(json.dumps(report, indent=2) + "\n")
+    temporary.replace(out / REPORT_FILE)
+    held = report.get("held_out")
+    summary = (f"; on {held['pairs']} held-out frames the floor error's median is "
+               f"{held['calibrated']['median_m']:.3f} m (ideal camera {held['ideal_camera']['median_m']:.3f} m)"
+               if held else "")  # fmt: skip
+    print(f"calibrate: fitted on {report['pairs']} sightings of {counts['measured']} measured frames{summary}; "
+          f"wrote {out / CALIBRATION_FILE} (robot.calibration=...)")  # fmt: skip
+    return report
+
+
+@hydra.main(version_base="1.3", config_path="conf", config_name="calibrate")
+def main(cfg: DictConfig) -> None:
+    """Compose the config and hand it to :func:`calibrate`."""
+    calibrate(cfg)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,114 @@
+"""``python -m dockbot.calibrate``: a real camera's read-out fitted on frames at measured places, and bad input."""
+
+import csv
+import json
+import os
+import subprocess
+import sys
+
+import cv2
+import numpy as np
+import pytest
+import torch
+from conftest import ROOT
+from test_pilot import PLAIN
+
+from dockbot.calibrate import fit_with_holdout, pair_sightings, read_truth
+from dockbot.errors import DockbotError
+from dockbot.runtime.calibration import ReadoutCalibration, calibration_poses
+from dockbot.world.camera import Camera, CameraConfig
+from dockbot.world.docking import WorldConfig, target_in_view
+
+WORLD = WorldConfig()
+PX_PER_M = 100.0  # the default field_width_m: 24 px on 0.24 m
+
+
+def write_truth(path, rows, header=("name", "fwd_m", "lat_m")):
+    with open(path, "w", newline="") as handle:
+        writer = csv.writer(handle)
+        writer.writerow(header)
+        writer.writerows(rows)
+    return path
+
+
+def tilted_frames(folder, count, seed):
+    """Frames of a tilted camera (as a real one is) at seeded poses, and where the orange truly was (m)."""
+    folder.mkdir(parents=True, exist_ok=True)
+    camera = Camera(CameraConfig.from_mapping({**PLAIN, "perspective": 0.3}), WORLD)
+    x, y, phi = calibration_poses(WORLD, count, 1.0, torch.Generator().manual_seed(seed)).unbind(1)
+    images = camera.render(x, y, phi)
+    fwd, lat = target_in_view(x, y, phi)
+    rows = []
+    for i, image in enumerate(images):
+        rgb = (image.permute(1, 2, 0).numpy() * 255).round().astype(np.uint8)
+        cv2.imwrite(str(folder / f"frame{i:04d}.png"), cv2.cvtColor(rgb, cv2.COLOR_RGB2BGR))
+        rows.append((f"frame{i:04d}.png", f"{float(fwd[i]) / PX_PER_M:.5f}", f"{float(lat[i]) / PX_PER_M:.5f}"))
+    return folder, rows
+
+
+def test_fit_with_holdout_measures_the_error_on_pairs_it_was_not_fitted_on():
+    generator = torch.Generator().manual_seed(0)
+    col, row = 24 * torch.rand(300, generator=generator), 16 * torch.rand(300, generator=generator)
+    fwd = 16 - row + 1.0 + 0.03 * (row - 8) ** 2 + 0.05 * torch.randn(300, generator=generator)
+    lat = 12 - col + 0.02 * (col - 12) * (row - 8) + 0.05 * torch.randn(300, generator=generator)
+    pairs = {"col": col, "row": row, "fwd_m": fwd / PX_PER_M, "lat_m": lat / PX_PER_M}
+    calibration, report = fit_with_holdout(pairs, PX_PER_M, 2, 24, 16, 0.2, seed=0)
+    held = report["held_out"]
+    assert report["pairs"] == 300 and held["pairs"] == 60
+    assert held["calibrated"]["median_px"] < 0.1 < 1.0 < held["ideal_camera"]["median_px"]
+    assert held["calibrated"]["median_m"] == pytest.approx(held["calibrated"]["median_px"] / PX_PER_M, abs=1e-4)
+    got_fwd, _ = calibration.view(col, row)
+    assert (got_fwd - fwd).abs().median() < 0.1
+    _, no_holdout = fit_with_holdout(pairs, PX_PER_M, 2, 24, 16, 0.0, seed=0)
+    assert "held_out" not in no_holdout
+    with pytest.raises(DockbotError, match=r"holdout_share must be in \[0, 1\)"):
+        fit_with_holdout(pairs, PX_PER_M, 2, 24, 16, 1.0, seed=0)
+
+
+def test_truth_file_errors_name_the_problem(tmp_path):
+    with pytest.raises(DockbotError, match="does not exist"):
+        read_truth(tmp_path / "none.csv")
+    with pytest.raises(DockbotError, match="lacks the column"):
+        read_truth(write_truth(tmp_path / "a.csv", [("a", "1")], header=("name", "fwd_m")))
+    with pytest.raises(DockbotError, match="line 3: fwd_m and lat_m must be numbers"):
+        read_truth(write_truth(tmp_path / "b.csv", [("a", "0.1", "0"), ("b", "far", "0")]))
+    with pytest.raises(DockbotError, match="must be finite"):
+        read_truth(write_truth(tmp_path / "c.csv", [("a", "nan", "0")]))
+    with pytest.raises(DockbotError, match="'a' is measured twice"):
+        read_truth(write_truth(tmp_path / "d.csv", [("a", "0.1", "0"), ("a", "0.2", "0")]))
+    with pytest.raises(DockbotError, match="has no rows"):
+        read_truth(write_truth(tmp_path / "e.csv", []))
+    assert read_truth(write_truth(tmp_path / "f.csv", [("a", "0.1", "-0.02")])) == {"a": (0.1, -0.02)}
+
+
+def test_pairing_counts_frames_not_seen_and_names_not_in_the_source(tmp_path):
+    locations = tmp_path / "locations.csv"
+    write_truth(locations, [("a", 1, "3.0", "4.0", "0.9"), ("b", 0, "", "", "0.1"), ("c", 1, "5", "6", "0.8")],
+                header=("name", "found", "col", "row", "strength"))  # fmt: skip
+    pairs, counts = pair_sightings(locations, {"a": (0.1, 0.0), "b": (0.2, 0.0), "z": (0.3, 0.0)})
+    assert counts == {"frames": 3, "measured": 2, "measured_not_seen": 1, "measured_not_in_source": 1}
+    assert pairs["col"].tolist() == [3.0] and pairs["fwd_m"].tolist() == pytest.approx([0.1])
+    with pytest.raises(DockbotError, match="no frame of the source is named in the truth file"):
+        pair_sightings(locations, {"frame1.png": (0.1, 0.0)})
+
+
+def test_module_fits_a_tilted_camera_and_writes_a_calibration_robots_load(where_run, tmp_path):
+    folder, rows = tilted_frames(tmp_path / "frames", 400, seed=0)
+    truth = write_truth(tmp_path / "truth.csv", rows)
+    run = tmp_path / "run"
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    command = [sys.executable, "-m", "dockbot.calibrate", f"checkpoint={where_run}", f"source={folder}",
+               f"truth={truth}", f"hydra.run.dir={run}"]  # fmt: skip
+    result = subprocess.run(command, capture_output=True, text=True, cwd=ROOT, env=env, timeout=300)
+    assert result.returncode == 0, result.stderr
+    report = json.loads((run / "calibration_report.json").read_text())
+    held = report["held_out"]
+    assert report["measured"] == len(rows) and report["pairs"] > 0.9 * len(rows)
+    # The ideal camera misreads the tilted frames; the fit, on frames it was not fitted on, by less than half.
+    assert held["calibrated"]["p95_px"] < 0.5 * held["ideal_camera"]["p95_px"]
+    assert "calibrate: fitted on" in result.stdout
+    calibration = ReadoutCalibration.load(run / "calibration.json", 24, 16)
+    assert calibration.degree == 2
+    bad = [*command[:5], f"truth={tmp_path / 'missing.csv'}", f"hydra.run.dir={tmp_path / 'x'}"]
+    result = subprocess.run(bad, capture_output=True, text=True, cwd=ROOT, env=env, timeout=300)
+    assert result.returncode == 2 and "Traceback" not in result.stderr and "does not exist" in result.stderr
