@@ -134,8 +134,11 @@ def sparse_random_code(
 
 @dataclass(frozen=True)
 class Dream:
-    """What chance decides in one sleep phase: the codes u_orig ``(B, units)`` and the pixel noise ``(B,
-    inputs)`` (None: no noise). Drawn apart from the weights, so it can be drawn ahead of its step."""
+    """What chance decides in one sleep phase: the codes u_orig and the pixel noise.
+
+    ``code`` is ``(B, units)``, ``noise`` ``(B, inputs)`` (None: no noise). Drawn apart from the weights,
+    so it can be drawn ahead of its step.
+    """
 
     code: torch.Tensor
     noise: torch.Tensor | None
