@@ -20,6 +20,7 @@ from __future__ import annotations
 import csv
 import json
 import math
+from collections import Counter
 from pathlib import Path
 from typing import Any
 
@@ -31,6 +32,7 @@ from dockbot.checkpoint import newest_checkpoint
 from dockbot.config import whole_number
 from dockbot.errors import DockbotError
 from dockbot.locate import locate_source
+from dockbot.robots.messages import FrameCrop
 from dockbot.runtime.calibration import CALIBRATION_FILE, ReadoutCalibration, floor_errors, ideal_readout
 from dockbot.runtime.eye import PHASE, load_eye
 from dockbot.tasks import clear_errors, run_dir, set_compute
@@ -45,12 +47,14 @@ def read_truth(path: str | Path) -> dict[str, tuple[float, float]]:
     if not path.is_file():
         raise DockbotError(f"truth file {path} does not exist (a CSV with columns {', '.join(TRUTH_COLUMNS)})")
     truth: dict[str, tuple[float, float]] = {}
-    with open(path, newline="") as handle:
-        reader = csv.DictReader(handle)
-        missing = [column for column in TRUTH_COLUMNS if column not in (reader.fieldnames or [])]
+    with open(path, newline="", encoding="utf-8-sig") as handle:  # -sig: a spreadsheet's byte-order mark
+        reader = csv.DictReader(handle, skipinitialspace=True)
+        reader.fieldnames = [field.strip() for field in reader.fieldnames or []]
+        missing = [column for column in TRUTH_COLUMNS if column not in reader.fieldnames]
         if missing:
-            raise DockbotError(f"truth file {path} lacks the column(s) {', '.join(missing)} "
-                               f"(it needs {', '.join(TRUTH_COLUMNS)})")  # fmt: skip
+            found = ", ".join(reader.fieldnames) or "none"
+            raise DockbotError(f"truth file {path} lacks the column(s) {', '.join(missing)} (it has {found}; "
+                               f"it needs {', '.join(TRUTH_COLUMNS)})")  # fmt: skip
         for line, row in enumerate(reader, start=2):
             try:
                 place = (float(row["fwd_m"]), float(row["lat_m"]))
@@ -76,6 +80,10 @@ def pair_sightings(locations: Path, truth: dict[str, tuple[float, float]]) -> tu
     with open(locations, newline="") as handle:
         rows = list(csv.DictReader(handle))
     names = {row["name"] for row in rows}
+    if len(names) < len(rows):
+        twice = next(name for name, count in Counter(row["name"] for row in rows).items() if count > 1)
+        raise DockbotError(f"the source names {len(rows) - len(names)} frame(s) as others are named (e.g. "
+                           f"{twice!r}), so a truth row cannot tell them apart; give each its own name")  # fmt: skip
     seen = [row for row in rows if row["name"] in truth and row["found"] == "1"]
     counts = {"frames": len(rows), "measured": sum(row["name"] in truth for row in rows),
               "measured_not_seen": sum(row["name"] in truth and row["found"] != "1" for row in rows),
@@ -84,6 +92,9 @@ def pair_sightings(locations: Path, truth: dict[str, tuple[float, float]]) -> tu
         example = ", ".join(repr(name) for name in list(truth)[:3])
         raise DockbotError(f"no frame of the source is named in the truth file (it names {example}, ...); "
                            "name its rows as python -m dockbot.locate names the frames")  # fmt: skip
+    if not seen:
+        raise DockbotError(f"the eye found the orange in none of the {counts['measured']} measured frames; "
+                           "check the frames (and crop) with python -m dockbot.locate")  # fmt: skip
     pairs = {
         "col": torch.tensor([float(row["col"]) for row in seen]),
         "row": torch.tensor([float(row["row"]) for row in seen]),
@@ -93,11 +104,44 @@ def pair_sightings(locations: Path, truth: dict[str, tuple[float, float]]) -> tu
     return pairs, counts
 
 
+def check_truth_against_readings(pairs: dict[str, torch.Tensor], px_per_m: float, width: int, height: int) -> None:
+    """Refuse measured places that cannot be the readings' (mirrored, or in other units than metres).
+
+    A polynomial fit absorbs a mirror or a scale, and its own error would look small; the robot would then
+    steer the wrong way. So the measured places must grow with the ideal camera's reading of the frames
+    (fwd ahead, lat to the left) and span a range within a factor of 4 of it.
+    """
+    if len(pairs["col"]) < 3:
+        return
+    ideal_fwd, ideal_lat = ideal_readout(pairs["col"], pairs["row"], width, height)
+    measured = {"fwd_m": (pairs["fwd_m"] * px_per_m, ideal_fwd, "further ahead", "ahead of the gripper tips"),
+                "lat_m": (pairs["lat_m"] * px_per_m, ideal_lat, "further left", "to the robot's left")}  # fmt: skip
+    for column, (truth, ideal, further, meaning) in measured.items():
+        if (
+            float(truth.std()) > 0
+            and float(ideal.std()) > 0
+            and float(torch.corrcoef(torch.stack([truth, ideal]))[0, 1]) <= 0
+        ):
+            raise DockbotError(f"{column} shrinks where the eye sees the orange {further}: is it mirrored? "
+                               f"{column} is positive {meaning}")  # fmt: skip
+    spread = float(torch.hypot(pairs["fwd_m"].std(), pairs["lat_m"].std())) * px_per_m
+    seen_spread = float(torch.hypot(ideal_fwd.std(), ideal_lat.std()))
+    if seen_spread > 0 and not 0.25 < spread / seen_spread < 4:
+        raise DockbotError(f"the measured places span {spread / seen_spread:.2g} times the range the eye sees them "
+                           f"in: are fwd_m and lat_m in metres, and is field_width_m ({width / px_per_m:g} m) the "
+                           "floor width of the camera's field?")  # fmt: skip
+
+
+def check_holdout_share(share: float) -> None:
+    """A share of sightings to hold out must leave some to fit on: [0, 1)."""
+    if not 0 <= share < 1:
+        raise DockbotError(f"holdout_share must be in [0, 1), got {share}")
+
+
 def fit_with_holdout(pairs: dict[str, torch.Tensor], px_per_m: float, degree: int, width: int, height: int,
                      holdout_share: float, seed: int) -> tuple[ReadoutCalibration, dict[str, Any]]:  # fmt: skip
     """Fit on all pairs; report the floor error (px and m) of a fit without a seeded held-out share on that share."""
-    if not 0 <= holdout_share < 1:
-        raise DockbotError(f"holdout_share must be in [0, 1), got {holdout_share}")
+    check_holdout_share(holdout_share)
     col, row = pairs["col"], pairs["row"]
     fwd, lat = pairs["fwd_m"] * px_per_m, pairs["lat_m"] * px_per_m
     calibration = ReadoutCalibration.fit(col, row, fwd, lat, degree, width, height)
@@ -125,18 +169,26 @@ def calibrate(cfg: DictConfig) -> dict[str, Any]:
     """The task behind ``python -m dockbot.calibrate``; returns the report it writes."""
     set_compute(cfg)
     truth = read_truth(cfg.truth)
+    field_width_m, holdout_share = float(cfg.field_width_m), float(cfg.holdout_share)
+    degree, seed = whole_number(cfg, "degree", 0), whole_number(cfg, "seed", 0)
+    if not field_width_m > 0:
+        raise DockbotError(f"field_width_m must be > 0, got {field_width_m}")
+    check_holdout_share(holdout_share)
+    crop = FrameCrop.from_mapping(cfg.crop)
     path = cfg.checkpoint or newest_checkpoint(cfg.get("runs_root") or "outputs", PHASE)
     eye = load_eye(path)
     out = run_dir()
     located = locate_source(eye, str(cfg.source), out / "locations.csv", whole_number(cfg, "batch_size", 1),
-                            cfg.get("image_topic"))  # fmt: skip
+                            cfg.get("image_topic"), crop)  # fmt: skip
     pairs, counts = pair_sightings(out / "locations.csv", truth)
-    field_width_m = float(cfg.field_width_m)
-    if not field_width_m > 0:
-        raise DockbotError(f"field_width_m must be > 0, got {field_width_m}")
+    for key, what in (("measured_not_seen", "measured frames in which the eye found no orange"),
+                      ("measured_not_in_source", "truth rows that name no frame of the source")):  # fmt: skip
+        if counts[key]:
+            print(f"calibrate: warning: {counts[key]} {what} (left out)")
     _, height, width = eye.input_shape
-    calibration, report = fit_with_holdout(pairs, width / field_width_m, whole_number(cfg, "degree", 0), width,
-                                           height, float(cfg.holdout_share), whole_number(cfg, "seed", 0))  # fmt: skip
+    px_per_m = width / field_width_m
+    check_truth_against_readings(pairs, px_per_m, width, height)
+    calibration, report = fit_with_holdout(pairs, px_per_m, degree, width, height, holdout_share, seed)
     report = {"eye": str(path), "source": str(cfg.source), "images": located["images"], **counts, **report}
     calibration.save(out / CALIBRATION_FILE)
     temporary = out / (REPORT_FILE + ".tmp")

@@ -20,17 +20,19 @@ from omegaconf import DictConfig
 from dockbot.checkpoint import newest_checkpoint
 from dockbot.config import whole_number
 from dockbot.data.frames import frames
+from dockbot.robots.messages import FrameCrop
 from dockbot.runtime.eye import PHASE, Eye, load_eye
 from dockbot.tasks import clear_errors, run_dir, set_compute
 
 COLUMNS = ("name", "found", "col", "row", "strength")
 
 
-def locate_source(eye: Eye, source: str, csv_path: Path, batch_size: int = 256,
-                  image_topic: str | None = None) -> dict[str, Any]:  # fmt: skip
+def locate_source(eye: Eye, source: str, csv_path: Path, batch_size: int = 256, image_topic: str | None = None,
+                  crop: FrameCrop | None = None) -> dict[str, Any]:  # fmt: skip
     """Write the eye's sighting of every image of ``source`` to ``csv_path``; return counts.
 
-    ``image_topic``: the camera topic of a rosbag2 ``source`` (None: its only one).
+    ``image_topic``: the camera topic of a rosbag2 ``source`` (None: its only one). ``crop``: the part of
+    each frame the eye sees, as ``robot.crop`` cuts it on the robot (None: the whole frame).
 
     The CSV is written to a temporary file and renamed when complete, so a source that fails half-way
     (an unreadable image) leaves no CSV that looks whole.
@@ -58,7 +60,7 @@ def locate_source(eye: Eye, source: str, csv_path: Path, batch_size: int = 256,
         try:
             for name, rgb in sources:
                 names.append(name)
-                batch.append(eye.resize(rgb))
+                batch.append(eye.resize(rgb if crop is None else crop.apply(rgb)))
                 if len(batch) == batch_size:
                     flush()
             if batch:

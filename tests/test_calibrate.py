@@ -13,9 +13,12 @@ import torch
 from conftest import ROOT
 from test_pilot import PLAIN
 
-from dockbot.calibrate import fit_with_holdout, pair_sightings, read_truth
+from dockbot.calibrate import check_truth_against_readings, fit_with_holdout, pair_sightings, read_truth
 from dockbot.errors import DockbotError
+from dockbot.locate import locate_source
+from dockbot.robots.messages import FrameCrop
 from dockbot.runtime.calibration import ReadoutCalibration, calibration_poses
+from dockbot.runtime.eye import load_eye
 from dockbot.world.camera import Camera, CameraConfig
 from dockbot.world.docking import WorldConfig, target_in_view
 
@@ -81,6 +84,43 @@ def test_truth_file_errors_name_the_problem(tmp_path):
     assert read_truth(write_truth(tmp_path / "f.csv", [("a", "0.1", "-0.02")])) == {"a": (0.1, -0.02)}
 
 
+def test_truth_header_as_the_docs_write_it_or_a_spreadsheet_saves_it(tmp_path):
+    spaced = tmp_path / "spaced.csv"
+    spaced.write_text("name, fwd_m, lat_m\na, 0.1, -0.02\n")
+    excel = tmp_path / "excel.csv"
+    excel.write_bytes("name,fwd_m,lat_m\r\na,0.1,-0.02\r\n".encode("utf-8-sig"))  # with a byte-order mark
+    assert read_truth(spaced) == read_truth(excel) == {"a": (0.1, -0.02)}
+    with pytest.raises(DockbotError, match="it has name, fwd, lat"):
+        read_truth(write_truth(tmp_path / "cm.csv", [("a", "1", "2")], header=("name", "fwd", "lat")))
+
+
+def test_mirrored_or_wrongly_scaled_truth_is_refused():
+    generator = torch.Generator().manual_seed(1)
+    col, row = 24 * torch.rand(100, generator=generator), 16 * torch.rand(100, generator=generator)
+    fwd, lat = (16 - row) / PX_PER_M, (12 - col) / PX_PER_M
+    check_truth_against_readings({"col": col, "row": row, "fwd_m": fwd, "lat_m": lat}, PX_PER_M, 24, 16)
+    with pytest.raises(DockbotError, match="lat_m shrinks where the eye sees the orange further left: is it mirrored"):
+        check_truth_against_readings({"col": col, "row": row, "fwd_m": fwd, "lat_m": -lat}, PX_PER_M, 24, 16)
+    with pytest.raises(DockbotError, match="fwd_m shrinks where the eye sees the orange further ahead"):
+        check_truth_against_readings({"col": col, "row": row, "fwd_m": 0.2 - fwd, "lat_m": lat}, PX_PER_M, 24, 16)
+    with pytest.raises(DockbotError, match="span 1e\\+02 times .* are fwd_m and lat_m in metres"):  # centimetres
+        check_truth_against_readings({"col": col, "row": row, "fwd_m": fwd * 100, "lat_m": lat * 100}, PX_PER_M,
+                                     24, 16)  # fmt: skip
+
+
+def test_the_eye_sees_the_frames_cropped_as_the_robot_crops_them(where_run, tmp_path):
+    folder, _ = tilted_frames(tmp_path / "frames", 20, seed=2)
+    padded = tmp_path / "padded"
+    padded.mkdir()
+    for path in sorted(folder.iterdir()):  # 8 grey columns on the left: a quarter of the 32 of each frame
+        frame = cv2.imread(str(path))
+        cv2.imwrite(str(padded / path.name), np.concatenate([np.full((16, 8, 3), 128, np.uint8), frame], 1))
+    eye = load_eye(where_run)
+    locate_source(eye, str(folder), tmp_path / "plain.csv")
+    locate_source(eye, str(padded), tmp_path / "cropped.csv", crop=FrameCrop(left=0.25))
+    assert (tmp_path / "plain.csv").read_text() == (tmp_path / "cropped.csv").read_text()
+
+
 def test_pairing_counts_frames_not_seen_and_names_not_in_the_source(tmp_path):
     locations = tmp_path / "locations.csv"
     write_truth(locations, [("a", 1, "3.0", "4.0", "0.9"), ("b", 0, "", "", "0.1"), ("c", 1, "5", "6", "0.8")],
@@ -90,6 +130,12 @@ def test_pairing_counts_frames_not_seen_and_names_not_in_the_source(tmp_path):
     assert pairs["col"].tolist() == [3.0] and pairs["fwd_m"].tolist() == pytest.approx([0.1])
     with pytest.raises(DockbotError, match="no frame of the source is named in the truth file"):
         pair_sightings(locations, {"frame1.png": (0.1, 0.0)})
+    with pytest.raises(DockbotError, match="found the orange in none of the 1 measured frames"):
+        pair_sightings(locations, {"b": (0.1, 0.0)})
+    write_truth(locations, [("a", 1, "3", "4", "0.9"), ("a", 1, "5", "6", "0.8")],
+                header=("name", "found", "col", "row", "strength"))  # fmt: skip
+    with pytest.raises(DockbotError, match="names 1 frame.* as others are named \\(e.g. 'a'\\)"):
+        pair_sightings(locations, {"a": (0.1, 0.0)})
 
 
 def test_module_fits_a_tilted_camera_and_writes_a_calibration_robots_load(where_run, tmp_path):

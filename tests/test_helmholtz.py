@@ -164,3 +164,14 @@ def test_bad_transfer_and_relaxation():
     for steps, rate in ((-1, 1.0), (2, 0.0), (2, 1.5)):
         with pytest.raises(ValueError, match="wake_relaxation"):
             tiny(wake_relaxation_steps=steps, wake_relaxation_rate=rate)
+
+
+def test_hard_threshold_equals_the_drive_times_its_mask():
+    generator = torch.Generator().manual_seed(6)
+    drive = torch.randn(50, 8, generator=generator)
+    drive[0, :3] = torch.tensor([float("inf"), float("-inf"), 0.3])
+    threshold = torch.linspace(0.0, 1.0, 8)  # one a unit, as homeostasis keeps them
+    expected = drive * (drive > threshold)  # -inf times a silent 0 is nan in both
+    torch.testing.assert_close(hard_threshold(drive, threshold), expected, rtol=0, atol=0, equal_nan=True)
+    with pytest.raises(ValueError, match="threshold must be >= 0"):
+        WakeSleep(6, (2, 3), threshold=-0.1)

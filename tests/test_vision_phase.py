@@ -7,7 +7,7 @@ import torch
 from conftest import VISION_TINY, compose_vision, interrupt_at_call, run_entry
 from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
 
-from dockbot.checkpoint import load_checkpoint
+from dockbot.checkpoint import load_checkpoint, save_checkpoint
 from dockbot.data.photos import DataConfig, load_photo_sets
 from dockbot.errors import DockbotError, TrainingDiverged
 from dockbot.phases.vision import eval_crops, evaluate_vision, train_vision
@@ -65,6 +65,19 @@ def test_resume_equals_uninterrupted_run(vision_run, tmp_path):
         assert all(torch.equal(resumed[part][k], straight[part][k]) for k in straight[part])
     assert resumed["counters"] == straight["counters"] and torch.equal(resumed["generator"], straight["generator"])
     assert torch.equal(resumed["dream_generator"], straight["dream_generator"])
+
+
+def test_a_checkpoint_without_the_sleep_generator_resumes_with_a_seeded_stream(vision_run, tmp_path):
+    payload = load_checkpoint(vision_run / "checkpoints" / "step_00000150.pt", "vision")
+    del payload["state"]["dream_generator"]  # as a checkpoint written before the sleep draws had their own
+    older = save_checkpoint(tmp_path / "older.pt", "vision", payload["config"], payload["state"])
+    runs = []
+    for name in ("a", "b"):
+        train_vision(compose_vision(f"resume={older}"), tmp_path / name)
+        runs.append(load_checkpoint(tmp_path / name / "checkpoints" / "last.pt", "vision")["state"])
+    straight = load_checkpoint(vision_run / "checkpoints" / "last.pt", "vision")["state"]
+    assert runs[0]["counters"] == straight["counters"]
+    assert all(torch.equal(runs[0]["network"][k], runs[1]["network"][k]) for k in straight["network"])
 
 
 def test_resume_refuses_other_photos(vision_run, tmp_path, monkeypatch):

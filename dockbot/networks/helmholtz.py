@@ -4,7 +4,8 @@ The 'what' area is a 2-D sheet of units. Recognition weights W^bu map a preproce
 drive of the units, a sparse transfer function turns the drive into the code u; generative weights
 W^td map a code back to an image. The local rules are pure functions at the top of this file; the
 :class:`WakeSleep` module infers without touching its weights and changes them only in :meth:`wake`
-(W^td alone) and :meth:`sleep` (W^bu alone), under ``torch.no_grad()`` with explicit rates.
+(W^td alone) and :meth:`sleep` / :meth:`sleep_on` (W^bu alone), under ``torch.no_grad()`` with explicit
+rates.
 
 Wake phase: u = g(W^bu I), optionally refined by relaxation steps u <- g(u + eta W^bu (I - W^td u)) that
 explain the image away (each unit gets the recognised residual, so units whose features are already in
@@ -27,9 +28,9 @@ TRANSFERS: tuple[str, ...] = ("hard_threshold", "shifted_relu")
 
 def hard_threshold(drive: torch.Tensor, threshold: torch.Tensor | float) -> torch.Tensor:
     """u = drive where drive > threshold, else 0: silent below threshold, undiminished above it."""
-    # sign(relu(drive - threshold)) is the 0/1 mask itself: two fused passes, twice as fast as a bool
-    # comparison multiplied in (a silent unit may read -0.0, which equals 0).
-    return torch.relu(drive - threshold).sign_().mul_(drive)
+    # sign(relu(drive - threshold)) is the 0/1 mask itself. Its float passes are twice as fast as a bool
+    # comparison multiplied in, which converts the bool first (a silent unit may read -0.0, which equals 0).
+    return torch.relu(drive - threshold).sign().mul_(drive)
 
 
 def shifted_relu(drive: torch.Tensor, threshold: torch.Tensor | float) -> torch.Tensor:
@@ -84,7 +85,7 @@ def _batch_product(left: torch.Tensor, right: torch.Tensor, out: torch.Tensor | 
 
 
 def relative_square_error(error: torch.Tensor, target: torch.Tensor) -> float:
-    """|error|^2 / |target|^2 over the whole batch (0 where the target is all zeros)."""
+    """|error|^2 / |target|^2 over the whole batch (|target|^2 floored at 1e-12)."""
     # vector_norm reads each tensor once; pow(2).sum() writes a temporary first.
     return (float(torch.linalg.vector_norm(error)) / max(float(torch.linalg.vector_norm(target)), 1e-6)) ** 2
 
@@ -190,6 +191,8 @@ class WakeSleep(nn.Module):
         super().__init__()
         if transfer not in TRANSFERS:
             raise ValueError(f"transfer must be one of {TRANSFERS}, got {transfer!r}")
+        if threshold < 0:
+            raise ValueError(f"threshold must be >= 0 (a code is never negative), got {threshold}")
         if wake_relaxation_steps < 0 or not 0 < wake_relaxation_rate <= 1:
             raise ValueError("wake_relaxation_steps must be >= 0 and wake_relaxation_rate in (0, 1]")
         self.inputs, self.sheet, self.transfer = inputs, (int(sheet[0]), int(sheet[1])), transfer
@@ -236,7 +239,7 @@ class WakeSleep(nn.Module):
             code = relaxation_step(code, drive - code @ overlap.T, self.wake_relaxation_rate, self.code)
         return code
 
-    def generate(self, code: torch.Tensor, noise: torch.Tensor | None = None, noise_scale: float = 0.0) -> torch.Tensor:
+    def generate(self, code: torch.Tensor, noise: torch.Tensor | None = None, noise_scale: float = 1.0) -> torch.Tensor:
         """The image W^td u that a code stands for, ``(B, inputs)``; plus ``noise_scale * noise`` if given."""
         if noise is None:
             return code @ self.w_td.T
@@ -292,5 +295,5 @@ class WakeSleep(nn.Module):
         image = self.imagine(dream)
         code_error = dream.code - self.recognise(image)
         sleep_weight_change(code_error, image, out=self.w_bu, rate=rate)
-        share = float(torch.count_nonzero(dream.code)) / dream.code.numel()
+        share = float(firing_shares(dream.code).mean())
         return WakeSleepStats(relative_square_error(code_error, dream.code), share)

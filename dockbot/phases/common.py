@@ -110,8 +110,9 @@ class Prefetch(Generic[T]):
     torch's CPU generator is serial and single-threaded, so on a phase that runs one torch thread a second
     core can draw the next step's random numbers meanwhile. The generator belongs to the prefetch: its
     draws come in order, so the results equal drawing in line. :meth:`state` is the generator's state
-    before the draw not yet taken, so a checkpoint of it resumes to the same draws. Use it as a context
-    manager (the thread is stopped on every exit path).
+    before the draw not yet taken, so a checkpoint of it resumes to the same draws. Nothing else may use
+    the generator while the prefetch lives. Use it as a context manager (the thread is stopped on every
+    exit path).
     """
 
     def __init__(self, draw: Callable[[torch.Generator], T], generator: torch.Generator) -> None:

@@ -95,8 +95,6 @@ def train_vision(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
     validation = preprocessor(eval_crops(held_out, configs.data)[:500])
     checkpoints = run_dir / "checkpoints"
 
-    dreams = Prefetch(partial(network.draw_dream, training.batch_size), dream_generator)
-
     def checkpoint(name: str) -> None:
         state = {"preprocessor": preprocessor.state_dict(), "network": network.state_dict(),
                  "generator": generator.get_state(), "dream_generator": dreams.state(),
@@ -104,7 +102,11 @@ def train_vision(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
         save_checkpoint(checkpoints / name, PHASE, config, state)
 
     window = {"wake": 0.0, "sleep": 0.0, "active": 0.0, "steps": 0}
-    with dreams, PhaseLoop(PHASE, run_dir, cfg.phase, counters, "steps", training.steps, checkpoint) as loop:
+    draw_dream = partial(network.draw_dream, training.batch_size)
+    with (
+        Prefetch(draw_dream, dream_generator) as dreams,  # checkpoint() reads its state
+        PhaseLoop(PHASE, run_dir, cfg.phase, counters, "steps", training.steps, checkpoint) as loop,
+    ):
         for _ in loop:
             images = draw(generator)
             share = training.rate_share(counters["steps"])

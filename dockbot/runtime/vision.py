@@ -47,6 +47,8 @@ class NetworkConfig:
             raise DockbotError(f"vision.network.transfer must be one of {list(TRANSFERS)}, got {net.transfer!r}")
         if min(net.sheet_rows, net.sheet_cols) < 1:
             raise DockbotError("vision.network.sheet_rows and sheet_cols must be at least 1")
+        if net.threshold < 0:
+            raise DockbotError(f"vision.network.threshold must be >= 0 (a code is never negative), got {net.threshold}")
         if not 0 < net.code_active_share <= 1 or net.code_amplitude <= 0:
             raise DockbotError("vision.network.code_active_share must be in (0, 1] and code_amplitude positive")
         if net.topographic_sigma < 0 or net.sleep_noise < 0 or (net.td_column_norm or 1) <= 0:
