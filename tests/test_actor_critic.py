@@ -67,6 +67,8 @@ def test_factored_paths_equal_the_dense_ones():
     f = perceptual_state(where, heading)
     for dense, factored in zip(net(f), net.factored_forward(where, heading), strict=True):
         assert torch.allclose(dense, factored, atol=1e-5)
+    assert torch.allclose(net.value(f), net(f)[0], atol=1e-5)
+    assert torch.allclose(net.factored_value(where, heading), net(f)[0], atol=1e-5)
     delta, factors = torch.randn(4, generator=generator), torch.rand(4, 5, generator=generator)
     assert torch.allclose(weight_change(delta, factors, f), factored_weight_change(delta, factors, where, heading),
                           atol=1e-5)  # fmt: skip

@@ -109,6 +109,10 @@ class ActorCritic(nn.Module):
         out = f @ self.weight.T
         return out[:, 0], out[:, 1:]
 
+    def value(self, f: torch.Tensor) -> torch.Tensor:
+        """Step 2 alone: the critic value c ``(B,)`` (what TD needs of the next state)."""
+        return f @ self.weight[0]
+
     def motor_probabilities(self, drive: torch.Tensor, inverse_temperature: float | None = None) -> torch.Tensor:
         """Eq. 3: P(m_i = 1) = softmax(beta * a)_i; ``beta`` defaults to the module's."""
         beta = self.inverse_temperature if inverse_temperature is None else inverse_temperature
@@ -157,6 +161,11 @@ class ActorCritic(nn.Module):
         read = (where.flatten(1) @ layers.T).view(where.shape[0], -1, cells)
         out = (read * heading[:, None, :]).sum(-1)
         return out[:, 0], out[:, 1:]
+
+    def factored_value(self, where: torch.Tensor, heading: torch.Tensor) -> torch.Tensor:
+        """:meth:`value` for f given as its factors: the critic's row of :meth:`factored_forward` alone."""
+        layers = self.weight[0].view(heading.shape[1], -1)  # (K, H * W)
+        return ((where.flatten(1) @ layers.T) * heading).sum(-1)
 
     @torch.no_grad()
     def learn(self, change: torch.Tensor, critic_rate: float, motor_rate: float) -> None:

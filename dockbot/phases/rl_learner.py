@@ -75,6 +75,10 @@ class ActorCriticLearner:
         """Steps 2-3: critic value and motor drives from a percept of either form."""
         return self.network(percept[0]) if len(percept) == 1 else self.network.factored_forward(*percept)
 
+    def _read_value(self, percept: tuple[torch.Tensor, ...]) -> torch.Tensor:
+        """Step 2 alone, for the next state's value: a fifth of :meth:`_read`'s product."""
+        return self.network.value(percept[0]) if len(percept) == 1 else self.network.factored_value(*percept)
+
     def inverse_temperature(self, progress: float) -> float:
         """beta of Eq. 3 at ``progress`` in [0, 1] of the budget: fixed, or linear to its final value."""
         final = self.cfg.final_inverse_temperature
@@ -98,7 +102,7 @@ class ActorCriticLearner:
         reward, outcome = self.world.step(action)
         ended = outcome != Outcome.RUNNING
         percept_next = self._perceive(self.world.x, self.world.y, self.world.phi, self.where_offset)
-        next_value, _ = self._read(percept_next)
+        next_value = self._read_value(percept_next)
         # A timeout ends the trial but is no terminal state of the task: bootstrap through it.
         terminal = ended & (outcome != Outcome.TIMEOUT)
         delta = td_error(reward, value, next_value, terminal, cfg.gamma)
@@ -137,7 +141,7 @@ class ActorCriticLearner:
         percept = self._perceive(pose[:, 0], pose[:, 1], pose[:, 2], memory["offset"])
         percept_next = self._perceive(next_pose[:, 0], next_pose[:, 1], next_pose[:, 2], memory["offset"])
         value, drive = self._read(percept)
-        next_value, _ = self._read(percept_next)
+        next_value = self._read_value(percept_next)
         delta = td_error(memory["reward"], value, next_value, memory["terminal"], cfg.gamma)
         probabilities = network.motor_probabilities(drive, inverse_temperature)
         # A memory of a unit the robot would now seldom choose counts less: delta is weighted by the ratio of
