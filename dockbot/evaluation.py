@@ -13,11 +13,12 @@ from dataclasses import dataclass
 import torch
 
 from dockbot.perception import PerceptEncoder
-from dockbot.world.docking import OUTCOME_NAMES, DockingWorld, Outcome, WorldConfig
+from dockbot.world.docking import ACTION_NAMES, OUTCOME_NAMES, DockingWorld, Outcome, WorldConfig
 
 # How an episode can end besides the world's outcomes: no move of the world stops a robot, its driver
 # does, when the eye has seen no orange for too long (perceive=...).
 STOPPED = len(Outcome)
+BACKWARD = ACTION_NAMES.index("backward")  # the move a robot that has not seen the orange yet searches with
 EPISODE_OUTCOMES: tuple[str, ...] = (*OUTCOME_NAMES, "stopped")  # episode outcome k is EPISODE_OUTCOMES[k - 1]
 
 # A policy maps (f, generator) to the chosen motor unit of every robot.
@@ -84,6 +85,7 @@ def run_episodes(
     perceive: Callable | None = None,
     keep_blind_steps: int = 0,
     on_action: Callable[[torch.Tensor], None] | None = None,
+    search_steps: int = 0,
 ) -> Episodes:
     """Run one episode from each start (``(B, 3)``) until every robot's trial has ended.
 
@@ -91,6 +93,8 @@ def run_episodes(
     pose); it needs to perceive only the robots still ``running`` (see :data:`dockbot.runtime.pilot.Perception`). A
     robot whose perception sees no orange repeats its last action for up to ``keep_blind_steps`` steps
     (0: none) and then stops: its episode ends as ``stopped``. ``Episodes.blind_steps`` counts them.
+    A robot that has not seen the orange yet steps backward for up to ``search_steps`` steps first (close to
+    the gripper the orange lies below the camera's view; a step back brings it in).
     ``on_action(action)`` hears every step's actions ``(B,)`` before the move (a perception's tracker).
     """
     world = DockingWorld(cfg, starts.shape[0], torch.Generator().manual_seed(0))
@@ -99,6 +103,7 @@ def run_episodes(
     steps = torch.zeros_like(outcome)
     blind_steps, blind_run = torch.zeros_like(outcome), torch.zeros_like(outcome)
     last_action = torch.full_like(outcome, -1)
+    seen_once = torch.zeros_like(outcome, dtype=torch.bool)
     final = starts.clone().float()
     poses = [final.clone()] if record_path else []
     running = torch.ones_like(outcome, dtype=torch.bool)
@@ -111,9 +116,11 @@ def run_episodes(
         if seen is not None:
             blind_run = torch.where(seen, 0, blind_run + 1)
             blind_steps += (running & ~seen).long()
+            seen_once |= seen
             keep = ~seen & (blind_run <= keep_blind_steps) & (last_action >= 0)
-            action = torch.where(keep, last_action, action)
-            stop = running & ~seen & ~keep  # stops where it is, before this step's move
+            search = ~seen_once & (blind_run <= search_steps)
+            action = torch.where(search, BACKWARD, torch.where(keep, last_action, action))
+            stop = running & ~seen & ~keep & ~search  # stops where it is, before this step's move
             here = torch.stack([world.x, world.y, world.phi], dim=1)
             outcome[stop], steps[stop], final[stop] = STOPPED, world.steps[stop], here[stop]
             running &= ~stop

@@ -78,6 +78,26 @@ def test_a_blind_robot_keeps_its_last_action_then_stops():
     assert never.summary()["outcomes"]["stopped"] == 2
 
 
+def test_a_robot_that_has_not_seen_the_orange_steps_back_to_search_then_stops():
+    encoder = PerceptEncoder(WORLD, PerceptConfig())
+    starts = torch.tensor([[0.3, 0.0, 0.0], [0.4, 11.5, 0.0]])  # the orange below the view, and at its edge
+
+    def perceive(x, y, phi, generator, running):  # sees the orange once it is a pixel ahead and in the field
+        return encoder.from_pose(x, y, phi), (x > 1.0) & (y.abs() < 11.0)
+
+    def forward(f, generator):
+        return torch.zeros(f.shape[0], dtype=torch.int64)
+
+    episodes = run_episodes(WORLD, encoder, forward, starts, perceive=perceive, search_steps=2, record_path=True)
+    step = WORLD.speed * WORLD.dt
+    assert episodes.path[1, 0, 0] == pytest.approx(0.3 + step)  # its first move is a step back
+    assert episodes.outcome[0] != STOPPED  # then it sees the orange and drives on it
+    assert episodes.outcome[1] == STOPPED and episodes.steps[1] == 2  # two steps back do not bring it in: stop
+    assert episodes.final[1, 0] == pytest.approx(0.4 + 2 * step)
+    plain = run_episodes(WORLD, encoder, forward, starts, perceive=perceive)
+    assert (plain.outcome == STOPPED).all() and plain.steps.tolist() == [0, 0]  # no search: stop at once
+
+
 @pytest.mark.slow
 def test_deploy_with_the_eye_in_the_loop(where_run, tiny_run, tmp_path):
     run = tmp_path / "run"

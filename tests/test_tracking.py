@@ -108,6 +108,33 @@ def test_the_driver_decides_on_a_tracked_target_then_stops(where_run, tiny_run):
         assert decision.docked is docked and (decision.unit == -1) is docked
 
 
+def test_the_driver_steps_back_until_it_has_seen_the_orange_once(where_run, tiny_run):
+    from dockbot.errors import DockbotError
+    from dockbot.robots.controller import DockingController, DriveConfig
+    from dockbot.runtime.eye import load_eye
+    from dockbot.runtime.pilot import ChainedNetwork
+    from dockbot.runtime.policy import load_rl_model
+    from dockbot.runtime.tracking import BACKWARD
+    from dockbot.world.camera import Camera, CameraConfig
+
+    eye, rl = load_eye(where_run), load_rl_model(tiny_run)
+    chain = ChainedNetwork(eye, rl.encoder, rl.network)
+    plain = {"table_photo": None, "floor_photo": None, "table_colour": [0.5] * 3, "floor_colour": [0.3] * 3}
+    frame = Camera(CameraConfig.from_mapping(plain), WORLD).render(torch.tensor([8.0]), torch.tensor([0.0]),
+                                                                   torch.tensor([0.0]))[0]  # fmt: skip
+    rgb = (frame.permute(1, 2, 0).numpy() * 255).astype(np.uint8)
+    empty = np.full_like(rgb, 100)
+    driver = DockingController(chain, DriveConfig(), track_steps=2, search_steps=2)
+    backs = [driver.decide(empty, 0.0) for _ in range(2)]
+    assert all(d.unit == BACKWARD and not d.found and d.linear < 0 and d.angular == 0 for d in backs)
+    assert driver.decide(empty, 0.0).unit == -1  # searched enough: it stops (and waits)
+    late = DockingController(chain, DriveConfig(), search_steps=2)
+    assert late.decide(rgb, 0.0).found
+    assert late.decide(empty, 0.0).unit == -1  # lost after a sighting: no search, the tracker's job
+    with pytest.raises(DockbotError, match="search_steps must be >= 0"):
+        DockingController(chain, DriveConfig(), search_steps=-1)
+
+
 def test_tracking_needs_a_decoded_where_code(where_run, tiny_run):
     from dockbot.runtime.eye import load_eye
     from dockbot.runtime.pilot import ChainedNetwork

@@ -21,6 +21,8 @@ where_code: decoded # vision: decoded (unit Gaussian at the eye's read-out) | re
 track_steps: 5      # vision: when the eye loses the orange, act on where its own moves put the last sighting
                     # for up to this many decisions (dockbot/runtime/tracking.py), then stop; 0: stop at once
 keep_blind_steps: 0 # vision: after that, repeat the last action this many steps, then stop
+search_steps: 2     # vision: until the eye has seen the orange, step backward up to this many times (a step is
+                    # 0.9 px: an orange at the gripper, below the view, comes into it); 0: stop at once
 calibration_frames: 2000  # vision, decoded: fit the eye's read-out to the floor on this many frames at random
                           # poses of this camera (dockbot/runtime/calibration.py); 0: assume the ideal camera
 calibration_degree: 2     # polynomial degree of that map

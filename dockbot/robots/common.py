@@ -64,4 +64,5 @@ def load_controller(cfg: DictConfig) -> tuple[DockingController, Path, Path]:
     track = whole_number(cfg.robot, "track_steps", 0) if "track_steps" in cfg.robot else 0
     if track and where != "decoded":
         raise DockbotError("robot.track_steps > 0 needs where_code=decoded; set robot.track_steps=0")
-    return DockingController(network, drive, crop, track), rl_path, eye_path
+    search = whole_number(cfg.robot, "search_steps", 0) if "search_steps" in cfg.robot else 0
+    return DockingController(network, drive, crop, track, search), rl_path, eye_path

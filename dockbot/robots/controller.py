@@ -22,7 +22,7 @@ from dockbot.config import build_section
 from dockbot.errors import DockbotError
 from dockbot.robots.messages import FrameCrop
 from dockbot.runtime.pilot import ChainedNetwork
-from dockbot.runtime.tracking import TargetTracker
+from dockbot.runtime.tracking import BACKWARD, TargetTracker
 from dockbot.world.docking import ACTION_NAMES, WorldConfig
 
 STOP = "stop"
@@ -111,23 +111,28 @@ class DockingController:
     """The trained network as a driver: one camera frame and heading in, one decision out."""
 
     def __init__(self, network: ChainedNetwork, drive: DriveConfig, crop: FrameCrop | None = None,
-                 track_steps: int = 0) -> None:  # fmt: skip
+                 track_steps: int = 0, search_steps: int = 0) -> None:  # fmt: skip
         """Drive with ``network``'s eye and motor units at ``drive``'s speeds; ``crop`` cuts each frame first.
 
         ``track_steps > 0``: a frame without a sighting is decided on where the robot's own commanded moves
         put the last sighting, for up to that many decisions in a row (:mod:`dockbot.runtime.tracking`).
+        ``search_steps > 0``: until the eye has seen the orange once, a frame without it is a step backward,
+        up to that many (close to the gripper the orange lies below the camera's view).
         """
+        if search_steps < 0:
+            raise DockbotError(f"search_steps must be >= 0, got {search_steps}")
         self.network, self.drive, self.crop = network, drive, crop or FrameCrop()
         self.tracker = TargetTracker(network.encoder.world, 1, track_steps) if track_steps else None
+        self.search_steps, self.searched, self.seen_once = search_steps, 0, False
 
     @torch.no_grad()
     def decide(self, rgb: np.ndarray, phi: float) -> Decision:
         """Decide on an RGB frame ``(H, W, 3)`` of any size and the heading φ (radians since the start).
 
-        No orange seen (nor tracked): stop. Docked by perception (the world's condition on a target seen in
-        this frame or in the one before the last move, carried by that move, and φ): stop, with ``docked``
-        set. Otherwise the greedy motor unit
-        and its command.
+        No orange seen (nor tracked): stop, or a step backward while searching (``search_steps``). Docked by
+        perception (the world's condition on a target seen in this frame or in the one before the last move,
+        carried by that move, and φ): stop, with ``docked`` set. Otherwise the greedy motor unit and its
+        command.
         """
         if not math.isfinite(phi):
             raise DockbotError(f"heading {phi} is not a number")
@@ -144,6 +149,14 @@ class DockingController:
             fwd, lat = (float(v[0]) for v in self.network.floor_position(sighting))
             known = found
         nan = math.nan
+        self.seen_once |= found
+        if not known and not self.seen_once and self.searched < self.search_steps:
+            self.searched += 1
+            if self.tracker is not None:
+                self.tracker.moved(torch.tensor([BACKWARD]))
+            linear, angular = self.drive.speeds(BACKWARD)
+            return Decision(False, nan, nan, nan, nan, BACKWARD, ACTION_NAMES[BACKWARD], 1.0, False, linear, angular,
+                            activity)  # fmt: skip
         if not known:
             return Decision(False, nan, nan, nan, nan, -1, STOP, 1.0, False, 0.0, 0.0, activity)
         if not found:

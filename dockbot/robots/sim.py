@@ -120,7 +120,8 @@ def deploy_sim(cfg: DictConfig, run_dir: Path) -> dict[str, Any]:
             episodes = run_episodes(model.world, model.encoder, policy, starts[begin:end], generator,
                                     paths or begin < top_views or batch_recorder is not None, perception.perceive,
                                     sensing.keep_blind_steps,
-                                    perception.tracker.moved if perception.tracker else None)  # fmt: skip
+                                    perception.tracker.moved if perception.tracker else None,
+                                    sensing.search_steps)  # fmt: skip
             seconds += time.perf_counter() - began
             writer.write(episodes)
             for i in range(begin, min(top_views, end)):
@@ -196,6 +197,7 @@ class SimSensing:
     network: ChainedNetwork | None = None  # None: the paper's shortcut
     keep_blind_steps: int = 0
     track_steps: int = 0
+    search_steps: int = 0
     record: dict = field(default_factory=lambda: {"eye": None})
 
     def batch(self, robots: int, recorder: FrameRecorder | None) -> BatchPerception:
@@ -214,6 +216,7 @@ def _sensing(cfg: DictConfig, model: RLModel, recorded: bool) -> SimSensing:
 
     With ``vision`` and ``track_steps > 0`` a tracker of each batch's robots keeps a lost orange for that many
     decisions (:mod:`dockbot.runtime.tracking`); ``keep_blind_steps`` then repeats the last action after that.
+    ``search_steps``: a robot that has not seen the orange yet first steps backward up to that many times.
     """
     mode = cfg.get("perception", "oracle")
     if mode == "oracle":
@@ -230,13 +233,15 @@ def _sensing(cfg: DictConfig, model: RLModel, recorded: bool) -> SimSensing:
     calibration, report = _calibration(cfg, eye, _calibration_camera(cfg, config, split, camera), where)
     network = ChainedNetwork(eye, model.encoder, model.network, where, calibration)
     keep, track = whole_number(cfg, "keep_blind_steps", 0), whole_number(cfg, "track_steps", 0)
+    search = whole_number(cfg, "search_steps", 0) if "search_steps" in cfg else 0
     if track and where != "decoded":
         raise DockbotError("track_steps > 0 needs where_code=decoded (a position to move with the robot); "
                            "set track_steps=0 for where_code=relaxed")  # fmt: skip
     scene = {"table_photo": config.table_photo, "floor_photo": config.floor_photo,
              "texture_contrast": config.texture_contrast}  # fmt: skip
-    record = {"eye": str(eye_path), "calibration": report, "scene": scene, "track_steps": track}
-    return SimSensing(model.encoder, camera, network, keep, track, record)
+    record = {"eye": str(eye_path), "calibration": report, "scene": scene, "track_steps": track,
+              "search_steps": search}  # fmt: skip
+    return SimSensing(model.encoder, camera, network, keep, track, search, record)
 
 
 def _eye_photos(eye: Eye) -> PhotoSplit | None:

@@ -17,6 +17,7 @@ loop:                            # as deploy.py perception=vision (conf/deploy.y
   where_code: decoded
   track_steps: 5
   keep_blind_steps: 0
+  search_steps: 2
   calibration_frames: 2000
   calibration_degree: 2
   calibration_seed: 1

@@ -16,6 +16,8 @@ use_stamps: true                          # when a frame or odometry was taken: 
 max_run_s: 120.0                          # then a zero command and the run ends (outcome timeout)
 track_steps: 5                            # the eye lost the orange: decide on where the commanded moves put
                                           # the last sighting, up to this many decisions, then stop; 0: stop
+search_steps: 2                           # until the eye has seen the orange, step backward up to this many
+                                          # times (the orange at the gripper is below the view); 0: wait
 calibration: null                         # a calibration.json (deploy.py robot=sim perception=vision leaves one):
                                           # the eye's read-out mapped to the floor; null: the ideal camera
 crop:                                     # shares of the camera frame cut off before the 24x16 input

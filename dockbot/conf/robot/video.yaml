@@ -9,6 +9,7 @@ angle_log: null      # a CSV with columns time,phi (seconds from the first frame
 fps: null            # frame rate for the frame times; null: the source's own
 max_frames: null     # stop after this many frames (a live camera never ends); null: until the source ends
 track_steps: 0       # footage does not follow the decisions' moves, so nothing is tracked
+search_steps: 0      # nor does it step back to search
 calibration: null    # a calibration.json (deploy.py robot=sim perception=vision leaves one): the eye's
                      # read-out mapped to the floor; null: the ideal camera
 video: true          # annotated.mp4: frame | where activity, an arrow for the action
