@@ -18,7 +18,6 @@ Then it fits on every pair and writes ``calibration.json`` (for ``robot.calibrat
 from __future__ import annotations
 
 import csv
-import json
 import math
 from collections import Counter
 from pathlib import Path
@@ -33,7 +32,13 @@ from dockbot.config import whole_number
 from dockbot.errors import DockbotError
 from dockbot.locate import locate_source
 from dockbot.robots.messages import FrameCrop
-from dockbot.runtime.calibration import CALIBRATION_FILE, ReadoutCalibration, floor_errors, ideal_readout
+from dockbot.runtime.calibration import (
+    CALIBRATION_FILE,
+    ReadoutCalibration,
+    floor_errors,
+    ideal_readout,
+    write_json,
+)
 from dockbot.runtime.eye import PHASE, load_eye
 from dockbot.tasks import clear_errors, run_dir, set_compute
 
@@ -191,9 +196,7 @@ def calibrate(cfg: DictConfig) -> dict[str, Any]:
     calibration, report = fit_with_holdout(pairs, px_per_m, degree, width, height, holdout_share, seed)
     report = {"eye": str(path), "source": str(cfg.source), "images": located["images"], **counts, **report}
     calibration.save(out / CALIBRATION_FILE)
-    temporary = out / (REPORT_FILE + ".tmp")
-    temporary.write_text(json.dumps(report, indent=2) + "\n")
-    temporary.replace(out / REPORT_FILE)
+    write_json(out / REPORT_FILE, report)
     held = report.get("held_out")
     summary = (f"; on {held['pairs']} held-out frames the floor error's median is "
                f"{held['calibrated']['median_m']:.3f} m (ideal camera {held['ideal_camera']['median_m']:.3f} m)"

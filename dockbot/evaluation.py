@@ -13,12 +13,12 @@ from dataclasses import dataclass
 import torch
 
 from dockbot.perception import PerceptEncoder
-from dockbot.world.docking import ACTION_NAMES, OUTCOME_NAMES, DockingWorld, Outcome, WorldConfig
+from dockbot.runtime.tracking import BACKWARD  # the move a robot that has not seen the orange yet searches with
+from dockbot.world.docking import OUTCOME_NAMES, DockingWorld, Outcome, WorldConfig
 
 # How an episode can end besides the world's outcomes: no move of the world stops a robot, its driver
 # does, when the eye has seen no orange for too long (perceive=...).
 STOPPED = len(Outcome)
-BACKWARD = ACTION_NAMES.index("backward")  # the move a robot that has not seen the orange yet searches with
 EPISODE_OUTCOMES: tuple[str, ...] = (*OUTCOME_NAMES, "stopped")  # episode outcome k is EPISODE_OUTCOMES[k - 1]
 
 # A policy maps (f, generator) to the chosen motor unit of every robot.

@@ -16,6 +16,7 @@ import json
 import math
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import torch
 
@@ -61,10 +62,7 @@ class ReadoutCalibration:
         """Write it as JSON (``deploy.py robot=sim`` leaves one for ``robot.calibration`` of a real robot)."""
         fields = {"degree": self.degree, "width": self.width, "height": self.height,
                   "coefficients": self.coefficients.tolist()}  # fmt: skip
-        path = Path(path)
-        temporary = path.with_name(path.name + ".tmp")
-        temporary.write_text(json.dumps(fields, indent=2) + "\n")
-        temporary.replace(path)  # whole or not at all
+        write_json(path, fields)
 
     @classmethod
     def load(cls, path: str | Path, width: int, height: int) -> ReadoutCalibration:
@@ -93,6 +91,14 @@ class ReadoutCalibration:
         features = polynomial_features(col, row, self.degree, self.width, self.height)
         floor = features @ self.coefficients.to(features.dtype)
         return floor[:, 0], floor[:, 1]
+
+
+def write_json(path: str | Path, data: Any) -> None:
+    """Write ``data`` as indented JSON to ``path``, whole or not at all (a temporary file, then a rename)."""
+    path = Path(path)
+    temporary = path.with_name(path.name + ".tmp")
+    temporary.write_text(json.dumps(data, indent=2) + "\n")
+    temporary.replace(path)
 
 
 def ideal_readout(col: torch.Tensor, row: torch.Tensor, width: int, height: int) -> tuple[torch.Tensor, torch.Tensor]:

@@ -18,7 +18,7 @@ import torch
 
 from dockbot.networks.actor_critic import ActorCritic
 from dockbot.perception import PerceptEncoder, camera_where_to_world, where_code
-from dockbot.runtime.calibration import ReadoutCalibration
+from dockbot.runtime.calibration import ReadoutCalibration, ideal_readout
 from dockbot.runtime.eye import Eye, Sighting
 from dockbot.runtime.tracking import TargetTracker
 from dockbot.world.camera import Camera
@@ -76,7 +76,7 @@ class ChainedNetwork:
         if self.calibration is not None:
             return self.calibration.view(sighting.col, sighting.row)
         world = self.encoder.world
-        return world.field_height - sighting.row, world.half_width - sighting.col
+        return ideal_readout(sighting.col, sighting.row, world.field_width, world.field_height)
 
     @torch.no_grad()
     def look(self, images: torch.Tensor) -> tuple[torch.Tensor, Sighting, torch.Tensor]:
