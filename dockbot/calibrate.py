@@ -12,13 +12,15 @@ The program runs the eye on every frame (as ``dockbot.locate``, writing ``locati
 sighting with its measured place, fits the map on all but a seeded ``holdout_share`` of the pairs and
 measures its floor error on those it was not fitted on, beside the ideal camera's on the same frames.
 Then it fits on every pair and writes ``calibration.json`` (for ``robot.calibration``) and
-``calibration_report.json`` in the run folder.
+``calibration_report.json`` in the run folder. ``calibration.json`` carries the dock margin the frames near
+the docking window need (``robot.dock_margin=auto`` uses it): measure a good number of frames there.
 """
 
 from __future__ import annotations
 
 import csv
 import math
+import sys
 from collections import Counter
 from pathlib import Path
 from typing import Any
@@ -35,15 +37,18 @@ from dockbot.robots.messages import FrameCrop
 from dockbot.runtime.calibration import (
     CALIBRATION_FILE,
     ReadoutCalibration,
+    dock_margin_for,
     floor_errors,
     ideal_readout,
     write_json,
 )
 from dockbot.runtime.eye import PHASE, load_eye
 from dockbot.tasks import clear_errors, run_dir, set_compute
+from dockbot.world.docking import WorldConfig
 
 TRUTH_COLUMNS = ("name", "fwd_m", "lat_m")
 REPORT_FILE = "calibration_report.json"
+NEAR_FRAMES = 10  # frames just outside the docking window below which the measured dock margin is called weak
 
 
 def read_truth(path: str | Path) -> dict[str, tuple[float, float]]:
@@ -166,7 +171,33 @@ def fit_with_holdout(pairs: dict[str, torch.Tensor], px_per_m: float, degree: in
             "ideal_camera": on_held(*ideal_readout(col[test], row[test], width, height)),
             "calibrated": on_held(*partial.view(col[test], row[test])),
         }
+    report["dock_margin"] = measure_dock_margin(calibration, fwd, lat, col, row, partial if held else None,
+                                                test if held else None)  # fmt: skip
     return calibration, report
+
+
+def measure_dock_margin(calibration: ReadoutCalibration, fwd: torch.Tensor, lat: torch.Tensor, col: torch.Tensor,
+                        row: torch.Tensor, partial: ReadoutCalibration | None,
+                        test: torch.Tensor | None) -> dict[str, Any]:  # fmt: skip
+    """Set ``calibration.dock_margin`` from the measured frames; a report of it.
+
+    The margin keeps every frame's reading of a target outside the docking window out of it
+    (:func:`~dockbot.runtime.calibration.dock_margin_for`): the larger of what the final fit needs on every
+    frame and what the fit without the held-out frames (``partial``, ``test``) needs on those. Only frames
+    near the window can need one, so too few of them is said.
+    """
+    world = WorldConfig()  # the paper's docking window, which every preset shares
+    margin = dock_margin_for(world, *calibration.view(col, row), fwd, lat)
+    if partial is not None and test is not None:
+        margin = max(margin, dock_margin_for(world, *partial.view(col[test], row[test]), fwd[test], lat[test]))
+    beyond = (fwd >= world.dock_max_fwd) | (lat.abs() >= world.dock_max_abs_lat)
+    near = beyond & (fwd < world.dock_max_fwd + world.speed * world.dt) & (lat.abs() < 2 * world.dock_max_abs_lat)
+    if int(near.sum()) < NEAR_FRAMES:
+        print(f"calibrate: warning: only {int(near.sum())} measured frames lie just outside the docking window "
+              f"(up to one step beyond it); the dock margin ({margin:.3f} px) rests on them: measure "
+              f"{NEAR_FRAMES} or more there", file=sys.stderr)  # fmt: skip
+    calibration.dock_margin = margin
+    return {"margin_px": calibration.dock_margin, "frames_near_window": int(near.sum())}
 
 
 @clear_errors
@@ -202,7 +233,8 @@ def calibrate(cfg: DictConfig) -> dict[str, Any]:
                f"{held['calibrated']['median_m']:.3f} m (ideal camera {held['ideal_camera']['median_m']:.3f} m)"
                if held else "")  # fmt: skip
     print(f"calibrate: fitted on {report['pairs']} sightings of {counts['measured']} measured frames{summary}; "
-          f"wrote {out / CALIBRATION_FILE} (robot.calibration=...)")  # fmt: skip
+          f"dock margin {calibration.dock_margin:.3f} px; wrote {out / CALIBRATION_FILE} "
+          "(robot.calibration=...)")  # fmt: skip
     return report
 
 

@@ -12,14 +12,17 @@ from dataclasses import dataclass
 
 import torch
 
+from dockbot.errors import DockbotError
 from dockbot.perception import PerceptEncoder
+from dockbot.runtime.pilot import Percept
 from dockbot.runtime.tracking import BACKWARD  # the move a robot that has not seen the orange yet searches with
-from dockbot.world.docking import OUTCOME_NAMES, DockingWorld, Outcome, WorldConfig
+from dockbot.world.docking import OUTCOME_NAMES, DockingWorld, Outcome, WorldConfig, classify, docked_in_view
 
 # How an episode can end besides the world's outcomes: no move of the world stops a robot, its driver
-# does, when the eye has seen no orange for too long (perceive=...).
-STOPPED = len(Outcome)
-EPISODE_OUTCOMES: tuple[str, ...] = (*OUTCOME_NAMES, "stopped")  # episode outcome k is EPISODE_OUTCOMES[k - 1]
+# does, when the eye has seen no orange for too long (perceive=...); and where the robot's perception
+# judges docking (dock_margin=...), it can close the gripper on a pose the world does not call docked.
+STOPPED, FALSE_DOCK = len(Outcome), len(Outcome) + 1
+EPISODE_OUTCOMES: tuple[str, ...] = (*OUTCOME_NAMES, "stopped", "false_dock")  # outcome k: EPISODE_OUTCOMES[k - 1]
 
 # A policy maps (f, generator) to the chosen motor unit of every robot.
 Policy = Callable[[torch.Tensor, torch.Generator | None], torch.Tensor]
@@ -86,6 +89,7 @@ def run_episodes(
     keep_blind_steps: int = 0,
     on_action: Callable[[torch.Tensor], None] | None = None,
     search_steps: int = 0,
+    dock_margin: float | None = None,
 ) -> Episodes:
     """Run one episode from each start (``(B, 3)``) until every robot's trial has ended.
 
@@ -96,6 +100,12 @@ def run_episodes(
     A robot that has not seen the orange yet steps backward for up to ``search_steps`` steps first (close to
     the gripper the orange lies below the camera's view; a step back brings it in).
     ``on_action(action)`` hears every step's actions ``(B,)`` before the move (a perception's tracker).
+
+    ``dock_margin=None``: the world says when a robot has docked (the paper's trials). A number: the robot
+    says so, as a real robot's driver does (:class:`dockbot.robots.controller.DockingController`): it stops
+    where its perception puts a fresh target inside the window by that margin
+    (:func:`~dockbot.world.docking.docked_in_view`), docked if the world agrees and ``false_dock`` if not,
+    and a pose the world calls docked ends nothing by itself. This needs a perception that gives positions.
     """
     world = DockingWorld(cfg, starts.shape[0], torch.Generator().manual_seed(0))
     world.set_poses(starts[:, 0], starts[:, 1], starts[:, 2])
@@ -111,7 +121,10 @@ def run_episodes(
         if perceive is None:
             f, seen = encoder.from_pose(world.x, world.y, world.phi), None
         else:
-            f, seen = perceive(world.x, world.y, world.phi, generator, running)
+            percept = perceive(world.x, world.y, world.phi, generator, running)
+            f, seen = percept.f, percept.seen
+            if dock_margin is not None:
+                _end_perceived_docks(cfg, world, percept, dock_margin, running, outcome, steps, final)
         action = policy(f, generator)
         if seen is not None:
             blind_run = torch.where(seen, 0, blind_run + 1)
@@ -130,9 +143,26 @@ def run_episodes(
         _, step_outcome = world.step(action)
         now = torch.stack([world.x, world.y, world.phi], dim=1)
         ended = running & (step_outcome != Outcome.RUNNING)
+        if dock_margin is not None:  # the robot, not the world, says it has docked
+            ended &= step_outcome != Outcome.DOCKED
         outcome[ended], steps[ended], final[ended] = step_outcome[ended], world.steps[ended], now[ended]
         if record_path:
             poses.append(torch.where(running[:, None], now, poses[-1]))
         running &= ~ended
     path = torch.stack(poses) if record_path else None
     return Episodes(start=starts, outcome=outcome, steps=steps, final=final, path=path, blind_steps=blind_steps)
+
+
+def _end_perceived_docks(cfg: WorldConfig, world: DockingWorld, percept: Percept, margin: float,
+                         running: torch.Tensor, outcome: torch.Tensor, steps: torch.Tensor,
+                         final: torch.Tensor) -> None:  # fmt: skip
+    """End (in place) the running robots whose perception says docked: docked if the world agrees, else false."""
+    if percept.fwd is None or percept.lat is None or percept.fresh is None:
+        raise DockbotError("docking judged by perception (dock_margin) needs a perception that gives the "
+                           "target's position (perception=vision)")  # fmt: skip
+    judged = running & percept.fresh & docked_in_view(cfg, percept.fwd, percept.lat, world.phi, margin)
+    truly = classify(cfg, world.x, world.y, world.phi) == Outcome.DOCKED
+    here = torch.stack([world.x, world.y, world.phi], dim=1)
+    outcome[judged] = torch.where(truly, int(Outcome.DOCKED), FALSE_DOCK)[judged]
+    steps[judged], final[judged] = world.steps[judged], here[judged]
+    running &= ~judged

@@ -68,6 +68,27 @@ def test_fit_with_holdout_measures_the_error_on_pairs_it_was_not_fitted_on():
         fit_with_holdout(pairs, PX_PER_M, 2, 24, 16, 1.0, seed=0)
 
 
+def test_the_calibration_carries_the_margin_its_frames_near_the_window_need(capsys):
+    from dockbot.world.docking import docked_in_view
+
+    generator = torch.Generator().manual_seed(1)
+    fwd = torch.cat([16 * torch.rand(300, generator=generator), 3 * torch.rand(100, generator=generator)])
+    lat = torch.cat([24 * torch.rand(300, generator=generator) - 12, 4 * torch.rand(100, generator=generator) - 2])
+    near = fwd < 3.0  # the eye reads targets near the gripper 0.4 px short, which a degree-1 map cannot fit
+    pairs = {"col": 12 - lat, "row": 16 - fwd + 0.4 * near, "fwd_m": fwd / PX_PER_M, "lat_m": lat / PX_PER_M}
+    calibration, report = fit_with_holdout(pairs, PX_PER_M, 1, 24, 16, 0.2, seed=0)
+    margin = report["dock_margin"]["margin_px"]
+    assert margin == calibration.dock_margin and 0.05 < margin < 0.5
+    outside = (fwd >= WORLD.dock_max_fwd) | (lat.abs() >= WORLD.dock_max_abs_lat)
+    read_fwd, read_lat = calibration.view(pairs["col"], pairs["row"])
+    assert not (outside & docked_in_view(WORLD, read_fwd, read_lat, torch.zeros(400), margin)).any()
+    assert (outside & docked_in_view(WORLD, read_fwd, read_lat, torch.zeros(400), 0.0)).any()  # without it: some
+    assert report["dock_margin"]["frames_near_window"] >= 10 and "warning" not in capsys.readouterr().err
+    few = {key: value[:300] for key, value in pairs.items()}  # the uniform frames alone: few near the window
+    _, report = fit_with_holdout(few, PX_PER_M, 1, 24, 16, 0.2, seed=0)
+    assert report["dock_margin"]["frames_near_window"] < 10 and "only" in capsys.readouterr().err
+
+
 def test_truth_file_errors_name_the_problem(tmp_path):
     with pytest.raises(DockbotError, match="does not exist"):
         read_truth(tmp_path / "none.csv")

@@ -1,14 +1,23 @@
 """Calibrating the eye's read-out: the fit, the poses it uses, and what it fixes (a tilted camera)."""
 
+import json
+
 import pytest
 import torch
 from test_pilot import PLAIN
 
 from dockbot.errors import DockbotError
-from dockbot.runtime.calibration import ReadoutCalibration, calibration_poses, fit_calibration, polynomial_features
+from dockbot.runtime.calibration import (
+    ReadoutCalibration,
+    calibration_poses,
+    dock_margin_for,
+    dock_margin_setting,
+    fit_calibration,
+    polynomial_features,
+)
 from dockbot.runtime.eye import load_eye
 from dockbot.world.camera import Camera, CameraConfig
-from dockbot.world.docking import Outcome, WorldConfig, classify, target_in_view
+from dockbot.world.docking import Outcome, WorldConfig, classify, docked_in_view, target_in_view
 
 WORLD = WorldConfig()
 
@@ -111,3 +120,50 @@ def test_a_saved_calibration_loads_as_it_was_and_a_bad_file_is_a_clear_error(tmp
     (tmp_path / "short.json").write_text('{"degree": 2, "width": 24, "height": 16, "coefficients": [[1, 2]]}')
     with pytest.raises(DockbotError, match="needs 6 x 2 finite coefficients"):
         ReadoutCalibration.load(tmp_path / "short.json", 24, 16)
+
+
+def test_the_dock_margin_keeps_every_reading_of_a_target_outside_the_window_out():
+    generator = torch.Generator().manual_seed(3)
+    fwd, lat = 2.4 * torch.rand(400, generator=generator), 2 * (2 * torch.rand(400, generator=generator) - 1)
+    fwd_read, lat_read = fwd - 0.2 * torch.rand(400, generator=generator), lat * 0.9  # short, and pulled inward
+    margin = dock_margin_for(WORLD, fwd_read, lat_read, fwd, lat)
+    outside = (fwd >= WORLD.dock_max_fwd) | (lat.abs() >= WORLD.dock_max_abs_lat)
+    zero = torch.zeros_like(fwd)
+    assert 0 < margin < 0.3
+    assert not (outside & docked_in_view(WORLD, fwd_read, lat_read, zero, margin)).any()
+    assert (outside & docked_in_view(WORLD, fwd_read, lat_read, zero, margin - 0.01)).any()  # the smallest such
+    assert dock_margin_for(WORLD, fwd, lat, fwd, lat) == 0.0  # exact readings need none
+    assert dock_margin_for(WORLD, fwd[:0], lat[:0], fwd[:0], lat[:0]) == 0.0
+
+
+def test_fit_calibration_measures_a_dock_margin_that_saves_and_loads(where_run, tmp_path):
+    eye = load_eye(where_run)
+    camera = Camera(CameraConfig.from_mapping(PLAIN), WORLD)
+    calibration, report = fit_calibration(eye, camera, 600, 2, torch.Generator().manual_seed(0), approach_frames=200)
+    assert (
+        report["dock_margin"]["approach_frames"] == 200
+        and calibration.dock_margin == report["dock_margin"]["margin_px"]
+    )
+    calibration.save(tmp_path / "calibration.json")
+    assert ReadoutCalibration.load(tmp_path / "calibration.json", 24, 16).dock_margin == calibration.dock_margin
+    assert dock_margin_setting("auto", calibration) == calibration.dock_margin
+    none, _ = fit_calibration(eye, camera, 600, 2, torch.Generator().manual_seed(0), approach_frames=0)
+    assert none.dock_margin is None
+
+
+def test_dock_margin_settings_and_old_calibration_files(tmp_path, capsys):
+    old = {"degree": 1, "width": 24, "height": 16, "coefficients": [[8.0, 0.0], [-8.0, 0.0], [0.0, -12.0]]}
+    (tmp_path / "old.json").write_text(json.dumps(old))  # written before margins were measured
+    loaded = ReadoutCalibration.load(tmp_path / "old.json", 24, 16)
+    assert loaded.dock_margin is None
+    assert (
+        dock_margin_setting("auto", loaded) == 0.0
+        and "no calibration with a measured margin" in capsys.readouterr().err
+    )
+    assert dock_margin_setting("auto", None) == 0.0 and dock_margin_setting(0.25, None) == 0.25
+    for bad in ("wide", True, float("nan"), None):
+        with pytest.raises(DockbotError, match="dock_margin must be auto or a number"):
+            dock_margin_setting(bad, None)
+    (tmp_path / "bad.json").write_text(json.dumps({**old, "dock_margin": -0.1}))
+    with pytest.raises(DockbotError, match="dock_margin must be a number of at least 0"):
+        ReadoutCalibration.load(tmp_path / "bad.json", 24, 16)

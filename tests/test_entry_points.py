@@ -27,7 +27,14 @@ def test_train_then_deploy(tmp_path):
                        f"hydra.run.dir={deploy_dir}")  # fmt: skip
     assert result.returncode == 0, result.stderr
     summary = json.loads(result.stdout.strip().splitlines()[-1])
-    assert summary["episodes"] == 5 and set(summary["outcomes"]) == {"docked", "hit", "lost", "timeout", "stopped"}
+    assert summary["episodes"] == 5 and set(summary["outcomes"]) == {
+        "docked",
+        "hit",
+        "lost",
+        "timeout",
+        "stopped",
+        "false_dock",
+    }
     rows = list(csv.DictReader((deploy_dir / "episodes.csv").open()))
     assert len(rows) == 5 and {r["outcome"] for r in rows} <= {"docked", "hit", "lost", "timeout"}
     assert sum(r["outcome"] == "docked" for r in rows) == summary["outcomes"]["docked"]

@@ -6,13 +6,15 @@ import pytest
 import torch
 from conftest import compose_deploy, run_entry
 
-from dockbot.evaluation import STOPPED, run_episodes
+from dockbot.errors import DockbotError
+from dockbot.evaluation import FALSE_DOCK, STOPPED, run_episodes
 from dockbot.perception import PerceptConfig, PerceptEncoder, decode_where, where_code
+from dockbot.runtime.calibration import ReadoutCalibration
 from dockbot.runtime.eye import load_eye
-from dockbot.runtime.pilot import ChainedNetwork
+from dockbot.runtime.pilot import ChainedNetwork, Percept
 from dockbot.runtime.policy import load_rl_model
 from dockbot.world.camera import Camera, CameraConfig
-from dockbot.world.docking import WorldConfig, sample_starts, target_in_view
+from dockbot.world.docking import Outcome, WorldConfig, sample_starts, target_in_view
 
 WORLD = WorldConfig()
 PLAIN = {"table_photo": None, "floor_photo": None, "table_colour": [0.5, 0.5, 0.5], "floor_colour": [0.3, 0.3, 0.3]}
@@ -63,7 +65,7 @@ def test_a_blind_robot_keeps_its_last_action_then_stops():
     def perceive(x, y, phi, generator, running):
         calls.append(1)
         seen = torch.full((2,), len(calls) == 1)  # sees the orange once, then never again
-        return encoder.from_pose(x, y, phi), seen
+        return Percept(encoder.from_pose(x, y, phi), seen)
 
     def turn_left(f, generator):
         return torch.full((f.shape[0],), 2)
@@ -72,10 +74,42 @@ def test_a_blind_robot_keeps_its_last_action_then_stops():
     assert (episodes.outcome == STOPPED).all() and episodes.steps.tolist() == [4, 4]
     assert episodes.blind_steps.tolist() == [4, 4]
     assert torch.allclose(episodes.final[:, 2], torch.full((2,), 0.4))  # 4 left turns of 0.1 rad
-    never = run_episodes(WORLD, encoder, turn_left, starts, perceive=lambda x, y, p, g, r: (encoder.from_pose(x, y, p),
-                         torch.zeros(2, dtype=torch.bool)), keep_blind_steps=3)  # fmt: skip
+    blind = lambda x, y, p, g, r: Percept(encoder.from_pose(x, y, p), torch.zeros(2, dtype=torch.bool))  # noqa: E731
+    never = run_episodes(WORLD, encoder, turn_left, starts, perceive=blind, keep_blind_steps=3)
     assert (never.outcome == STOPPED).all() and never.steps.tolist() == [0, 0]  # no last action to keep
     assert never.summary()["outcomes"]["stopped"] == 2
+
+
+def test_a_robot_that_judges_docking_by_perception_can_dock_falsely_unless_its_margin_covers_the_error():
+    encoder = PerceptEncoder(WORLD, PerceptConfig())
+    step = WORLD.speed * WORLD.dt
+    starts = torch.tensor([[1.52 + step, 0.0, 0.0], [1.2, 0.0, 0.0]])  # one step from 1.52 px; docked already
+
+    def short_sighted(x, y, phi, generator, running):  # sees every target 0.05 px nearer than it is
+        fwd, lat = target_in_view(x, y, phi)
+        seen = torch.ones_like(x, dtype=torch.bool)
+        return Percept(encoder.from_pose(x, y, phi), seen, fwd - 0.05, lat, seen)
+
+    def forward(f, generator):
+        return torch.zeros(f.shape[0], dtype=torch.int64)
+
+    world_judged = run_episodes(WORLD, encoder, forward, starts, perceive=short_sighted)
+    assert world_judged.outcome.tolist() == [Outcome.DOCKED, Outcome.DOCKED] and world_judged.steps.tolist() == [2, 1]
+    bare = run_episodes(WORLD, encoder, forward, starts, perceive=short_sighted, dock_margin=0.0)
+    assert bare.outcome.tolist() == [FALSE_DOCK, Outcome.DOCKED] and bare.steps.tolist() == [1, 0]
+    assert bare.summary()["outcomes"]["false_dock"] == 1
+    covered = run_episodes(WORLD, encoder, forward, starts, perceive=short_sighted, dock_margin=0.1)
+    assert covered.outcome.tolist() == [Outcome.DOCKED, Outcome.DOCKED] and covered.steps.tolist() == [2, 0]
+    assert covered.final[0, 0] == pytest.approx(1.52 - step)  # one step further in, still between the tips
+    with pytest.raises(DockbotError, match="needs a perception that gives the target's position"):
+        run_episodes(
+            WORLD,
+            encoder,
+            forward,
+            starts,
+            dock_margin=0.1,
+            perceive=lambda x, y, p, g, r: Percept(encoder.from_pose(x, y, p), torch.ones_like(x).bool()),
+        )
 
 
 def test_a_robot_that_has_not_seen_the_orange_steps_back_to_search_then_stops():
@@ -83,7 +117,7 @@ def test_a_robot_that_has_not_seen_the_orange_steps_back_to_search_then_stops():
     starts = torch.tensor([[0.3, 0.0, 0.0], [0.4, 11.5, 0.0]])  # the orange below the view, and at its edge
 
     def perceive(x, y, phi, generator, running):  # sees the orange once it is a pixel ahead and in the field
-        return encoder.from_pose(x, y, phi), (x > 1.0) & (y.abs() < 11.0)
+        return Percept(encoder.from_pose(x, y, phi), (x > 1.0) & (y.abs() < 11.0))
 
     def forward(f, generator):
         return torch.zeros(f.shape[0], dtype=torch.int64)
@@ -117,6 +151,31 @@ def test_deploy_with_the_eye_in_the_loop(where_run, tiny_run, tmp_path):
     assert bad.returncode == 2 and "of phase 'rl', expected phase 'where'" in bad.stderr
     bad = run_entry("deploy.py", f"checkpoint={tiny_run}", "perception=telepathy", f"hydra.run.dir={tmp_path / 'y'}")
     assert bad.returncode == 2 and "perception must be oracle or vision" in bad.stderr
+
+
+def test_deploy_judges_docking_as_the_robot_would_with_the_calibration_s_margin(where_run, tiny_run, tmp_path):
+    import dockbot.robots.sim as sim
+    from dockbot.errors import DockbotError
+
+    tiny = [f"checkpoint={tiny_run}", f"eye={where_run}", "perception=vision", "episodes=10", "calibration_frames=300",
+            *PLAIN_OVERRIDES]  # fmt: skip
+    for folder in "abcd":
+        (tmp_path / folder).mkdir()
+    summary = sim.deploy_sim(compose_deploy(*tiny, "docked_by=perception"), tmp_path / "a")
+    record = json.loads((tmp_path / "a" / "summary.json").read_text())
+    assert record["docked_by"] == "perception" and sum(summary["outcomes"].values()) == 10
+    assert record["dock_margin"] == record["calibration"]["dock_margin"]["margin_px"] >= 0  # auto: the measured one
+    saved = ReadoutCalibration.load(tmp_path / "a" / "calibration.json", 24, 16)
+    assert saved.dock_margin == record["dock_margin"]  # the robot's robot.dock_margin=auto reads it from here
+    fixed = sim.deploy_sim(compose_deploy(*tiny, "docked_by=perception", "dock_margin=0.3"), tmp_path / "b")
+    assert json.loads((tmp_path / "b" / "summary.json").read_text())["dock_margin"] == 0.3 and fixed["episodes"] == 10
+    for override, message in (("docked_by=eye", "docked_by must be world or perception"),
+                              ("dock_margin=2.0", "dock_margin must be at least 0 and below"),
+                              ("dock_margin=wide", "dock_margin must be auto or a number")):  # fmt: skip
+        with pytest.raises(DockbotError, match=message):
+            sim.deploy_sim(compose_deploy(*tiny, "docked_by=perception", override), tmp_path / "c")
+    with pytest.raises(DockbotError, match="docked_by=perception needs perception=vision"):
+        sim.deploy_sim(compose_deploy(f"checkpoint={tiny_run}", "docked_by=perception"), tmp_path / "d")
 
 
 def test_deploy_warns_of_a_scene_the_eye_saw_and_of_photos_it_cannot_read(where_run, tiny_run, tmp_path, monkeypatch,
@@ -157,8 +216,8 @@ def test_a_recording_perception_renders_the_running_robots_and_the_recorded_ones
     x, y, phi = sample_starts(WORLD, 8, torch.Generator().manual_seed(0))
     active = torch.tensor([False, False, True, False, True, True, False, False])
     recorder = FrameRecorder(2)
-    recorded_f, recorded_seen = chain.perception(camera, recorder)(x, y, phi, None, active)
-    f, seen = chain.perception(camera)(x, y, phi, None, active)
+    recorded_f, recorded_seen, *_ = chain.perception(camera, recorder)(x, y, phi, None, active)
+    f, seen, *_ = chain.perception(camera)(x, y, phi, None, active)
     assert counts == [5, 3]  # the three running robots and the two recorded ones; then only the running ones
     assert torch.allclose(recorded_f[active], f[active], atol=1e-6) and torch.equal(recorded_seen[active], seen[active])
     assert torch.equal(recorder.images[0], render(x[:2], y[:2], phi[:2]))  # robots 0 and 1, as if all were rendered

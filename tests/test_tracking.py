@@ -9,6 +9,7 @@ import torch
 from dockbot.evaluation import STOPPED, run_episodes
 from dockbot.perception import PerceptConfig, PerceptEncoder, where_code
 from dockbot.runtime.eye import Sighting
+from dockbot.runtime.pilot import Percept
 from dockbot.runtime.tracking import TargetTracker
 from dockbot.world.docking import Outcome, WorldConfig, move, sample_starts, target_in_view
 
@@ -61,10 +62,10 @@ def test_tracking_carries_an_approach_over_missed_frames():
             found = torch.full((2,), len(calls) % 3 != 0)
             fwd, lat = target_in_view(x, y, phi)
             if tracker is None:
-                return encoder.from_pose(x, y, phi), found
+                return Percept(encoder.from_pose(x, y, phi), found)
             fwd, lat, known = tracker.observe(found, fwd, lat)
             where = where_code(fwd, lat, WORLD.field_width, WORLD.field_height, 1.0)
-            return encoder.from_where(where, phi), known
+            return Percept(encoder.from_where(where, phi), known)
 
         return perceive
 
@@ -106,6 +107,25 @@ def test_the_driver_decides_on_a_tracked_target_then_stops(where_run, tiny_run):
         driver.tracker.fwd[0], driver.tracker.lat[0], driver.tracker.age[0] = 1.2, 0.1, age
         decision = driver.decide(empty, 0.0)
         assert decision.docked is docked and (decision.unit == -1) is docked
+
+
+def test_the_driver_docks_only_on_a_target_inside_the_window_by_its_margin(where_run, tiny_run):
+    from dockbot.errors import DockbotError
+    from dockbot.robots.controller import DockingController, DriveConfig
+    from dockbot.runtime.eye import load_eye
+    from dockbot.runtime.pilot import ChainedNetwork
+    from dockbot.runtime.policy import load_rl_model
+
+    chain = ChainedNetwork(load_eye(where_run), load_rl_model(tiny_run).encoder, load_rl_model(tiny_run).network)
+    empty = np.full((16, 24, 3), 100, dtype=np.uint8)  # no orange: the decision rests on the tracked target
+    for margin, fwd, lat, docked in ((0.0, 1.45, 0.0, True), (0.1, 1.45, 0.0, False), (0.1, 1.35, 0.0, True),
+                                     (0.1, 1.0, 0.95, False), (0.1, -0.2, 0.0, False)):  # fmt: skip
+        driver = DockingController(chain, DriveConfig(), track_steps=2, dock_margin=margin)
+        driver.tracker.fwd[0], driver.tracker.lat[0], driver.tracker.age[0] = fwd, lat, 0
+        assert driver.decide(empty, 0.0).docked is docked, (margin, fwd, lat)
+    for bad in (-0.1, 1.0, float("nan")):
+        with pytest.raises(DockbotError, match="dock_margin must be at least 0"):
+            DockingController(chain, DriveConfig(), dock_margin=bad)
 
 
 def test_the_driver_steps_back_until_it_has_seen_the_orange_once(where_run, tiny_run):

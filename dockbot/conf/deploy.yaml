@@ -23,6 +23,12 @@ track_steps: 5      # vision: when the eye loses the orange, act on where its ow
 keep_blind_steps: 0 # vision: after that, repeat the last action this many steps, then stop
 search_steps: 2     # vision: until the eye has seen the orange, step backward up to this many times (a step is
                     # 0.9 px: an orange at the gripper, below the view, comes into it); 0: stop at once
+docked_by: world    # world: the world says when a robot has docked (the paper's trials) | perception (vision):
+                    # the robot says so from what it sees, as a real robot's driver does; closing the gripper
+                    # where the world disagrees is a false_dock
+dock_margin: auto   # docked_by=perception: the perceived target must lie this far (px) inside the docking
+                    # window's forward and lateral bounds; auto: the margin the read-out calibration measured
+                    # around the window (0 without one); robot.dock_margin is the driver's
 calibration_frames: 2000  # vision, decoded: fit the eye's read-out to the floor on this many frames at random
                           # poses of this camera (dockbot/runtime/calibration.py); 0: assume the ideal camera
 calibration_degree: 2     # polynomial degree of that map

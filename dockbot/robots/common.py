@@ -10,7 +10,7 @@ from omegaconf import DictConfig
 from dockbot.checkpoint import newest_checkpoint
 from dockbot.config import whole_number
 from dockbot.errors import DockbotError
-from dockbot.runtime.calibration import ReadoutCalibration
+from dockbot.runtime.calibration import ReadoutCalibration, dock_margin_setting
 from dockbot.runtime.eye import Eye, load_eye
 from dockbot.runtime.pilot import WHERE_CODES, ChainedNetwork
 from dockbot.runtime.policy import RLModel, load_rl_model
@@ -65,4 +65,5 @@ def load_controller(cfg: DictConfig) -> tuple[DockingController, Path, Path]:
     if track and where != "decoded":
         raise DockbotError("robot.track_steps > 0 needs where_code=decoded; set robot.track_steps=0")
     search = whole_number(cfg.robot, "search_steps", 0) if "search_steps" in cfg.robot else 0
-    return DockingController(network, drive, crop, track, search), rl_path, eye_path
+    margin = dock_margin_setting(cfg.robot.get("dock_margin", 0.0), calibration, "robot.dock_margin")
+    return DockingController(network, drive, crop, track, search, margin), rl_path, eye_path

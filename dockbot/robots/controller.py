@@ -23,7 +23,7 @@ from dockbot.errors import DockbotError
 from dockbot.robots.messages import FrameCrop
 from dockbot.runtime.pilot import ChainedNetwork
 from dockbot.runtime.tracking import BACKWARD, TargetTracker
-from dockbot.world.docking import ACTION_NAMES, WorldConfig
+from dockbot.world.docking import ACTION_NAMES, WorldConfig, check_dock_margin, docked_in_view
 
 STOP = "stop"
 
@@ -111,17 +111,20 @@ class DockingController:
     """The trained network as a driver: one camera frame and heading in, one decision out."""
 
     def __init__(self, network: ChainedNetwork, drive: DriveConfig, crop: FrameCrop | None = None,
-                 track_steps: int = 0, search_steps: int = 0) -> None:  # fmt: skip
+                 track_steps: int = 0, search_steps: int = 0, dock_margin: float = 0.0) -> None:  # fmt: skip
         """Drive with ``network``'s eye and motor units at ``drive``'s speeds; ``crop`` cuts each frame first.
 
         ``track_steps > 0``: a frame without a sighting is decided on where the robot's own commanded moves
         put the last sighting, for up to that many decisions in a row (:mod:`dockbot.runtime.tracking`).
         ``search_steps > 0``: until the eye has seen the orange once, a frame without it is a step backward,
         up to that many (close to the gripper the orange lies below the camera's view).
+        ``dock_margin`` (px): the perceived target must lie this far inside the docking window's forward and
+        lateral bounds to count as docked (:func:`~dockbot.world.docking.docked_in_view`).
         """
         if search_steps < 0:
             raise DockbotError(f"search_steps must be >= 0, got {search_steps}")
-        self.network, self.drive, self.crop = network, drive, crop or FrameCrop()
+        check_dock_margin(dock_margin, network.encoder.world)
+        self.network, self.drive, self.crop, self.dock_margin = network, drive, crop or FrameCrop(), dock_margin
         self.tracker = TargetTracker(network.encoder.world, 1, track_steps) if track_steps else None
         self.search_steps, self.searched, self.seen_once = search_steps, 0, False
 
@@ -165,8 +168,7 @@ class DockingController:
         # A target seen in this frame, or in the frame before the last move: close to the gripper the orange
         # leaves the camera's view, and one move of dead reckoning from a sighting is still exact.
         fresh = found or (self.tracker is not None and int(self.tracker.age[0]) <= 1)
-        docked = fresh and (abs(phi) < math.radians(world.dock_max_abs_phi_deg) and 0 <= fwd < world.dock_max_fwd
-                            and abs(lat) < world.dock_max_abs_lat)  # fmt: skip
+        docked = fresh and bool(docked_in_view(world, *torch.tensor([[fwd], [lat], [phi]]), self.dock_margin)[0])
         if docked:
             return Decision(True, col, row, fwd, lat, -1, STOP, 1.0, True, 0.0, 0.0, activity)
         f = self.network.encoder.from_where(where, heading)

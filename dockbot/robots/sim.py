@@ -21,13 +21,13 @@ from dockbot.figures import save_top_view
 from dockbot.movies import FrameRecorder, episode_frames, write_movie
 from dockbot.perception import PerceptEncoder
 from dockbot.robots.common import load_matching_eye, load_motor_units
-from dockbot.runtime.calibration import CALIBRATION_FILE, ReadoutCalibration, fit_calibration
+from dockbot.runtime.calibration import CALIBRATION_FILE, ReadoutCalibration, dock_margin_setting, fit_calibration
 from dockbot.runtime.eye import Eye
 from dockbot.runtime.pilot import ChainedNetwork, Perception, oracle_perception
 from dockbot.runtime.policy import RLModel, greedy_policy, sampled_policy
 from dockbot.runtime.tracking import TargetTracker
 from dockbot.world.camera import Camera, CameraConfig
-from dockbot.world.docking import WorldConfig
+from dockbot.world.docking import WorldConfig, check_dock_margin
 from dockbot.world.starts import fixed_starts, read_starts
 
 BATCH_EPISODES = 100  # conf/deploy.yaml's batch_episodes, for the configs of runs made before it existed
@@ -121,7 +121,7 @@ def deploy_sim(cfg: DictConfig, run_dir: Path) -> dict[str, Any]:
                                     paths or begin < top_views or batch_recorder is not None, perception.perceive,
                                     sensing.keep_blind_steps,
                                     perception.tracker.moved if perception.tracker else None,
-                                    sensing.search_steps)  # fmt: skip
+                                    sensing.search_steps, sensing.dock_margin)  # fmt: skip
             seconds += time.perf_counter() - began
             writer.write(episodes)
             for i in range(begin, min(top_views, end)):
@@ -198,6 +198,7 @@ class SimSensing:
     keep_blind_steps: int = 0
     track_steps: int = 0
     search_steps: int = 0
+    dock_margin: float | None = None  # None: the world says when a robot has docked; else its perception does
     record: dict = field(default_factory=lambda: {"eye": None})
 
     def batch(self, robots: int, recorder: FrameRecorder | None) -> BatchPerception:
@@ -217,9 +218,15 @@ def _sensing(cfg: DictConfig, model: RLModel, recorded: bool) -> SimSensing:
     With ``vision`` and ``track_steps > 0`` a tracker of each batch's robots keeps a lost orange for that many
     decisions (:mod:`dockbot.runtime.tracking`); ``keep_blind_steps`` then repeats the last action after that.
     ``search_steps``: a robot that has not seen the orange yet first steps backward up to that many times.
+    ``docked_by=perception`` (vision only): the robot says when it has docked, as a real robot's driver does,
+    with the perceived target ``dock_margin`` px inside the window; ``world``: the world says so.
     """
-    mode = cfg.get("perception", "oracle")
+    mode, docked_by = cfg.get("perception", "oracle"), cfg.get("docked_by", "world")
+    if docked_by not in ("world", "perception"):
+        raise DockbotError(f"docked_by must be world or perception, got {docked_by!r}")
     if mode == "oracle":
+        if docked_by == "perception":
+            raise DockbotError("docked_by=perception needs perception=vision (the shortcut perceives no position)")
         camera = Camera(CameraConfig.from_mapping(cfg.camera), model.world) if recorded else None
         return SimSensing(model.encoder, camera)
     if mode != "vision":
@@ -232,6 +239,10 @@ def _sensing(cfg: DictConfig, model: RLModel, recorded: bool) -> SimSensing:
     camera = Camera(config, model.world)
     calibration, report = _calibration(cfg, eye, _calibration_camera(cfg, config, split, camera), where)
     network = ChainedNetwork(eye, model.encoder, model.network, where, calibration)
+    margin = None
+    if docked_by == "perception":
+        margin = dock_margin_setting(cfg.get("dock_margin", 0.0), calibration)
+        check_dock_margin(margin, model.world)
     keep, track = whole_number(cfg, "keep_blind_steps", 0), whole_number(cfg, "track_steps", 0)
     search = whole_number(cfg, "search_steps", 0) if "search_steps" in cfg else 0
     if track and where != "decoded":
@@ -240,8 +251,8 @@ def _sensing(cfg: DictConfig, model: RLModel, recorded: bool) -> SimSensing:
     scene = {"table_photo": config.table_photo, "floor_photo": config.floor_photo,
              "texture_contrast": config.texture_contrast}  # fmt: skip
     record = {"eye": str(eye_path), "calibration": report, "scene": scene, "track_steps": track,
-              "search_steps": search}  # fmt: skip
-    return SimSensing(model.encoder, camera, network, keep, track, search, record)
+              "search_steps": search, "docked_by": docked_by, "dock_margin": margin}  # fmt: skip
+    return SimSensing(model.encoder, camera, network, keep, track, search, margin, record)
 
 
 def _eye_photos(eye: Eye) -> PhotoSplit | None:

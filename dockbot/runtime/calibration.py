@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import json
 import math
+import sys
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -43,6 +44,7 @@ class ReadoutCalibration:
     coefficients: torch.Tensor  # (terms, 2): columns fwd, lat
     width: int
     height: int
+    dock_margin: float | None = None  # px: keeps every measured pose outside the docking window out (dock_margin_for)
 
     @classmethod
     def fit(cls, col: torch.Tensor, row: torch.Tensor, fwd: torch.Tensor, lat: torch.Tensor, degree: int,
@@ -61,7 +63,7 @@ class ReadoutCalibration:
     def save(self, path: str | Path) -> None:
         """Write it as JSON (``deploy.py robot=sim`` leaves one for ``robot.calibration`` of a real robot)."""
         fields = {"degree": self.degree, "width": self.width, "height": self.height,
-                  "coefficients": self.coefficients.tolist()}  # fmt: skip
+                  "coefficients": self.coefficients.tolist(), "dock_margin": self.dock_margin}  # fmt: skip
         write_json(path, fields)
 
     @classmethod
@@ -72,6 +74,8 @@ class ReadoutCalibration:
             fields = json.loads(path.read_text())
             degree, coefficients = int(fields["degree"]), torch.tensor(fields["coefficients"], dtype=torch.float32)
             size = (int(fields["width"]), int(fields["height"]))
+            margin = fields.get("dock_margin")  # absent in calibrations written before it was measured
+            margin = None if margin is None else float(margin)
         except FileNotFoundError:
             raise DockbotError(f"the read-out calibration {path} does not exist") from None
         except (OSError, ValueError, TypeError, KeyError, RuntimeError) as error:
@@ -84,13 +88,58 @@ class ReadoutCalibration:
         if size != (width, height):
             raise DockbotError(f"{path} was fitted for a {size[0]}x{size[1]} visual field, the motor units "
                                f"read a {width}x{height} one")  # fmt: skip
-        return cls(degree, coefficients, width, height)
+        if margin is not None and not (math.isfinite(margin) and margin >= 0):
+            raise DockbotError(f"{path}: dock_margin must be a number of at least 0, got {margin}")
+        return cls(degree, coefficients, width, height, margin)
 
     def view(self, col: torch.Tensor, row: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """The floor positions ``(fwd, lat)`` of readings at image positions (col, row)."""
         features = polynomial_features(col, row, self.degree, self.width, self.height)
         floor = features @ self.coefficients.to(features.dtype)
         return floor[:, 0], floor[:, 1]
+
+
+def dock_margin_for(world: WorldConfig, fwd_read: torch.Tensor, lat_read: torch.Tensor, fwd: torch.Tensor,
+                    lat: torch.Tensor) -> float:  # fmt: skip
+    """The smallest margin (px, rounded up) at which no reading of a target truly outside the window is docked.
+
+    ``docked_in_view`` with margin m docks a reading at (f, l) where 0 <= f < dock_max_fwd - m and
+    |l| < dock_max_abs_lat - m, so a reading needs m >= min(dock_max_fwd - f, dock_max_abs_lat - |l|) to stay
+    out. Readings of targets inside the window, and readings outside it anyway, need nothing. Heading is
+    odometry's, not the eye's, so only positions count.
+    """
+    outside = (fwd >= world.dock_max_fwd) | (lat.abs() >= world.dock_max_abs_lat)
+    need = torch.minimum(world.dock_max_fwd - fwd_read, world.dock_max_abs_lat - lat_read.abs())
+    need = torch.where(outside & (fwd_read >= 0), need, 0.0).clamp_min(0.0)
+    return math.ceil(float(need.max()) * 1000) / 1000 if need.numel() else 0.0  # up, to a thousandth of a px
+
+
+def dock_margin_setting(value: Any, calibration: ReadoutCalibration | None, key: str = "dock_margin") -> float:
+    """The docking margin a config asks for: a number of px, or ``auto``: the one ``calibration`` measured.
+
+    ``auto`` without a measured margin (the ideal camera, or a calibration written before margins were
+    measured) is 0, and says so.
+    """
+    if value == "auto":
+        if calibration is not None and calibration.dock_margin is not None:
+            return calibration.dock_margin
+        print(f"warning: {key}=auto, but no calibration with a measured margin is loaded: docking is judged on "
+              "the bare window (0 px)", file=sys.stderr)  # fmt: skip
+        return 0.0
+    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
+        raise DockbotError(f"{key} must be auto or a number of px, got {value!r}")
+    return float(value)
+
+
+def approach_poses(world: WorldConfig, count: int, generator: torch.Generator) -> torch.Tensor:
+    """Poses ``(count, 3)`` straight on to the table with the target around the docking window, one step about it.
+
+    Where a driver decides whether it has docked: the target up to one forward step beyond the window's
+    forward bound, and up to one lateral bound beyond its lateral one (those inside it included).
+    """
+    fwd = (world.dock_max_fwd + world.speed * world.dt) * torch.rand(count, generator=generator)
+    lat = 2 * world.dock_max_abs_lat * (2 * torch.rand(count, generator=generator) - 1)
+    return torch.stack([fwd, lat, torch.zeros(count)], dim=1)  # at phi = 0 the pose's (x, y) is (fwd, lat)
 
 
 def write_json(path: str | Path, data: Any) -> None:
@@ -131,11 +180,14 @@ def calibration_poses(world: WorldConfig, count: int, max_abs_phi: float,
 
 @torch.no_grad()
 def fit_calibration(eye: Eye, camera: Camera, frames: int, degree: int, generator: torch.Generator,
-                    max_abs_phi: float = 1.0) -> tuple[ReadoutCalibration, dict]:  # fmt: skip
+                    max_abs_phi: float = 1.0,
+                    approach_frames: int = 500) -> tuple[ReadoutCalibration, dict]:  # fmt: skip
     """Fit the eye's read-out on ``frames`` rendered frames at random poses; return it and a report.
 
     The report gives the frames used, the share in which the eye saw the orange, and the floor error's
     median and 95th percentile (px) before (ideal camera) and after calibration, on the fitting frames.
+    Then ``approach_frames`` more frames, not fitted on, around the docking window (:func:`approach_poses`)
+    measure the calibration's ``dock_margin`` (:func:`dock_margin_for`; 0 frames: none).
     """
     world = camera.world
     poses = calibration_poses(world, frames, max_abs_phi, generator)
@@ -157,4 +209,12 @@ def fit_calibration(eye: Eye, camera: Camera, frames: int, degree: int, generato
     }
     if not all(math.isfinite(v) for v in report["calibrated"].values()):
         raise DockbotError("calibration: the fit is not finite; use fewer terms (a lower degree) or more frames")
+    if approach_frames > 0:
+        fwd, lat, phi = approach_poses(world, approach_frames, generator).unbind(1)
+        sighting = eye.see(camera.render(fwd, lat, phi, generator))
+        found = sighting.found
+        read = calibration.view(sighting.col[found], sighting.row[found])
+        calibration.dock_margin = dock_margin_for(world, *read, fwd[found], lat[found])
+        report["dock_margin"] = {"approach_frames": approach_frames, "seen": round(float(found.float().mean()), 4),
+                                 "margin_px": calibration.dock_margin}  # fmt: skip
     return calibration, report

@@ -12,7 +12,7 @@ read-out goes to the floor through the ideal camera (straight down) or a fitted
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import Protocol
+from typing import NamedTuple, Protocol
 
 import torch
 
@@ -25,13 +25,20 @@ from dockbot.world.camera import Camera
 
 WHERE_CODES: tuple[str, ...] = ("decoded", "relaxed")
 
-# A perception maps poses (x, y, phi) and a generator to (f, seen): seen False where no orange is seen.
-# A perception maps poses x, y, phi (B,), a generator and the robots still running (B,) to f and seen; it may
+
+class Percept(NamedTuple):
+    """What a perception hands on: the perceptual state f, and what a driver judges docking on."""
+
+    f: torch.Tensor  # (B, ...) the motor units' input
+    seen: torch.Tensor | None  # (B,) the orange is seen (or tracked); None: the shortcut, which always sees it
+    fwd: torch.Tensor | None = None  # (B,) the perceived target (NaN where none is known); None: the shortcut
+    lat: torch.Tensor | None = None
+    fresh: torch.Tensor | None = None  # (B,) seen in this frame, or one move of dead reckoning from a sighting
+
+
+# A perception maps poses x, y, phi (B,), a generator and the robots still running (B,) to a Percept; it may
 # leave the others' percepts at zero (f) and not seen, since their trials have ended.
-Perception = Callable[
-    [torch.Tensor, torch.Tensor, torch.Tensor, torch.Generator | None, torch.Tensor],
-    tuple[torch.Tensor, torch.Tensor | None],
-]
+Perception = Callable[[torch.Tensor, torch.Tensor, torch.Tensor, torch.Generator | None, torch.Tensor], Percept]
 
 
 class Recorder(Protocol):
@@ -122,7 +129,7 @@ class ChainedNetwork:
 
         @torch.no_grad()
         def perceive(x: torch.Tensor, y: torch.Tensor, phi: torch.Tensor, generator: torch.Generator | None,
-                     active: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:  # fmt: skip
+                     active: torch.Tensor) -> Percept:  # fmt: skip
             if record is not None:
                 active = active.clone()
                 active[: record.count] = True
@@ -131,9 +138,13 @@ class ChainedNetwork:
             if record is not None:
                 record(images, relaxed, sighting.found)
             if tracker is None:
-                return self.encoder.from_where(where, phi), sighting.found
+                fwd, lat = self.floor_position(sighting)
+                nan = torch.full_like(fwd, float("nan"))
+                fwd, lat = torch.where(sighting.found, fwd, nan), torch.where(sighting.found, lat, nan)
+                return Percept(self.encoder.from_where(where, phi), sighting.found, fwd, lat, sighting.found)
             where, known = self.tracked_where(sighting, tracker)
-            return self.encoder.from_where(where, phi), known
+            fresh = known & (tracker.age <= 1)
+            return Percept(self.encoder.from_where(where, phi), known, tracker.fwd.clone(), tracker.lat.clone(), fresh)
 
         return perceive
 
@@ -146,10 +157,10 @@ def oracle_perception(encoder: PerceptEncoder, camera: Camera, record: Recorder)
 
     @torch.no_grad()
     def perceive(x: torch.Tensor, y: torch.Tensor, phi: torch.Tensor, generator: torch.Generator | None,
-                 active: torch.Tensor) -> tuple[torch.Tensor, None]:  # fmt: skip
+                 active: torch.Tensor) -> Percept:  # fmt: skip
         where = encoder.where_from_pose(x, y, phi)
         record(camera.render(x, y, phi, generator), camera_where_to_world(where), None)
-        return encoder.from_where(where, phi), None
+        return Percept(encoder.from_where(where, phi), None)
 
     return perceive
 

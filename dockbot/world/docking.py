@@ -104,6 +104,25 @@ def classify(cfg: WorldConfig, x: torch.Tensor, y: torch.Tensor, phi: torch.Tens
     return torch.where(docked, int(Outcome.DOCKED), outcome)
 
 
+def docked_in_view(cfg: WorldConfig, fwd: torch.Tensor, lat: torch.Tensor, phi: torch.Tensor,
+                   margin: float = 0.0) -> torch.Tensor:  # fmt: skip
+    """The docking condition on a target *seen* at ``(fwd, lat)`` with heading ``phi``, as a driver judges it.
+
+    ``margin`` (px) moves the window's forward and lateral bounds inward, so that a perceived position a
+    little off the truth still lies in the true window. A target behind the gripper tips (fwd < 0) is not
+    docked: a driver cannot tell it from a front past the table edge. NaN (no target known) is not docked.
+    """
+    inside = (fwd >= 0) & (fwd < cfg.dock_max_fwd - margin) & (lat.abs() < cfg.dock_max_abs_lat - margin)
+    return inside & (phi.abs() < math.radians(cfg.dock_max_abs_phi_deg))
+
+
+def check_dock_margin(margin: float, cfg: WorldConfig) -> None:
+    """A :class:`DockbotError` unless ``margin`` leaves some of the docking window (0 <= margin < its bounds)."""
+    if not (0 <= margin < min(cfg.dock_max_fwd, cfg.dock_max_abs_lat)):
+        raise DockbotError(f"dock_margin must be at least 0 and below the docking window's bounds "
+                           f"({min(cfg.dock_max_fwd, cfg.dock_max_abs_lat)} px), got {margin}")  # fmt: skip
+
+
 def move(
     cfg: WorldConfig, x: torch.Tensor, y: torch.Tensor, phi: torch.Tensor, action: torch.Tensor
 ) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:

@@ -18,6 +18,8 @@ loop:                            # as deploy.py perception=vision (conf/deploy.y
   track_steps: 5
   keep_blind_steps: 0
   search_steps: 2
+  docked_by: perception          # the robot says when it has docked, as on a real robot (a false dock fails)
+  dock_margin: auto
   calibration_frames: 2000
   calibration_degree: 2
   calibration_seed: 1

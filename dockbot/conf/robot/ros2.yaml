@@ -20,6 +20,8 @@ search_steps: 2                           # until the eye has seen the orange, s
                                           # times (the orange at the gripper is below the view); 0: wait
 calibration: null                         # a calibration.json (deploy.py robot=sim perception=vision leaves one):
                                           # the eye's read-out mapped to the floor; null: the ideal camera
+dock_margin: auto                         # docked only where the read target lies this far (px) inside the
+                                          # docking window; auto: robot.calibration's measured margin (else 0)
 crop:                                     # shares of the camera frame cut off before the 24x16 input
   top: 0.0
   bottom: 0.0

@@ -12,6 +12,8 @@ track_steps: 0       # footage does not follow the decisions' moves, so nothing 
 search_steps: 0      # nor does it step back to search
 calibration: null    # a calibration.json (deploy.py robot=sim perception=vision leaves one): the eye's
                      # read-out mapped to the floor; null: the ideal camera
+dock_margin: auto    # 'docked' only where the read target lies this far (px) inside the docking window;
+                     # auto: the calibration's measured margin (else 0)
 video: true          # annotated.mp4: frame | where activity, an arrow for the action
 crop:                # shares of the frame cut off before it is shrunk to the network's 24x16 input
   top: 0.0
