@@ -84,12 +84,14 @@ def outcomes(runs: list[dict]) -> dict:
 def main() -> None:
     """Run the starts at each latency and the silence runs; print JSON lines and a summary table."""
     import torch
+    from omegaconf import OmegaConf
 
     from dockbot.evaluation import run_episodes
-    from dockbot.runtime.calibration import ReadoutCalibration
+    from dockbot.runtime.calibration import ReadoutCalibration, dock_margin_setting
     from dockbot.runtime.eye import load_eye
     from dockbot.runtime.pilot import ChainedNetwork
     from dockbot.runtime.policy import greedy_policy, load_rl_model
+    from dockbot.runtime.tracking import TargetTracker
     from dockbot.world.camera import Camera, CameraConfig
     from dockbot.world.starts import fixed_starts
 
@@ -112,9 +114,17 @@ def main() -> None:
     calibration = ReadoutCalibration.load(args.calibration, *field) if args.calibration else None
     network = ChainedNetwork(load_eye(args.eye), model.encoder, model.network, calibration=calibration)
     calibrated = (f"robot.calibration={Path(args.calibration).resolve()}",) if args.calibration else ()
-    perceive = network.perception(Camera(CameraConfig(), model.world))
-    sim = run_episodes(model.world, model.encoder, greedy_policy(model.network), torch.tensor(starts),
-                       torch.Generator().manual_seed(0), perceive=perceive)  # fmt: skip
+    # The simulator's rows decide as the driver does, with its shipped settings: tracking, search, and (the
+    # second row) docking judged by its perception with robot.dock_margin.
+    robot = OmegaConf.load(ROOT / "dockbot" / "conf" / "robot" / "ros2.yaml")
+    margin = dock_margin_setting(robot.dock_margin, calibration, "robot.dock_margin")
+    sims = {}
+    for judge, dock_margin in (("the world", None), ("its perception", margin)):
+        tracker = TargetTracker(model.world, len(starts), robot.track_steps)
+        perceive = network.perception(Camera(CameraConfig(), model.world), tracker=tracker)
+        sims[judge] = run_episodes(model.world, model.encoder, greedy_policy(model.network), torch.tensor(starts),
+                                   torch.Generator().manual_seed(0), perceive=perceive, on_action=tracker.moved,
+                                   search_steps=robot.search_steps, dock_margin=dock_margin)  # fmt: skip
     rows = {}
     with tempfile.TemporaryDirectory() as scratch, ThreadPoolExecutor(args.parallel) as pool:
         for latency in (float(v) for v in args.latency.split(",")):
@@ -142,7 +152,11 @@ def main() -> None:
         print(f"| {latency:g} s | {row['docked']} / {row['episodes']} | {row['false_dock']} | {row['others']} | "
               f"{row['median_command_hz']} Hz | {row['median_seconds_docked']} |")  # fmt: skip
     reading = "calibrated read-out" if calibration else "ideal camera"
-    print(f"simulator, same starts, same eye ({reading}): {int((sim.outcome == 1).sum())} / {args.episodes} docked")
+    for judge, sim in sims.items():
+        summary = sim.summary()["outcomes"]
+        print(f"simulator, same starts, same eye ({reading}), docking judged by {judge}: {summary['docked']} / "
+              f"{args.episodes} docked, {summary['false_dock']} false docks")  # fmt: skip
+    print(f"robot.dock_margin: {margin} px")
     print(f"stop after sensor silence (s): {', '.join(f'{s:.3f}' for s in silences if s is not None)}")
 
 

@@ -262,7 +262,7 @@ def deploy_ros2(cfg: DictConfig, run_dir: Path) -> dict[str, Any]:
         for number, handler in previous.items():
             signal.signal(number, handler)
     summary = {"outcome": driver.outcome, **driver.counts, "seconds": round(time.monotonic() - driver.start, 2)}
-    (run_dir / "summary.json").write_text(json.dumps({**summary, "checkpoint": str(rl_path), "eye": str(eye_path)},
-                                                     indent=2) + "\n")  # fmt: skip
+    record = {**summary, "checkpoint": str(rl_path), "eye": str(eye_path), "dock_margin": controller.dock_margin}
+    (run_dir / "summary.json").write_text(json.dumps(record, indent=2) + "\n")
     print(json.dumps(summary))
     return summary

@@ -131,8 +131,9 @@ def deploy_video(cfg: DictConfig, run_dir: Path) -> dict[str, Any]:
     summary = {"frames": len(rows), "seen": round(sum(row["found"] for row in rows) / len(rows), 4),
                "docked_frames": sum(row["docked"] for row in rows),
                "actions": dict(sorted(actions.items()))}  # fmt: skip
-    (run_dir / "summary.json").write_text(json.dumps({**summary, "checkpoint": str(rl_path), "eye": str(eye_path),
-                                                      "source": str(robot.source)}, indent=2) + "\n")  # fmt: skip
+    record = {**summary, "checkpoint": str(rl_path), "eye": str(eye_path), "source": str(robot.source),
+              "dock_margin": controller.dock_margin}  # fmt: skip
+    (run_dir / "summary.json").write_text(json.dumps(record, indent=2) + "\n")
     print(json.dumps(summary))
     return summary
 
