@@ -132,14 +132,21 @@ def dock_margin_setting(value: Any, calibration: ReadoutCalibration | None, key:
 
 
 def approach_poses(world: WorldConfig, count: int, generator: torch.Generator) -> torch.Tensor:
-    """Poses ``(count, 3)`` straight on to the table with the target around the docking window, one step about it.
+    """Poses ``(count, 3)`` straight on to the table with the target just outside the docking window.
 
     Where a driver decides whether it has docked: the target up to one forward step beyond the window's
-    forward bound, and up to one lateral bound beyond its lateral one (those inside it included).
+    forward bound, or up to one lateral bound beyond its lateral one. Targets inside the window need no
+    margin, so none is drawn there: the frames lie where the margin is decided.
     """
-    fwd = (world.dock_max_fwd + world.speed * world.dt) * torch.rand(count, generator=generator)
-    lat = 2 * world.dock_max_abs_lat * (2 * torch.rand(count, generator=generator) - 1)
-    return torch.stack([fwd, lat, torch.zeros(count)], dim=1)  # at phi = 0 the pose's (x, y) is (fwd, lat)
+    fwd_max, lat_max = world.dock_max_fwd + world.speed * world.dt, 2 * world.dock_max_abs_lat
+    poses = torch.empty(0, 3)
+    while poses.shape[0] < count:
+        fwd = fwd_max * torch.rand(2 * count, generator=generator)
+        lat = lat_max * (2 * torch.rand(2 * count, generator=generator) - 1)
+        outside = (fwd >= world.dock_max_fwd) | (lat.abs() >= world.dock_max_abs_lat)
+        # At phi = 0 the pose's (x, y) is the target's (fwd, lat).
+        poses = torch.cat([poses, torch.stack([fwd, lat, torch.zeros_like(fwd)], dim=1)[outside]])
+    return poses[:count]
 
 
 def write_json(path: str | Path, data: Any) -> None:
@@ -181,7 +188,7 @@ def calibration_poses(world: WorldConfig, count: int, max_abs_phi: float,
 @torch.no_grad()
 def fit_calibration(eye: Eye, camera: Camera, frames: int, degree: int, generator: torch.Generator,
                     max_abs_phi: float = 1.0,
-                    approach_frames: int = 500) -> tuple[ReadoutCalibration, dict]:  # fmt: skip
+                    approach_frames: int = 1000) -> tuple[ReadoutCalibration, dict]:  # fmt: skip
     """Fit the eye's read-out on ``frames`` rendered frames at random poses; return it and a report.
 
     The report gives the frames used, the share in which the eye saw the orange, and the floor error's
