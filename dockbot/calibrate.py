@@ -179,25 +179,26 @@ def fit_with_holdout(pairs: dict[str, torch.Tensor], px_per_m: float, degree: in
 def measure_dock_margin(calibration: ReadoutCalibration, fwd: torch.Tensor, lat: torch.Tensor, col: torch.Tensor,
                         row: torch.Tensor, partial: ReadoutCalibration | None,
                         test: torch.Tensor | None) -> dict[str, Any]:  # fmt: skip
-    """Set ``calibration.dock_margin`` from the measured frames; a report of it.
+    """Set ``calibration.dock_margin`` from the measured frames just outside the docking window; a report of it.
 
-    The margin keeps every frame's reading of a target outside the docking window out of it
-    (:func:`~dockbot.runtime.calibration.dock_margin_for`): the larger of what the final fit needs on every
-    frame and what the fit without the held-out frames (``partial``, ``test``) needs on those. Only frames
-    near the window can need one, so too few of them is said.
+    The margin is the largest error toward the window of those frames' readings
+    (:func:`~dockbot.runtime.calibration.dock_margin_for`): by the final fit on each of them, and by the fit
+    without the held-out frames (``partial``, ``test``) on those. Frames far from the window do not count
+    (a driver decides "docked" only near it), so too few near it is said.
     """
     world = WorldConfig()  # the paper's docking window, which every preset shares
-    margin = dock_margin_for(world, *calibration.view(col, row), fwd, lat)
-    if partial is not None and test is not None:
-        margin = max(margin, dock_margin_for(world, *partial.view(col[test], row[test]), fwd[test], lat[test]))
     beyond = (fwd >= world.dock_max_fwd) | (lat.abs() >= world.dock_max_abs_lat)
     near = beyond & (fwd < world.dock_max_fwd + world.speed * world.dt) & (lat.abs() < 2 * world.dock_max_abs_lat)
+    margin = dock_margin_for(world, *calibration.view(col[near], row[near]), fwd[near], lat[near])
+    if partial is not None and test is not None:
+        held = test[near[test]]
+        margin = max(margin, dock_margin_for(world, *partial.view(col[held], row[held]), fwd[held], lat[held]))
     if int(near.sum()) < NEAR_FRAMES:
         print(f"calibrate: warning: only {int(near.sum())} measured frames lie just outside the docking window "
               f"(up to one step beyond it); the dock margin ({margin:.3f} px) rests on them: measure "
               f"{NEAR_FRAMES} or more there", file=sys.stderr)  # fmt: skip
     calibration.dock_margin = margin
-    return {"margin_px": calibration.dock_margin, "frames_near_window": int(near.sum())}
+    return {"margin_px": margin, "frames_near_window": int(near.sum())}
 
 
 @clear_errors

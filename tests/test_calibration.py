@@ -122,16 +122,19 @@ def test_a_saved_calibration_loads_as_it_was_and_a_bad_file_is_a_clear_error(tmp
         ReadoutCalibration.load(tmp_path / "short.json", 24, 16)
 
 
-def test_the_dock_margin_keeps_every_reading_of_a_target_outside_the_window_out():
+def test_the_dock_margin_is_the_largest_error_toward_the_window_and_keeps_those_readings_out():
     generator = torch.Generator().manual_seed(3)
     fwd, lat = 2.4 * torch.rand(400, generator=generator), 2 * (2 * torch.rand(400, generator=generator) - 1)
     fwd_read, lat_read = fwd - 0.2 * torch.rand(400, generator=generator), lat * 0.9  # short, and pulled inward
     margin = dock_margin_for(WORLD, fwd_read, lat_read, fwd, lat)
     outside = (fwd >= WORLD.dock_max_fwd) | (lat.abs() >= WORLD.dock_max_abs_lat)
     zero = torch.zeros_like(fwd)
-    assert 0 < margin < 0.3
+    short = torch.where(fwd >= WORLD.dock_max_fwd, fwd - fwd_read, 0.0)  # beyond the forward bound, read short
+    inward = torch.where(lat.abs() >= WORLD.dock_max_abs_lat, 0.1 * lat.abs(), 0.0)  # beyond a side, read 0.9x
+    toward = torch.maximum(short, inward)
+    assert margin == pytest.approx(float(toward.max()), abs=1e-3) and 0 < margin < 0.3  # the largest error toward it
     assert not (outside & docked_in_view(WORLD, fwd_read, lat_read, zero, margin)).any()
-    assert (outside & docked_in_view(WORLD, fwd_read, lat_read, zero, margin - 0.01)).any()  # the smallest such
+    assert (outside & docked_in_view(WORLD, fwd_read, lat_read, zero, 0.0)).any()  # without it, false docks
     assert dock_margin_for(WORLD, fwd, lat, fwd, lat) == 0.0  # exact readings need none
     assert dock_margin_for(WORLD, fwd[:0], lat[:0], fwd[:0], lat[:0]) == 0.0
 

@@ -101,17 +101,19 @@ class ReadoutCalibration:
 
 def dock_margin_for(world: WorldConfig, fwd_read: torch.Tensor, lat_read: torch.Tensor, fwd: torch.Tensor,
                     lat: torch.Tensor) -> float:  # fmt: skip
-    """The smallest margin (px, rounded up) at which no reading of a target truly outside the window is docked.
+    """The largest error toward the docking window of the readings of targets outside it (px, rounded up).
 
-    ``docked_in_view`` with margin m docks a reading at (f, l) where 0 <= f < dock_max_fwd - m and
-    |l| < dock_max_abs_lat - m, so a reading needs m >= min(dock_max_fwd - f, dock_max_abs_lat - |l|) to stay
-    out. Readings of targets inside the window, and readings outside it anyway, need nothing. Heading is
-    odometry's, not the eye's, so only positions count.
+    A target beyond the window's forward bound read short (``fwd - fwd_read``), or beyond its lateral bound
+    read nearer the middle (``|lat| - |lat_read|``), moves toward the window by that error. With a margin of
+    the largest such error, no such target can be read inside the window by the margin, wherever beyond the
+    bound it lies (a target right at the bound needs the whole error). Heading is odometry's, not the eye's.
     """
-    outside = (fwd >= world.dock_max_fwd) | (lat.abs() >= world.dock_max_abs_lat)
-    need = torch.minimum(world.dock_max_fwd - fwd_read, world.dock_max_abs_lat - lat_read.abs())
-    need = torch.where(outside & (fwd_read >= 0), need, 0.0).clamp_min(0.0)
-    return math.ceil(float(need.max()) * 1000) / 1000 if need.numel() else 0.0  # up, to a thousandth of a px
+    beyond_fwd, beyond_lat = fwd >= world.dock_max_fwd, lat.abs() >= world.dock_max_abs_lat
+    toward = torch.maximum(torch.where(beyond_fwd, fwd - fwd_read, 0.0),
+                           torch.where(beyond_lat, lat.abs() - lat_read.abs(), 0.0))  # fmt: skip
+    if not toward.numel():
+        return 0.0
+    return math.ceil(float(toward.max().clamp_min(0.0)) * 1000) / 1000  # up, to a thousandth of a px
 
 
 def dock_margin_setting(value: Any, calibration: ReadoutCalibration | None, key: str = "dock_margin") -> float:
