@@ -12,8 +12,8 @@ The program runs the eye on every frame (as ``dockbot.locate``, writing ``locati
 sighting with its measured place, fits the map on all but a seeded ``holdout_share`` of the pairs and
 measures its floor error on those it was not fitted on, beside the ideal camera's on the same frames.
 Then it fits on every pair and writes ``calibration.json`` (for ``robot.calibration``) and
-``calibration_report.json`` in the run folder. ``calibration.json`` carries the dock margin the frames near
-the docking window need (``robot.dock_margin=auto`` uses it): measure a good number of frames there.
+``calibration_report.json`` in the run folder. ``calibration.json`` carries the dock margin measured on the frames
+just outside the docking window (``robot.dock_margin=auto`` uses it): measure a dozen or more there.
 """
 
 from __future__ import annotations

@@ -60,15 +60,17 @@ def test_a_calibration_file_maps_the_eye_reading(tiny_run, where_run, tmp_path):
     source = write_video(tmp_path / "drive.mp4")
     shifted = tmp_path / "calibration.json"
     # degree 1, features (1, r, c) of the scaled image position: fwd = 16 - row, lat = 12 - col + 2
-    ReadoutCalibration(1, torch.tensor([[8.0, 2.0], [-8.0, 0.0], [0.0, -12.0]]), 24, 16).save(shifted)
-    lats = []
+    ReadoutCalibration(1, torch.tensor([[8.0, 2.0], [-8.0, 0.0], [0.0, -12.0]]), 24, 16, 0.25).save(shifted)
+    lats, margins = [], []
     for name, extra in (("ideal", []), ("shifted", [f"robot.calibration={shifted}"])):
         out = tmp_path / name
         out.mkdir()
         deploy_video(video_config(tiny_run, where_run, f"robot.source={source}", *extra), out)
         rows = [r for r in csv.DictReader((out / "decisions.csv").open()) if r["found"] == "True"]
         lats.append(np.array([float(r["lat"]) for r in rows]))
+        margins.append(json.loads((out / "summary.json").read_text())["dock_margin"])
     assert lats[0].size > 5 and np.allclose(lats[1], lats[0] + 2.0, atol=1e-3)
+    assert margins == [0.0, 0.25]  # robot.dock_margin=auto: the calibration's margin, 0 without one
     with pytest.raises(DockbotError, match="does not exist"):
         deploy_video(video_config(tiny_run, where_run, f"robot.source={source}",
                                   f"robot.calibration={tmp_path / 'none.json'}"), tmp_path)  # fmt: skip
