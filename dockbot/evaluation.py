@@ -141,10 +141,12 @@ def run_episodes(
         if on_action is not None:
             on_action(torch.where(running, action, -1))
         _, step_outcome = world.step(action)
+        if dock_margin is not None:  # the robot, not the world, says it has docked; a docked pose runs out too
+            out_of_steps = (step_outcome == Outcome.DOCKED) & (world.steps >= cfg.max_steps)
+            step_outcome = torch.where(out_of_steps, int(Outcome.TIMEOUT), step_outcome)
+            step_outcome = torch.where(step_outcome == Outcome.DOCKED, int(Outcome.RUNNING), step_outcome)
         now = torch.stack([world.x, world.y, world.phi], dim=1)
         ended = running & (step_outcome != Outcome.RUNNING)
-        if dock_margin is not None:  # the robot, not the world, says it has docked
-            ended &= step_outcome != Outcome.DOCKED
         outcome[ended], steps[ended], final[ended] = step_outcome[ended], world.steps[ended], now[ended]
         if record_path:
             poses.append(torch.where(running[:, None], now, poses[-1]))

@@ -101,6 +101,11 @@ def test_a_robot_that_judges_docking_by_perception_can_dock_falsely_unless_its_m
     covered = run_episodes(WORLD, encoder, forward, starts, perceive=short_sighted, dock_margin=0.1)
     assert covered.outcome.tolist() == [Outcome.DOCKED, Outcome.DOCKED] and covered.steps.tolist() == [2, 0]
     assert covered.final[0, 0] == pytest.approx(1.52 - step)  # one step further in, still between the tips
+    blind_to_it = lambda x, y, p, g, r: short_sighted(x, y, p, g, r)._replace(fwd=torch.full_like(x, -1.0))  # noqa: E731
+    # Forward from a docked pose: the world calls every pose ahead docked (its docked test comes first), and a
+    # perception that never reads it so would drive on forever without the step limit.
+    stuck = run_episodes(WORLD, encoder, forward, starts[1:], perceive=blind_to_it, dock_margin=0.0)
+    assert stuck.outcome.tolist() == [Outcome.TIMEOUT] and stuck.steps.tolist() == [WORLD.max_steps]
     with pytest.raises(DockbotError, match="needs a perception that gives the target's position"):
         run_episodes(
             WORLD,
