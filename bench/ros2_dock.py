@@ -117,7 +117,7 @@ def main() -> None:
     # The simulator's rows decide as the driver does, with its shipped settings: tracking, search, and (the
     # second row) docking judged by its perception with robot.dock_margin.
     robot = OmegaConf.load(ROOT / "dockbot" / "conf" / "robot" / "ros2.yaml")
-    margin = dock_margin_setting(robot.dock_margin, calibration, "robot.dock_margin")
+    margin = dock_margin_setting(robot.dock_margin, calibration, model.world, "robot.dock_margin")
     sims = {}
     for judge, dock_margin in (("the world", None), ("its perception", margin)):
         tracker = TargetTracker(model.world, len(starts), robot.track_steps)

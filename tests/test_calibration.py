@@ -149,7 +149,7 @@ def test_fit_calibration_measures_a_dock_margin_that_saves_and_loads(where_run, 
     )
     calibration.save(tmp_path / "calibration.json")
     assert ReadoutCalibration.load(tmp_path / "calibration.json", 24, 16).dock_margin == calibration.dock_margin
-    assert dock_margin_setting("auto", calibration) == calibration.dock_margin
+    assert dock_margin_setting("auto", calibration, WORLD) == calibration.dock_margin
     none, _ = fit_calibration(eye, camera, 600, 2, torch.Generator().manual_seed(0), approach_frames=0)
     assert none.dock_margin is None
 
@@ -160,13 +160,15 @@ def test_dock_margin_settings_and_old_calibration_files(tmp_path, capsys):
     loaded = ReadoutCalibration.load(tmp_path / "old.json", 24, 16)
     assert loaded.dock_margin is None
     assert (
-        dock_margin_setting("auto", loaded) == 0.0
+        dock_margin_setting("auto", loaded, WORLD) == 0.0
         and "no calibration with a measured margin" in capsys.readouterr().err
     )
-    assert dock_margin_setting("auto", None) == 0.0 and dock_margin_setting(0.25, None) == 0.25
+    assert dock_margin_setting("auto", None, WORLD) == 0.0 and dock_margin_setting(0.25, None, WORLD) == 0.25
+    loaded.dock_margin = 1.9  # an eye that misreads the orange near the gripper by more than the window
+    assert dock_margin_setting("auto", loaded, WORLD) == 0.9 and "leaves no docking window" in capsys.readouterr().err
     for bad in ("wide", True, float("nan"), None):
         with pytest.raises(DockbotError, match="dock_margin must be auto or a number"):
-            dock_margin_setting(bad, None)
+            dock_margin_setting(bad, None, WORLD)
     (tmp_path / "bad.json").write_text(json.dumps({**old, "dock_margin": -0.1}))
     with pytest.raises(DockbotError, match="dock_margin must be a number of at least 0"):
         ReadoutCalibration.load(tmp_path / "bad.json", 24, 16)

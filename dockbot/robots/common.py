@@ -65,5 +65,5 @@ def load_controller(cfg: DictConfig) -> tuple[DockingController, Path, Path]:
     if track and where != "decoded":
         raise DockbotError("robot.track_steps > 0 needs where_code=decoded; set robot.track_steps=0")
     search = whole_number(cfg.robot, "search_steps", 0) if "search_steps" in cfg.robot else 0
-    margin = dock_margin_setting(cfg.robot.get("dock_margin", 0.0), calibration, "robot.dock_margin")
+    margin = dock_margin_setting(cfg.robot.get("dock_margin", 0.0), calibration, model.world, "robot.dock_margin")
     return DockingController(network, drive, crop, track, search, margin), rl_path, eye_path

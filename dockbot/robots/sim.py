@@ -241,7 +241,7 @@ def _sensing(cfg: DictConfig, model: RLModel, recorded: bool) -> SimSensing:
     network = ChainedNetwork(eye, model.encoder, model.network, where, calibration)
     margin = None
     if docked_by == "perception":
-        margin = dock_margin_setting(cfg.get("dock_margin", 0.0), calibration)
+        margin = dock_margin_setting(cfg.get("dock_margin", 0.0), calibration, model.world)
         check_dock_margin(margin, model.world)
     keep, track = whole_number(cfg, "keep_blind_steps", 0), whole_number(cfg, "track_steps", 0)
     search = whole_number(cfg, "search_steps", 0) if "search_steps" in cfg else 0

@@ -116,18 +116,27 @@ def dock_margin_for(world: WorldConfig, fwd_read: torch.Tensor, lat_read: torch.
     return math.ceil(float(toward.max().clamp_min(0.0)) * 1000) / 1000  # up, to a thousandth of a px
 
 
-def dock_margin_setting(value: Any, calibration: ReadoutCalibration | None, key: str = "dock_margin") -> float:
+def dock_margin_setting(value: Any, calibration: ReadoutCalibration | None, world: WorldConfig,
+                        key: str = "dock_margin") -> float:  # fmt: skip
     """The docking margin a config asks for: a number of px, or ``auto``: the one ``calibration`` measured.
 
     ``auto`` without a measured margin (the ideal camera, or a calibration written before margins were
-    measured) is 0, and says so.
+    measured) is 0, and says so. A measured margin that leaves no window (an eye that misreads the orange
+    near the gripper by more than the window is wide) is capped at 90% of the window's smaller bound, and
+    says so: such a robot can hardly ever tell that it has docked.
     """
     if value == "auto":
-        if calibration is not None and calibration.dock_margin is not None:
-            return calibration.dock_margin
-        print(f"warning: {key}=auto, but no calibration with a measured margin is loaded: docking is judged on "
-              "the bare window (0 px)", file=sys.stderr)  # fmt: skip
-        return 0.0
+        if calibration is None or calibration.dock_margin is None:
+            print(f"warning: {key}=auto, but no calibration with a measured margin is loaded: docking is "
+                  "judged on the bare window (0 px)", file=sys.stderr)  # fmt: skip
+            return 0.0
+        bound = min(world.dock_max_fwd, world.dock_max_abs_lat)
+        if calibration.dock_margin >= bound:
+            print(f"warning: {key}=auto: the calibration's dock margin {calibration.dock_margin} px leaves no "
+                  f"docking window (its smaller bound is {bound} px): the eye misreads the orange near the "
+                  f"gripper by more than that; capped at {0.9 * bound:.3f} px", file=sys.stderr)  # fmt: skip
+            return round(0.9 * bound, 3)
+        return calibration.dock_margin
     if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
         raise DockbotError(f"{key} must be auto or a number of px, got {value!r}")
     return float(value)
