@@ -28,6 +28,7 @@ from bench.rl import preset, table, train_and_evaluate
 from dockbot.compute import MATMUL_PRECISIONS, set_matmul_precision
 from dockbot.envs.observations import Observer
 from dockbot.evaluation import path_vs_shortest, run_episodes
+from dockbot.runtime.pilot import Percept
 from dockbot.runtime.policy import build_configs
 from dockbot.world.shortest import SEARCH_THREADS, shortest_lengths
 from dockbot.world.starts import fixed_starts
@@ -107,7 +108,7 @@ def sb3_rows(algo: str, observation: str, args: argparse.Namespace, shortest: to
         observations = observer(x, y, phi)
         if isinstance(venv, VecNormalize):
             observations = venv.normalize_obs(observations).astype("float32")
-        return torch.from_numpy(observations), None
+        return Percept(torch.from_numpy(observations), None)
 
     rows: list[dict] = []
 
