@@ -44,7 +44,7 @@ class ReadoutCalibration:
     coefficients: torch.Tensor  # (terms, 2): columns fwd, lat
     width: int
     height: int
-    dock_margin: float | None = None  # px: keeps every measured pose outside the docking window out (dock_margin_for)
+    dock_margin: float | None = None  # px: the largest read-out error toward the docking window (dock_margin_for)
 
     @classmethod
     def fit(cls, col: torch.Tensor, row: torch.Tensor, fwd: torch.Tensor, lat: torch.Tensor, degree: int,
@@ -204,7 +204,7 @@ def fit_calibration(eye: Eye, camera: Camera, frames: int, degree: int, generato
 
     The report gives the frames used, the share in which the eye saw the orange, and the floor error's
     median and 95th percentile (px) before (ideal camera) and after calibration, on the fitting frames.
-    Then ``approach_frames`` more frames, not fitted on, around the docking window (:func:`approach_poses`)
+    Then ``approach_frames`` more frames, not fitted on, just outside the docking window (:func:`approach_poses`)
     measure the calibration's ``dock_margin`` (:func:`dock_margin_for`; 0 frames: none).
     """
     world = camera.world
