@@ -40,6 +40,7 @@ from dockbot.runtime.calibration import (
     dock_margin_for,
     floor_errors,
     ideal_readout,
+    just_outside,
     write_json,
 )
 from dockbot.runtime.eye import PHASE, load_eye
@@ -187,8 +188,7 @@ def measure_dock_margin(calibration: ReadoutCalibration, fwd: torch.Tensor, lat:
     (a driver decides "docked" only near it), so too few near it is said.
     """
     world = WorldConfig()  # the paper's docking window, which every preset shares
-    beyond = (fwd >= world.dock_max_fwd) | (lat.abs() >= world.dock_max_abs_lat)
-    near = beyond & (fwd < world.dock_max_fwd + world.speed * world.dt) & (lat.abs() < 2 * world.dock_max_abs_lat)
+    near = just_outside(world, fwd, lat)
     margin = dock_margin_for(world, *calibration.view(col[near], row[near]), fwd[near], lat[near])
     if partial is not None and test is not None:
         held = test[near[test]]

@@ -154,10 +154,15 @@ def approach_poses(world: WorldConfig, count: int, generator: torch.Generator) -
     while poses.shape[0] < count:
         fwd = fwd_max * torch.rand(2 * count, generator=generator)
         lat = lat_max * (2 * torch.rand(2 * count, generator=generator) - 1)
-        outside = (fwd >= world.dock_max_fwd) | (lat.abs() >= world.dock_max_abs_lat)
         # At phi = 0 the pose's (x, y) is the target's (fwd, lat).
-        poses = torch.cat([poses, torch.stack([fwd, lat, torch.zeros_like(fwd)], dim=1)[outside]])
+        poses = torch.cat([poses, torch.stack([fwd, lat, torch.zeros_like(fwd)], dim=1)[just_outside(world, fwd, lat)]])
     return poses[:count]
+
+
+def just_outside(world: WorldConfig, fwd: torch.Tensor, lat: torch.Tensor) -> torch.Tensor:
+    """Targets outside the docking window by up to one forward step beyond its far edge or one bound beside it."""
+    outside = (fwd >= world.dock_max_fwd) | (lat.abs() >= world.dock_max_abs_lat)
+    return outside & (fwd < world.dock_max_fwd + world.speed * world.dt) & (lat.abs() < 2 * world.dock_max_abs_lat)
 
 
 def write_json(path: str | Path, data: Any) -> None:
