@@ -4,7 +4,10 @@ dockbot's local rules spend most of their time in small float32 matrix products.
 bfloat16 natively (Intel AMX or AVX512-BF16) does them 3-4x faster through oneDNN with bfloat16 inputs and
 float32 sums; the weights, their changes and every other operation stay float32. Each product then
 carries a relative rounding error of about 2**-8 per input, far below the noise of the stochastic rules
-(``bench/vision.py`` and the main job's figures are measured with it). ``ieee`` keeps exact float32
+(``bench/vision.py`` and the main job's figures are measured with it). Under ``bf16`` the rl learner also
+keeps its where code in bfloat16 and multiplies bfloat16 by bfloat16 (:mod:`dockbot.phases.rl_learner`):
+the same input rounding without a conversion in every product, whose results are then rounded to bfloat16
+too; its weights and their sums stay float32. ``ieee`` keeps exact float32
 products, ``auto`` takes bfloat16 only where the CPU has it natively (elsewhere it would be emulated, slower).
 """
 

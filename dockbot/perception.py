@@ -177,7 +177,12 @@ class PerceptEncoder:
         return self.codes_from_view(*target_in_view(x, y, phi), phi, offset)[0]
 
     def codes_from_view(
-        self, fwd: torch.Tensor, lat: torch.Tensor, phi: torch.Tensor, offset: torch.Tensor | None = None
+        self,
+        fwd: torch.Tensor,
+        lat: torch.Tensor,
+        phi: torch.Tensor,
+        offset: torch.Tensor | None = None,
+        where_dtype: torch.dtype | None = None,
     ) -> tuple[torch.Tensor, torch.Tensor]:
         """The where code p ``(B, H, W)`` of a target seen at (fwd, lat) and the heading code Phi ``(B, K)``.
 
@@ -186,6 +191,7 @@ class PerceptEncoder:
         centre in units of sigma, and one exponential gives all three profiles. A handful of tensor operations
         instead of some thirty is what makes perception cheap for many robots at once on a CPU.
         ``offset`` ``(B, 2)`` moves each Gaussian by (fwd, lat) px. Phi is a view into a larger tensor.
+        ``where_dtype`` (e.g. ``torch.bfloat16``) rounds p to it once, for products that would round it anyway.
         """
         view = torch.stack([fwd, lat, phi], 1)
         if offset is not None:
@@ -196,6 +202,8 @@ class PerceptEncoder:
         profiles = _standard_gaussian_(distances)
         rows, cols = self.world.field_height, self.world.field_width
         where = profiles[:, :rows, None] * profiles[:, None, rows : rows + cols]
+        if where_dtype is not None:
+            where = where.to(where_dtype)
         return where, profiles[:, rows + cols :]
 
     def heading(self, phi: torch.Tensor) -> torch.Tensor:

@@ -80,15 +80,40 @@ def test_factored_paths_equal_the_dense_ones():
     assert torch.allclose(fused.weight, net.weight, atol=1e-5) and (fused.weight - before).abs().max() > 0.01
 
 
-def test_drawing_a_motor_unit_is_torch_multinomial():
-    """The exponential race in :meth:`ActorCritic.choose` draws what torch.multinomial draws, from its numbers."""
+def test_a_bfloat16_where_code_reads_and_learns_within_its_rounding_and_the_weights_stay_float32():
+    generator = torch.Generator().manual_seed(3)
+    where, heading = torch.rand(64, 6, 8, generator=generator), torch.rand(64, 3, generator=generator)
+    net = ActorCritic(num_features=3 * 6 * 8)
+    with torch.no_grad():
+        net.weight.normal_(generator=generator)
+    for exact, rounded in zip(net.factored_forward(where, heading), net.factored_forward(where.bfloat16(), heading),
+                              strict=True):  # fmt: skip
+        assert rounded.dtype == torch.float32
+        assert (rounded - exact).norm() / exact.norm() < 0.01
+    value = net.factored_value(where.bfloat16(), heading)
+    assert value.dtype == torch.float32 and (value - net.factored_value(where, heading)).norm() / value.norm() < 0.01
+    delta, factors = torch.randn(64, generator=generator), torch.rand(64, 5, generator=generator)
+    low, before = ActorCritic(num_features=3 * 6 * 8), net.weight.clone()
+    with torch.no_grad():
+        low.weight.copy_(net.weight)
+    net.learn_factored(delta, factors, where, heading, 0.2, 0.05)
+    low.learn_factored(delta, factors, where.bfloat16(), heading, 0.2, 0.05)
+    assert low.weight.dtype == torch.float32
+    assert ((low.weight - before) - (net.weight - before)).norm() / (net.weight - before).norm() < 0.01
+
+
+def test_drawing_a_motor_unit_inverts_the_cumulative_probabilities():
+    """:meth:`ActorCritic.choose` fires the unit whose cumulative interval holds one uniform number a robot."""
     probabilities = torch.softmax(torch.randn(500, 4, generator=torch.Generator().manual_seed(2)), -1)
-    net, ours, torchs = ActorCritic(num_features=1), torch.Generator(), torch.Generator()
+    net, ours, reference = ActorCritic(num_features=1), torch.Generator(), torch.Generator()
     for seed in range(5):
-        ours.manual_seed(seed), torchs.manual_seed(seed)
+        ours.manual_seed(seed), reference.manual_seed(seed)
         drive = torch.log(probabilities) / net.inverse_temperature
         action, _ = net.choose(drive, generator=ours)
-        expected = torch.multinomial(net.motor_probabilities(drive), 1, generator=torchs).squeeze(1)
-        assert torch.equal(action, expected)
+        uniform = torch.rand(500, 1, generator=reference)
+        expected = torch.searchsorted(net.motor_probabilities(drive).cumsum(1), uniform, right=True).squeeze(1)
+        assert torch.equal(action, expected.clamp_max(3))
+    never = net.choose(torch.tensor([[0.0, -1e9, 0.0, 0.0]]).expand(20000, 4), generator=ours)[0]
+    assert not (never == 1).any()  # a unit of probability 0 never fires
     counts = torch.bincount(net.choose(torch.tensor([[0.0, 0.0, 0.0, 1.0]]).expand(20000, 4), generator=ours)[0])
     assert counts.tolist() == pytest.approx((20000 * torch.softmax(torch.tensor([0, 0, 0, 2.0]), 0)).tolist(), rel=0.05)

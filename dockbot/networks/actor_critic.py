@@ -68,10 +68,13 @@ def factored_weight_change(
     it by the product itself (no ``(units, N)`` temporary) and ``out`` is returned.
     """
     gate = delta[:, None] * factors if rates is None else delta[:, None] * factors * rates
-    gated = (gate[:, :, None] * heading[:, None, :]).flatten(1).T  # (units * K, B)
+    gated = (gate[:, :, None] * heading[:, None, :]).flatten(1).T.to(where.dtype)  # (units * K, B)
     if out is None:
-        return (gated @ where.flatten(1)).view(factors.shape[1], -1)
-    out.view(gated.shape[0], -1).addmm_(gated, where.flatten(1))
+        return (gated @ where.flatten(1)).to(factors.dtype).view(factors.shape[1], -1)
+    if where.dtype == out.dtype:
+        out.view(gated.shape[0], -1).addmm_(gated, where.flatten(1))
+    else:  # a lower-precision where code: its product, added into the float32 weights
+        out.view(gated.shape[0], -1).add_(gated @ where.flatten(1))
     return out
 
 
@@ -116,7 +119,8 @@ class ActorCritic(nn.Module):
     def motor_probabilities(self, drive: torch.Tensor, inverse_temperature: float | None = None) -> torch.Tensor:
         """Eq. 3: P(m_i = 1) = softmax(beta * a)_i; ``beta`` defaults to the module's."""
         beta = self.inverse_temperature if inverse_temperature is None else inverse_temperature
-        return torch.softmax(beta * drive, dim=-1)
+        # Over the robots' axis of the transpose: the same sums, 3x faster than along a row of four units.
+        return torch.softmax((beta * drive).T, dim=0).T
 
     def act(
         self,
@@ -144,10 +148,11 @@ class ActorCritic(nn.Module):
         probabilities = self.motor_probabilities(drive, inverse_temperature)
         if greedy:
             return drive.argmax(dim=-1), probabilities
-        # torch.multinomial's own path for one draw (an exponential race, the same random numbers and
-        # choices), without the input checks that cost it twice as much on a small batch.
-        race = torch.empty_like(probabilities).exponential_(generator=generator)
-        return (probabilities / race).argmax(dim=-1), probabilities
+        # One uniform number a robot, placed among the cumulative probabilities (inverse transform sampling):
+        # unit i fires where P(m_0) + ... + P(m_(i-1)) <= u < P(m_0) + ... + P(m_i).
+        uniform = torch.rand(probabilities.shape[0], 1, generator=generator, dtype=probabilities.dtype)
+        boundaries = probabilities.cumsum(dim=-1)[:, :-1]
+        return (boundaries <= uniform).sum(dim=-1), probabilities
 
     def factored_forward(self, where: torch.Tensor, heading: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """:meth:`forward` for f = p (x) Phi given as its factors ``(B, H, W)`` and ``(B, K)``.
@@ -157,14 +162,14 @@ class ActorCritic(nn.Module):
         traffic, which is what limits many robots on a CPU).
         """
         cells = heading.shape[1]
-        layers = self.weight.view(-1, where[0].numel())  # (units * K, H * W), f is heading-major
+        layers = self.weight.view(-1, where[0].numel()).to(where.dtype)  # (units * K, H * W), heading-major f
         read = (where.flatten(1) @ layers.T).view(where.shape[0], -1, cells)
         out = (read * heading[:, None, :]).sum(-1)
         return out[:, 0], out[:, 1:]
 
     def factored_value(self, where: torch.Tensor, heading: torch.Tensor) -> torch.Tensor:
         """:meth:`value` for f given as its factors: the critic's row of :meth:`factored_forward` alone."""
-        layers = self.weight[0].view(heading.shape[1], -1)  # (K, H * W)
+        layers = self.weight[0].view(heading.shape[1], -1).to(where.dtype)  # (K, H * W)
         return ((where.flatten(1) @ layers.T) * heading).sum(-1)
 
     @torch.no_grad()

@@ -14,6 +14,7 @@ from typing import Any
 
 import torch
 
+from dockbot.compute import matmul_precision
 from dockbot.errors import TrainingDiverged
 from dockbot.networks.actor_critic import (
     ActorCritic,
@@ -43,7 +44,8 @@ class ActorCriticLearner:
     The robots' percept is kept as the factors of f = p (x) Phi, ``(where (B, H, W), heading (B, K))``:
     the network reads and learns from the factors directly (the same sums in another order, see
     :meth:`ActorCritic.factored_forward`), which saves building the K-fold larger f at every step.
-    Eligibility traces need f itself, so with traces the percept is ``(f,)``.
+    Eligibility traces need f itself, so with traces the percept is ``(f,)``. Under
+    ``matmul_precision=bf16`` the where factor is kept in bfloat16 (see :mod:`dockbot.compute`).
     """
 
     def __init__(self, world: WorldConfig, percept: PerceptConfig, learner: LearnerConfig, seed: int) -> None:
@@ -56,6 +58,7 @@ class ActorCriticLearner:
         units = 1 + self.network.num_motors
         self.traces = torch.zeros(learner.num_robots, units, self.encoder.size) if learner.trace_decay > 0 else None
         self.where_offset = self._draw_offsets(learner.num_robots)
+        self.where_dtype = torch.bfloat16 if matmul_precision() == "bf16" else torch.float32
         self.percept = self._perceive(self.world.x, self.world.y, self.world.phi, self.where_offset)
         self.memory = ReplayMemory(learner.replay_capacity) if learner.replay_capacity else None
 
@@ -68,8 +71,9 @@ class ActorCriticLearner:
     def _perceive(self, x: torch.Tensor, y: torch.Tensor, phi: torch.Tensor,
                   offset: torch.Tensor) -> tuple[torch.Tensor, ...]:  # fmt: skip
         """Step 1 at these poses: ``(f,)`` with traces, else the factors ``(where, heading)``."""
-        where, heading = self.encoder.codes_from_view(*target_in_view(x, y, phi), phi, offset)
-        return (perceptual_state(where, heading),) if self.traces is not None else (where, heading)
+        if self.traces is not None:
+            return (perceptual_state(*self.encoder.codes_from_view(*target_in_view(x, y, phi), phi, offset)),)
+        return self.encoder.codes_from_view(*target_in_view(x, y, phi), phi, offset, self.where_dtype)
 
     def _read(self, percept: tuple[torch.Tensor, ...]) -> tuple[torch.Tensor, torch.Tensor]:
         """Steps 2-3: critic value and motor drives from a percept of either form."""
@@ -78,6 +82,12 @@ class ActorCriticLearner:
     def _read_value(self, percept: tuple[torch.Tensor, ...]) -> torch.Tensor:
         """Step 2 alone, for the next state's value: a fifth of :meth:`_read`'s product."""
         return self.network.value(percept[0]) if len(percept) == 1 else self.network.factored_value(*percept)
+
+    def _value_at(self, robots: torch.Tensor) -> torch.Tensor:
+        """The critic value at the current poses of the robots indexed by ``robots``."""
+        world = self.world
+        return self._read_value(self._perceive(world.x[robots], world.y[robots], world.phi[robots],
+                                               self.where_offset[robots]))  # fmt: skip
 
     def inverse_temperature(self, progress: float) -> float:
         """beta of Eq. 3 at ``progress`` in [0, 1] of the budget: fixed, or linear to its final value."""
@@ -100,36 +110,37 @@ class ActorCriticLearner:
         action, probabilities = network.choose(drive, generator=self.generator, inverse_temperature=beta)
         pose = None if self.memory is None else torch.stack([self.world.x, self.world.y, self.world.phi], 1)
         reward, outcome = self.world.step(action)
-        ended = outcome != Outcome.RUNNING
+        ended_at = (outcome != Outcome.RUNNING).nonzero().squeeze(1)  # indices: no mask turned into them twice
+        # A timeout ends the trial but is no terminal state of the task: bootstrap through it, from the value
+        # of the pose it ended on (read before the robot restarts; timeouts are rare once robots learn).
+        terminal = (outcome != Outcome.RUNNING) & (outcome != Outcome.TIMEOUT)
+        timed_out = (outcome == Outcome.TIMEOUT).nonzero().squeeze(1)
+        timeout_value = self._value_at(timed_out) if timed_out.numel() else None
+        if self.memory is not None:
+            chosen = probabilities.gather(1, action[:, None]).squeeze(1)
+            next_pose = torch.stack([self.world.x, self.world.y, self.world.phi], 1)
+            self.memory.add(pose=pose, next_pose=next_pose, offset=self.where_offset, action=action,
+                            probability=chosen, reward=reward, terminal=terminal)  # fmt: skip
+        lengths = self.world.steps[ended_at]  # a copy: restarting zeroes the steps
+        if ended_at.numel():  # finished trials restart before f' is perceived, so one percept serves both
+            self.world.restart(ended_at)
+            self.where_offset[ended_at] = self._draw_offsets(ended_at.numel())
         percept_next = self._perceive(self.world.x, self.world.y, self.world.phi, self.where_offset)
-        next_value = self._read_value(percept_next)
-        # A timeout ends the trial but is no terminal state of the task: bootstrap through it.
-        terminal = ended & (outcome != Outcome.TIMEOUT)
+        next_value = self._read_value(percept_next)  # a restarted robot's is unused: its trial ended
+        if timeout_value is not None:
+            next_value[timed_out] = timeout_value
         delta = td_error(reward, value, next_value, terminal, cfg.gamma)
         factors = postsynaptic_factors(action, probabilities, network.num_motors, cfg.actor_rule)
         if self.traces is not None:
             accumulate_traces(self.traces, factors, self.percept[0], cfg.gamma * cfg.trace_decay)
             change = trace_weight_change(delta, self.traces)
-            self.traces[ended] = 0.0
+            self.traces[ended_at] = 0.0
             network.learn(change, cfg.critic_rate, cfg.motor_rate)
         else:
             network.learn_factored(delta, factors, *self.percept, cfg.critic_rate, cfg.motor_rate)
         if self.memory is not None:
-            next_pose = torch.stack([self.world.x, self.world.y, self.world.phi], 1)
-            chosen = probabilities.gather(1, action[:, None]).squeeze(1)
-            self.memory.add(pose=pose, next_pose=next_pose, offset=self.where_offset, action=action,
-                            probability=chosen, reward=reward, terminal=terminal)  # fmt: skip
             for _ in range(cfg.replay_updates if self.memory.size >= cfg.replay_start else 0):
                 self._replay(beta)
-        ended_at = ended.nonzero().squeeze(1)  # indices, so that no mask is turned into them again below
-        lengths = self.world.steps[ended_at]  # a copy: restarting zeroes the steps
-        if ended_at.numel():
-            self.world.restart(ended_at)
-            self.where_offset[ended_at] = self._draw_offsets(ended_at.numel())
-            restarted = self._perceive(self.world.x[ended_at], self.world.y[ended_at], self.world.phi[ended_at],
-                                       self.where_offset[ended_at])  # fmt: skip
-            for code, fresh in zip(percept_next, restarted, strict=True):
-                code[ended_at] = fresh
         self.percept = percept_next
         return StepReport(outcome=outcome[ended_at], length=lengths, abs_delta=float(delta.abs().mean()))
 
