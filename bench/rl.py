@@ -2,6 +2,7 @@
 
     python bench/rl.py                 # everything (about 15 minutes on 2 cores)
     python bench/rl.py --only paper    # or: default, throughput, ablation
+    python bench/rl.py --only collapse --preset lean --seeds 20 [--set rl.learner.inverse_temperature=4]
 
 Every figure is measured here, on the same 1000 seeded starts (``phase.eval.seed``) that
 ``python train.py`` evaluates on; the shortest paths come from :mod:`dockbot.world.shortest`.
@@ -99,6 +100,29 @@ def throughput(cfg, robots: int, seconds: float = 10.0) -> dict:
             "us_per_learner_step": round(1e6 * elapsed / (steps / robots), 1)}  # fmt: skip
 
 
+def still_docking(cfg, seeds: int, window: tuple[int, int] = (60_000, 80_000)) -> list[dict]:
+    """Per training seed, the trials docked and ended within ``window`` env steps of the preset's schedule.
+
+    A run that has learnt to shun the table for good (its robots avoid crashes before any has docked, then
+    never explore enough to dock) docks none there; a learning run docks many.
+    """
+    rows = []
+    for seed in range(seeds):
+        world, percept, learner_cfg, budget = build_configs(cfg)
+        learner = ActorCriticLearner(world, percept, learner_cfg, seed=seed)
+        env_steps, trials, docked, ended = 0, 0, 0, 0
+        while env_steps < window[1]:
+            report = learner.step(budget.progress(env_steps, trials))
+            env_steps += learner_cfg.num_robots
+            trials += int(report.outcome.numel())
+            if env_steps > window[0]:
+                docked += int((report.outcome == Outcome.DOCKED).sum())
+                ended += int(report.outcome.numel())
+        rows.append({"seed": seed, "docked": docked, "trials_ended": ended, "collapsed": docked == 0})
+        print(json.dumps(rows[-1]), flush=True)
+    return rows
+
+
 def table(rows: list[dict], columns: list[str]) -> str:
     """A Markdown table of ``rows``."""
     lines = ["| " + " | ".join(columns) + " |", "|" + "---|" * len(columns)]
@@ -108,7 +132,11 @@ def table(rows: list[dict], columns: list[str]) -> str:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--only", choices=["paper", "default", "throughput", "ablation"], action="append")
+    parser.add_argument("--only", choices=["paper", "default", "throughput", "ablation", "collapse"], action="append")
+    parser.add_argument("--preset", default="lean", help="the rl preset --only collapse trains (default lean)")
+    parser.add_argument("--seeds", type=int, default=20, help="training seeds 0..N-1 of --only collapse")
+    parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                        help="a Hydra override for --only collapse, e.g. rl.learner.inverse_temperature=4")  # fmt: skip
     parser.add_argument("--threads", type=int, default=2)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--matmul-precision", default="auto", choices=MATMUL_PRECISIONS,
@@ -118,6 +146,14 @@ def main() -> None:
     parts = args.only or ["default", "throughput", "paper"]
     base = preset("default", f"seed={args.seed}")
     world = build_configs(base)[0]
+    if "collapse" in parts:
+        torch.set_num_threads(args.threads)
+        rows = still_docking(preset(args.preset, *args.set), args.seeds)
+        print(f"rl={args.preset} {' '.join(args.set)}: {sum(r['collapsed'] for r in rows)} of {len(rows)} seeds "
+              "docked no trial between 60k and 80k env steps")  # fmt: skip
+        print(table(rows, ["seed", "docked", "trials_ended", "collapsed"]))
+        if parts == ["collapse"]:
+            return
     started = time.perf_counter()
     torch.set_num_threads(SEARCH_THREADS)
     shortest = shortest_lengths(world, fixed_starts(world, base.phase.eval.episodes, base.phase.eval.seed))
