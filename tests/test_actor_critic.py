@@ -55,47 +55,44 @@ def test_traces_with_zero_decay_equal_the_trace_free_rule():
         assert torch.allclose(trace_weight_change(delta, traces), weight_change(delta, factors, f), atol=1e-6)
 
 
+def random_case(seed: int, batch: int, cells: int, rows: int, cols: int):
+    """Random factors of f, ``(batch, rows, cols)`` and ``(batch, cells)``, a network with random weights
+    over them, its weights before and a copy of it, and a random TD error and set of unit factors."""
+    generator = torch.Generator().manual_seed(seed)
+    where, heading = torch.rand(batch, rows, cols, generator=generator), torch.rand(batch, cells, generator=generator)
+    net, twin = ActorCritic(num_features=cells * rows * cols), ActorCritic(num_features=cells * rows * cols)
+    with torch.no_grad():
+        net.weight.normal_(generator=generator)
+        twin.weight.copy_(net.weight)
+    delta, factors = torch.randn(batch, generator=generator), torch.rand(batch, 5, generator=generator)
+    return where, heading, net, twin, net.weight.clone(), delta, factors
+
+
 def test_factored_paths_equal_the_dense_ones():
     from dockbot.networks.actor_critic import factored_weight_change
     from dockbot.perception import perceptual_state
 
-    generator = torch.Generator().manual_seed(1)
-    where, heading = torch.rand(4, 3, 5, generator=generator), torch.rand(4, 2, generator=generator)
-    net = ActorCritic(num_features=2 * 3 * 5)
-    with torch.no_grad():
-        net.weight.normal_(generator=generator)
+    where, heading, net, fused, before, delta, factors = random_case(1, batch=4, cells=2, rows=3, cols=5)
     f = perceptual_state(where, heading)
     for dense, factored in zip(net(f), net.factored_forward(where, heading), strict=True):
         assert torch.allclose(dense, factored, atol=1e-5)
     assert torch.allclose(net.value(f), net(f)[0], atol=1e-5)
     assert torch.allclose(net.factored_value(where, heading), net(f)[0], atol=1e-5)
-    delta, factors = torch.randn(4, generator=generator), torch.rand(4, 5, generator=generator)
     assert torch.allclose(weight_change(delta, factors, f), factored_weight_change(delta, factors, where, heading),
                           atol=1e-5)  # fmt: skip
-    fused, before = ActorCritic(num_features=2 * 3 * 5), net.weight.clone()
-    with torch.no_grad():
-        fused.weight.copy_(net.weight)
     net.learn(factored_weight_change(delta, factors, where, heading), 0.2, 0.05)
     fused.learn_factored(delta, factors, where, heading, 0.2, 0.05)  # the same rule and rates, in one product
     assert torch.allclose(fused.weight, net.weight, atol=1e-5) and (fused.weight - before).abs().max() > 0.01
 
 
 def test_a_bfloat16_where_code_reads_and_learns_within_its_rounding_and_the_weights_stay_float32():
-    generator = torch.Generator().manual_seed(3)
-    where, heading = torch.rand(64, 6, 8, generator=generator), torch.rand(64, 3, generator=generator)
-    net = ActorCritic(num_features=3 * 6 * 8)
-    with torch.no_grad():
-        net.weight.normal_(generator=generator)
+    where, heading, net, low, before, delta, factors = random_case(3, batch=64, cells=3, rows=6, cols=8)
     for exact, rounded in zip(net.factored_forward(where, heading), net.factored_forward(where.bfloat16(), heading),
                               strict=True):  # fmt: skip
         assert rounded.dtype == torch.float32
         assert (rounded - exact).norm() / exact.norm() < 0.01
     value = net.factored_value(where.bfloat16(), heading)
     assert value.dtype == torch.float32 and (value - net.factored_value(where, heading)).norm() / value.norm() < 0.01
-    delta, factors = torch.randn(64, generator=generator), torch.rand(64, 5, generator=generator)
-    low, before = ActorCritic(num_features=3 * 6 * 8), net.weight.clone()
-    with torch.no_grad():
-        low.weight.copy_(net.weight)
     net.learn_factored(delta, factors, where, heading, 0.2, 0.05)
     low.learn_factored(delta, factors, where.bfloat16(), heading, 0.2, 0.05)
     assert low.weight.dtype == torch.float32
