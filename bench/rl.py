@@ -106,9 +106,8 @@ def still_docking(cfg, seeds: int, window: tuple[int, int] = (60_000, 80_000)) -
     A run that has learnt to shun the table for good (its robots avoid crashes before any has docked, then
     never explore enough to dock) docks none there; a learning run docks many.
     """
-    rows = []
+    rows, (world, percept, learner_cfg, budget) = [], build_configs(cfg)
     for seed in range(seeds):
-        world, percept, learner_cfg, budget = build_configs(cfg)
         learner = ActorCriticLearner(world, percept, learner_cfg, seed=seed)
         env_steps, trials, docked, ended = 0, 0, 0, 0
         while env_steps < window[1]:

@@ -110,10 +110,11 @@ class ActorCriticLearner:
         action, probabilities = network.choose(drive, generator=self.generator, inverse_temperature=beta)
         pose = None if self.memory is None else torch.stack([self.world.x, self.world.y, self.world.phi], 1)
         reward, outcome = self.world.step(action)
-        ended_at = (outcome != Outcome.RUNNING).nonzero().squeeze(1)  # indices: no mask turned into them twice
+        ended = outcome != Outcome.RUNNING
+        ended_at = ended.nonzero().squeeze(1)  # indices, so that no mask is turned into them twice below
         # A timeout ends the trial but is no terminal state of the task: bootstrap through it, from the value
         # of the pose it ended on (read before the robot restarts; timeouts are rare once robots learn).
-        terminal = (outcome != Outcome.RUNNING) & (outcome != Outcome.TIMEOUT)
+        terminal = ended & (outcome != Outcome.TIMEOUT)
         timed_out = (outcome == Outcome.TIMEOUT).nonzero().squeeze(1)
         timeout_value = self._value_at(timed_out) if timed_out.numel() else None
         if self.memory is not None:
