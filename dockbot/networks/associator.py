@@ -30,9 +30,23 @@ def association_error(original: torch.Tensor, attractor: torch.Tensor) -> torch.
     return original - attractor
 
 
-def association_weight_change(original: torch.Tensor, attractor: torch.Tensor) -> torch.Tensor:
-    """Step 6 averaged over a batch: dW^lat = (A_orig - A_attrac) A_attrac^T, ``(units, units)``."""
-    return association_error(original, attractor).T @ attractor / original.shape[0]
+def association_weight_change(
+    original: torch.Tensor,
+    attractor: torch.Tensor,
+    rows: slice = slice(None),
+    out: torch.Tensor | None = None,
+    rate: float = 1.0,
+) -> torch.Tensor:
+    """Step 6 averaged over a batch: dW^lat = (A_orig - A_attrac) A_attrac^T, ``(units, units)``.
+
+    ``rows`` picks the post units whose weights change (all by default): the result is those rows of
+    dW^lat. With ``out`` (those rows of W^lat), ``rate`` times the change is added into it in place by the
+    product itself, and ``out`` is returned.
+    """
+    error = association_error(original[:, rows], attractor[:, rows])
+    if out is None:
+        return error.T @ attractor / original.shape[0]
+    return out.addmm_(error.T, attractor, alpha=rate / original.shape[0])
 
 
 def block_mask(what_units: int, where_units: int, blocks: tuple[str, ...] | list[str]) -> torch.Tensor:
@@ -90,24 +104,30 @@ class Associator(nn.Module):
         generator = generator or torch.Generator().manual_seed(0)
         weight = torch.randn(self.units, self.units, generator=generator) * init_scale / math.sqrt(self.units)
         self.weight = nn.Parameter(weight * mask, requires_grad=False)
-        # An area that receives no weights keeps its activity while the network relaxes.
-        self.register_buffer("free", self.mask.amax(1) > 0, persistent=False)
+        # An area that receives no weights keeps its activity while the network relaxes. The areas that
+        # receive some are one span of rows: only those are computed and learnt (the default's where
+        # area: 384 of 640 rows, 40% of the products of a where training step).
+        into_what, into_where = (
+            any(block.endswith(f"_to_{area}") for block in self.blocks) for area in ("what", "where")
+        )
+        self.free_rows = slice(0 if into_what else self.what_units, self.units if into_where else self.what_units)
 
     # --- inference: never changes a weight ---------------------------------------------------------
     def step(self, state: torch.Tensor, clamp_what: bool = False) -> torch.Tensor:
         """One relaxation step A <- g(W^lat A) of ``(B, units)`` states; clamped units keep their values."""
-        drive = state @ self.weight.T
-        new = (
-            drive.clamp_min(0.0)
-            if self.transfer == "relu"
-            else drive.clamp(0.0, 1.0)
-            if self.transfer == "clip"
-            else drive
-        )
-        free = self.free.clone()
+        rows = self.free_rows
         if clamp_what:
-            free[: self.what_units] = False
-        return torch.where(free, new, state)
+            rows = slice(max(rows.start, self.what_units), rows.stop)
+        new = state.clone()
+        if rows.start >= rows.stop:
+            return new
+        drive = state @ self.weight[rows].T
+        if self.transfer == "relu":
+            drive.clamp_min_(0.0)
+        elif self.transfer == "clip":
+            drive.clamp_(0.0, 1.0)
+        new[:, rows] = drive
+        return new
 
     def relax(self, state: torch.Tensor, steps: int, clamp_what: bool = False) -> list[torch.Tensor]:
         """The states after each of ``steps`` relaxation steps from ``state`` (``steps`` tensors)."""
@@ -169,5 +189,8 @@ class Associator(nn.Module):
         original, attractor = self.attract(what, where, steps, start)
         if normalise:
             rate = rate / float(attractor.pow(2).sum(1).mean().clamp_min(1e-12))
-        self.weight.add_(association_weight_change(original, attractor) * self.mask, alpha=rate)
+        rows = self.free_rows
+        learning = self.weight[rows]  # a view: the change is added into W^lat itself
+        association_weight_change(original, attractor, rows, out=learning, rate=rate)
+        learning.mul_(self.mask[rows])  # outside the blocks and on the diagonal the weights stay zero
         return self.stats(original, attractor)
