@@ -17,13 +17,24 @@ dW^bu = rate * (u_orig - u_rec) I^T.
 from __future__ import annotations
 
 import math
+import warnings
 from collections.abc import Callable
 from dataclasses import dataclass
 
 import torch
 from torch import nn
 
+from dockbot.compute import matmul_precision
+
 TRANSFERS: tuple[str, ...] = ("hard_threshold", "shifted_relu")
+# A float32 product with a code costs less through the code's nonzeros (compressed sparse rows) than dense
+# while at most this share of it is active: 100 x 256 codes by 256 x 1152 weights on one AVX2 core cost
+# 0.27 ms sparse against 0.67 ms dense at 4% active, and break even at about 12%.
+SPARSE_SHARE = 0.1
+
+with warnings.catch_warnings():  # torch says once per process that CSR support is in beta: say it here, silenced
+    warnings.simplefilter("ignore")
+    torch.zeros(1, 1).to_sparse_csr()
 
 
 def hard_threshold(drive: torch.Tensor, threshold: torch.Tensor | float) -> torch.Tensor:
@@ -50,6 +61,20 @@ def relaxation_step(
     return transfer(code + rate * residual_drive)
 
 
+def sparse_enough(code: torch.Tensor) -> bool:
+    """Whether products with ``code`` should go through its nonzeros (the same sums, in another order).
+
+    They do for float32 products (oneDNN's bfloat16 ones are fast enough dense) with at most
+    :data:`SPARSE_SHARE` of the code active.
+    """
+    return matmul_precision() == "ieee" and int(torch.count_nonzero(code)) <= SPARSE_SHARE * code.numel()
+
+
+def sparse_rows(matrix: torch.Tensor) -> torch.Tensor:
+    """``matrix`` in compressed sparse rows (CSR), whose products cost its nonzeros, not its size."""
+    return matrix.contiguous().to_sparse_csr()
+
+
 def wake_weight_change(
     image_error: torch.Tensor, code: torch.Tensor, out: torch.Tensor | None = None, rate: float = 1.0
 ) -> torch.Tensor:
@@ -58,6 +83,8 @@ def wake_weight_change(
     ``image_error`` is I_orig - I_rec ``(B, inputs)``, ``code`` is u ``(B, units)``. With ``out`` (W^td),
     ``rate`` times the change is added into it in place and ``out`` is returned.
     """
+    if sparse_enough(code):  # its transpose, dW^td^T = u^T (I_orig - I_rec), through the nonzeros of u
+        return _batch_product(sparse_rows(code.T), image_error, None if out is None else out.T, rate).T
     return _batch_product(image_error.T, code, out, rate)
 
 
@@ -69,7 +96,8 @@ def sleep_weight_change(
     ``code_error`` is u_orig - u_rec ``(B, units)``, ``image`` the imagined I ``(B, inputs)``. With ``out``
     (W^bu), ``rate`` times the change is added into it in place and ``out`` is returned.
     """
-    return _batch_product(code_error.T, image, out, rate)
+    left = sparse_rows(code_error.T) if sparse_enough(code_error) else code_error.T
+    return _batch_product(left, image, out, rate)
 
 
 def _batch_product(left: torch.Tensor, right: torch.Tensor, out: torch.Tensor | None, rate: float) -> torch.Tensor:
@@ -241,9 +269,10 @@ class WakeSleep(nn.Module):
 
     def generate(self, code: torch.Tensor, noise: torch.Tensor | None = None, noise_scale: float = 1.0) -> torch.Tensor:
         """The image W^td u that a code stands for, ``(B, inputs)``; plus ``noise_scale * noise`` if given."""
+        left = sparse_rows(code) if sparse_enough(code) else code
         if noise is None:
-            return code @ self.w_td.T
-        return torch.addmm(noise, code, self.w_td.T, beta=noise_scale)
+            return torch.mm(left, self.w_td.T)
+        return torch.addmm(noise, left, self.w_td.T, beta=noise_scale)
 
     def reconstruct(self, images: torch.Tensor) -> torch.Tensor:
         """The image that recognition's code stands for, W^td g(W^bu I)."""
