@@ -165,7 +165,7 @@ def test_ctrl_c_saves_a_checkpoint_that_resumes_exactly(vision_run, tmp_path, mo
 
     handler = signal.getsignal(signal.SIGINT)  # default, or SIG_IGN when run in the background
 
-    interrupt_at_call(monkeypatch, WakeSleep, "sleep_on", 100)
+    interrupt_at_call(monkeypatch, WakeSleep, "wake_sleep", 100)
     with pytest.raises(SystemExit) as stopped:
         train_vision(compose_vision(), tmp_path / "a")
     assert stopped.value.code == 130

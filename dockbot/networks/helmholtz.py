@@ -19,6 +19,7 @@ from __future__ import annotations
 import math
 import warnings
 from collections.abc import Callable
+from concurrent.futures import Executor, wait
 from dataclasses import dataclass
 
 import torch
@@ -301,8 +302,66 @@ class WakeSleep(nn.Module):
     def wake(self, images: torch.Tensor, rate: float, threshold_rate: float = 0.0,
              target_active: float | None = None) -> WakeSleepStats:  # fmt: skip
         """One wake phase on a batch of preprocessed images: only W^td (and the thresholds) change."""
+        return self._wake_learn(images, *self._wake_infer(images), rate, threshold_rate, target_active)
+
+    @torch.no_grad()
+    def sleep(self, batch: int, rate: float, generator: torch.Generator) -> WakeSleepStats:
+        """One sleep phase on ``batch`` random codes: only W^bu changes."""
+        return self.sleep_on(self.draw_dream(batch, generator), rate)
+
+    @torch.no_grad()
+    def sleep_on(self, dream: Dream, rate: float) -> WakeSleepStats:
+        """One sleep phase on a drawn :class:`Dream` (see :meth:`draw_dream`): only W^bu changes."""
+        return self._sleep_learn(dream, *self._sleep_infer(dream), rate)
+
+    @torch.no_grad()
+    def wake_sleep(
+        self,
+        images: torch.Tensor,
+        dream: Dream,
+        wake_rate: float,
+        sleep_rate: float,
+        threshold_rate: float = 0.0,
+        beside: Executor | None = None,
+    ) -> tuple[WakeSleepStats, WakeSleepStats]:
+        """A wake phase on ``images`` and a sleep phase on ``dream``, both on the weights as they are now.
+
+        Unlike :meth:`wake` then :meth:`sleep_on`, the sleep phase does not see this wake phase's change
+        of W^td and the thresholds (it sees it one step later). Then neither phase reads what the other
+        writes, so with ``beside`` (an executor, such as a one-thread pool) the sleep phase runs on its
+        thread beside the wake phase, and the weights come out the same, to the bit, as without it.
+        """
+        if beside is None:
+            sleep_seen, wake_seen = self._sleep_infer(dream), self._wake_infer(images)
+            sleep = self._sleep_learn(dream, *sleep_seen, sleep_rate)
+            return self._wake_learn(images, *wake_seen, wake_rate, threshold_rate), sleep
+        sleep_seen = beside.submit(self._sleep_infer, dream)
+        try:
+            wake_seen = self._wake_infer(images)
+        finally:
+            wait([sleep_seen])  # the sleep phase has read W^td and the thresholds; the wake phase, W^bu
+        sleep = beside.submit(self._sleep_learn, dream, *sleep_seen.result(), sleep_rate)
+        try:
+            wake = self._wake_learn(images, *wake_seen, wake_rate, threshold_rate)
+        finally:
+            wait([sleep])  # no weight is changing when this returns, or raises
+        return wake, sleep.result()
+
+    def _wake_infer(self, images: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """Wake steps 2-3: the code u and the image error I_orig - I_rec (reads W^bu, W^td, thresholds)."""
         code = self.infer(images)
-        image_error = images - self.generate(code)
+        return code, images - self.generate(code)
+
+    def _wake_learn(
+        self,
+        images: torch.Tensor,
+        code: torch.Tensor,
+        image_error: torch.Tensor,
+        rate: float,
+        threshold_rate: float,
+        target_active: float | None = None,
+    ) -> WakeSleepStats:
+        """Wake step 4 and homeostasis (writes W^td and the thresholds)."""
         wake_weight_change(image_error, code, out=self.w_td, rate=rate)
         if self.td_column_norm is not None:
             norms = torch.linalg.vector_norm(self.w_td, dim=0, keepdim=True).clamp_min_(1e-12)
@@ -313,16 +372,13 @@ class WakeSleep(nn.Module):
             self.threshold.add_(threshold_change(firing, target), alpha=threshold_rate).clamp_(min=0.0)
         return WakeSleepStats(relative_square_error(image_error, images), float(firing.mean()))
 
-    @torch.no_grad()
-    def sleep(self, batch: int, rate: float, generator: torch.Generator) -> WakeSleepStats:
-        """One sleep phase on ``batch`` random codes: only W^bu changes."""
-        return self.sleep_on(self.draw_dream(batch, generator), rate)
-
-    @torch.no_grad()
-    def sleep_on(self, dream: Dream, rate: float) -> WakeSleepStats:
-        """One sleep phase on a drawn :class:`Dream` (see :meth:`draw_dream`): only W^bu changes."""
+    def _sleep_infer(self, dream: Dream) -> tuple[torch.Tensor, torch.Tensor]:
+        """Sleep steps 2-3: the imagined image and the code error u_orig - u_rec (reads W^td, W^bu, thresholds)."""
         image = self.imagine(dream)
-        code_error = dream.code - self.recognise(image)
+        return image, dream.code - self.recognise(image)
+
+    def _sleep_learn(self, dream: Dream, image: torch.Tensor, code_error: torch.Tensor, rate: float) -> WakeSleepStats:
+        """Sleep step 4 (writes W^bu)."""
         sleep_weight_change(code_error, image, out=self.w_bu, rate=rate)
         share = float(firing_shares(dream.code).mean())
         return WakeSleepStats(relative_square_error(code_error, dream.code), share)

@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
+from concurrent.futures import ThreadPoolExecutor
+from contextlib import nullcontext
 from functools import partial
 from pathlib import Path
 from typing import Any
@@ -19,13 +21,21 @@ from omegaconf import DictConfig
 from torch.utils.tensorboard import SummaryWriter
 
 from dockbot.checkpoint import save_checkpoint
-from dockbot.config import whole_number
+from dockbot.config import flag, whole_number
 from dockbot.data.photos import DataConfig, PhotoSet, load_photo_sets
 from dockbot.data.preprocess import Preprocessor
 from dockbot.errors import DockbotError, TrainingDiverged
 from dockbot.figures import receptive_field_figure, save_rgb_png
 from dockbot.networks.helmholtz import WakeSleep
-from dockbot.phases.common import Prefetch, log_hparams, prepare_run_dir, resume_config, resuming, save_summary
+from dockbot.phases.common import (
+    Prefetch,
+    log_hparams,
+    prepare_run_dir,
+    resume_config,
+    resuming,
+    save_summary,
+    usable_cores,
+)
 from dockbot.phases.loop import PhaseLoop
 from dockbot.receptive_fields import active_share, field_shares, kurtosis
 from dockbot.runtime.vision import PHASE, TrainingConfig, VisionConfigs, VisionModel, build_vision
@@ -103,15 +113,18 @@ def train_vision(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
 
     window = {"wake": 0.0, "sleep": 0.0, "active": 0.0, "steps": 0}
     draw_dream = partial(network.draw_dream, training.batch_size)
+    # With a core to spare, each step's sleep phase runs on a thread beside its wake phase (the same weights).
+    sleep_beside = flag(cfg.phase, "sleep_beside") and usable_cores() >= 2 * torch.get_num_threads()
     with (
         Prefetch(draw_dream, dream_generator) as dreams,  # checkpoint() reads its state
+        ThreadPoolExecutor(1, thread_name_prefix="dockbot-sleep") if sleep_beside else nullcontext() as beside,
         PhaseLoop(PHASE, run_dir, cfg.phase, counters, "steps", training.steps, checkpoint) as loop,
     ):
         for _ in loop:
             images = draw(generator)
             share = training.rate_share(counters["steps"])
-            wake = network.wake(images, training.wake_rate * share, training.threshold_rate)
-            sleep = network.sleep_on(dreams.next(), training.sleep_rate * share)
+            rates = (training.wake_rate * share, training.sleep_rate * share, training.threshold_rate)
+            wake, sleep = network.wake_sleep(images, dreams.next(), *rates, beside=beside)
             if not math.isfinite(wake.error + sleep.error):
                 raise TrainingDiverged(
                     f"vision training diverged at step {counters['steps']}; lower vision.training.wake_rate "
