@@ -11,8 +11,9 @@ figures of all of it: ``vision_success`` is the mean over those scenes, ``vision
 worst scene's. ``python train.py resume=<job folder>`` continues an interrupted job in place.
 
 The rl phase needs nothing from the other two, so with ``phase.rl_beside`` and cores for both (twice the
-job's torch threads) it trains in its own process while vision and where train in this one, each with the
-job's threads (one by default: ``bench/contention.py`` shows why one thread each, not two in turn).
+job's torch threads) it trains in its own process while where trains in this one, each with the job's
+threads (one by default: ``bench/contention.py`` shows why one thread each, not two in turn). Vision comes
+first with the cores to itself: its sleep phases run on the second one (``phase.vision.sleep_beside``).
 """
 
 from __future__ import annotations
@@ -83,14 +84,17 @@ def train_all(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
     started = time.perf_counter()
     threads = torch.get_num_threads()  # the job's (dockbot.tasks.set_threads); the phase beside takes as many
     spare = flag(cfg.phase, "rl_beside") and usable_cores() >= 2 * threads
-    beside = _start_beside(cfg, run_dir, "rl", threads) if spare else None
+    beside = None
     try:
-        for name in PHASES if beside is None else ("vision", "where"):
+        for name in PHASES:
+            if name == "where" and spare:  # vision had the cores to itself; rl shares them with where
+                beside = _start_beside(cfg, run_dir, "rl", threads)
             phase_started = time.perf_counter()
+            if name == "rl" and beside is not None:
+                results[name], seconds[name] = beside.finish()
+                continue
             results[name] = _run_phase(cfg, run_dir, name)
             seconds[name] = round(time.perf_counter() - phase_started, 1)
-        if beside is not None:
-            results["rl"], seconds["rl"] = beside.finish()
     finally:
         if beside is not None:
             beside.stop()

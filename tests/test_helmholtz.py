@@ -3,13 +3,16 @@
 import pytest
 import torch
 
+from dockbot.compute import set_matmul_precision
 from dockbot.networks.helmholtz import (
+    SPARSE_SHARE,
     WakeSleep,
     firing_shares,
     hard_threshold,
     relaxation_step,
     shifted_relu,
     sleep_weight_change,
+    sparse_enough,
     sparse_random_code,
     threshold_change,
     topographic_kernel,
@@ -122,6 +125,78 @@ def test_rules_added_in_place_equal_the_changes_times_the_rate():
     assert wake_weight_change(image - reconstruction, code, out=w_td, rate=0.3) is w_td
     assert sleep_weight_change(code - code_rec, image, out=w_bu, rate=0.7) is w_bu
     assert torch.allclose(w_td, expected_td, atol=1e-6) and torch.allclose(w_bu, expected_bu, atol=1e-6)
+
+
+def test_sparse_codes_multiply_through_their_nonzeros_with_the_same_results():
+    generator = torch.Generator().manual_seed(5)
+    code = sparse_random_code(50, 64, 0.04, 0.2, generator)
+    dense = torch.rand(50, 64, generator=generator)
+    error, image = torch.randn(50, 96, generator=generator), torch.randn(50, 96, generator=generator)
+    net = WakeSleep(96, (8, 8), generator=generator)
+    set_matmul_precision("ieee")
+    assert 0 < int(code.count_nonzero()) <= SPARSE_SHARE * code.numel() and sparse_enough(code)
+    assert not sparse_enough(dense)
+    set_matmul_precision("bf16")
+    assert not sparse_enough(code)  # bfloat16 products are dense: they are fast enough
+    set_matmul_precision("ieee")
+    assert torch.allclose(net.generate(code), code @ net.w_td.T, atol=1e-5)
+    assert torch.allclose(wake_weight_change(error, code), error.T @ code / 50, atol=1e-6)
+    assert torch.allclose(sleep_weight_change(code, image), code.T @ image / 50, atol=1e-6)
+    w_td, w_bu = net.w_td.clone(), torch.randn(64, 96, generator=generator)
+    expected_td, expected_bu = w_td + 0.3 * error.T @ code / 50, w_bu + 0.7 * code.T @ image / 50
+    assert wake_weight_change(error, code, out=w_td, rate=0.3) is w_td  # W^td's own column-major layout
+    assert sleep_weight_change(code, image, out=w_bu, rate=0.7) is w_bu
+    assert torch.allclose(w_td, expected_td, atol=1e-6) and torch.allclose(w_bu, expected_bu, atol=1e-6)
+
+
+def trained_a_little() -> tuple[WakeSleep, torch.Tensor, torch.Generator]:
+    """A 6x6 sheet over 48 inputs after 30 wake-sleep steps, its images, and the dreams' generator."""
+    net = WakeSleep(48, (6, 6), threshold=0.05, generator=torch.Generator().manual_seed(0))
+    generator = torch.Generator().manual_seed(1)
+    images = torch.randn(40, 48, generator=generator) / 7
+    for _ in range(30):
+        net.wake_sleep(images, net.draw_dream(40, generator), 2.0, 2.0, 0.01)
+    return net, images, generator
+
+
+def test_wake_sleep_is_a_wake_and_a_sleep_phase_on_the_same_weights():
+    from concurrent.futures import ThreadPoolExecutor
+
+    net, images, generator = trained_a_little()
+    dream = net.draw_dream(40, generator)
+    wake_first, sleep_first = WakeSleep(48, (6, 6)), WakeSleep(48, (6, 6))
+    wake_first.load_state_dict(net.state_dict())
+    sleep_first.load_state_dict(net.state_dict())
+    wake = wake_first.wake(images, 2.0, 0.01)
+    sleep = sleep_first.sleep_on(dream, 3.0)  # on the weights before the wake phase changed W^td
+    together = WakeSleep(48, (6, 6))
+    together.load_state_dict(net.state_dict())
+    assert together.wake_sleep(images, dream, 2.0, 3.0, 0.01) == (wake, sleep)
+    assert torch.equal(together.w_td, wake_first.w_td) and torch.equal(together.threshold, wake_first.threshold)
+    assert torch.equal(together.w_bu, sleep_first.w_bu) and not torch.equal(together.w_bu, net.w_bu)
+    with ThreadPoolExecutor(1) as beside:  # the sleep phase on its own thread: the same, to the bit
+        assert net.wake_sleep(images, dream, 2.0, 3.0, 0.01, beside) == (wake, sleep)
+    assert all(
+        torch.equal(a, b) for a, b in zip(net.state_dict().values(), together.state_dict().values(), strict=True)
+    )
+
+
+def test_wake_sleep_beside_lets_its_sleep_phase_finish_when_the_wake_phase_fails(monkeypatch):
+    from concurrent.futures import ThreadPoolExecutor
+
+    net, images, generator = trained_a_little()
+    dream = net.draw_dream(40, generator)
+    expected = WakeSleep(48, (6, 6))
+    expected.load_state_dict(net.state_dict())
+    expected.sleep_on(dream, 3.0)
+
+    def fail(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(net, "_wake_learn", fail)
+    with ThreadPoolExecutor(1) as beside, pytest.raises(KeyboardInterrupt):
+        net.wake_sleep(images, dream, 2.0, 3.0, 0.01, beside)
+    assert torch.equal(net.w_bu, expected.w_bu)  # its change was made in full before the failure went on
 
 
 def test_td_columns_keep_their_norm():

@@ -84,9 +84,11 @@ def wake_weight_change(
     ``image_error`` is I_orig - I_rec ``(B, inputs)``, ``code`` is u ``(B, units)``. With ``out`` (W^td),
     ``rate`` times the change is added into it in place and ``out`` is returned.
     """
-    if sparse_enough(code):  # its transpose, dW^td^T = u^T (I_orig - I_rec), through the nonzeros of u
-        return _batch_product(sparse_rows(code.T), image_error, None if out is None else out.T, rate).T
-    return _batch_product(image_error.T, code, out, rate)
+    if not sparse_enough(code):
+        return _batch_product(image_error.T, code, out, rate)
+    # Its transpose, dW^td^T = u^T (I_orig - I_rec), through the nonzeros of u.
+    change = _batch_product(sparse_rows(code.T), image_error, None if out is None else out.T, rate)
+    return change.T if out is None else out
 
 
 def sleep_weight_change(
