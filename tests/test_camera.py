@@ -91,3 +91,28 @@ def test_eye_reads_the_rendered_orange_where_the_world_says(where_run):
 def test_bad_camera_config_is_a_clear_error(values, message):
     with pytest.raises(DockbotError, match=message):
         Camera(CameraConfig.from_mapping(values), WORLD)
+
+
+def test_each_surface_samples_its_own_texture_through_the_atlas_up_to_its_far_edges():
+    import torch.nn.functional as F
+
+    generator = torch.Generator().manual_seed(0)
+    table, floor = torch.rand(3, 5, 7, generator=generator), torch.rand(3, 9, 4, generator=generator)
+    camera = Camera(CameraConfig(texture_contrast=1.0), WorldConfig(), table=table, floor=floor)
+
+    def fold(coordinate, size):  # mirrored tiling into [0, size - 1]
+        folded = coordinate % (2 * size - 2)
+        return torch.where(folded > size - 1, 2 * size - 2 - folded, folded)
+
+    def alone(texture, px, py):  # one texture sampled by itself (texels_per_pixel 2)
+        _, height, width = texture.shape
+        u, v = fold(py * 2.0, width) / (width - 1) * 2 - 1, fold(px * 2.0, height) / (height - 1) * 2 - 1
+        grid = torch.stack([u, v], -1)
+        return F.grid_sample(texture.expand(px.shape[0], -1, -1, -1), grid, mode="bilinear", align_corners=True)
+
+    px = torch.cat([torch.rand(1, 6, 8, generator=generator) * 20 - 10, torch.full((1, 6, 8), -2.0)])  # -2: row 4
+    py = torch.cat([torch.rand(1, 6, 8, generator=generator) * 20 - 10, torch.full((1, 6, 8), 3.0)])  # 3: col 6
+    on_table = px < 0
+    expected = torch.where(on_table[:, None], alone(camera.table, px, py), alone(camera.floor, px, py))
+    assert torch.allclose(camera._sample(on_table, px, py), expected, atol=1e-6)
+    assert torch.allclose(camera._sample(on_table, px, py)[1], camera.table[:, 4, 6, None, None].expand(3, 6, 8))

@@ -176,3 +176,22 @@ def test_ctrl_c_saves_a_checkpoint_that_resumes_exactly(vision_run, tmp_path, mo
     straight = load_checkpoint(vision_run, "vision")["state"]["network"]
     assert all(torch.equal(resumed[k], straight[k]) for k in straight)
     assert signal.getsignal(signal.SIGINT) is handler  # given back after the run
+
+
+def test_an_eye_drives_its_what_area_in_one_product_equal_to_preprocessing_then_w_bu(vision_run):
+    from dataclasses import replace
+
+    from dockbot.networks.associator import Associator
+    from dockbot.runtime.eye import Eye, what_activity
+
+    model = load_vision_model(vision_run)
+    images = torch.rand(20, *model.preprocessor.shape, generator=torch.Generator().manual_seed(0))
+    associator = Associator(2 * model.network.units, (16, 24))
+    for what_input in ("drive", "onoff"):
+        eye = Eye(model, associator, 3, 2, 0.1, what_input)
+        assert eye.drive_matrix is not None
+        expected = what_activity(model, images, what_input)
+        assert expected.abs().amax() > 0.1 and torch.allclose(eye.what(images), expected, atol=1e-5)
+    assert Eye(model, associator, 3, 2, 0.1, "code").drive_matrix is None
+    model.preprocessor.cfg = replace(model.preprocessor.cfg, contrast="crop")  # each image's own scale
+    assert model.drive_matrix() is None and Eye(model, associator, 3, 2, 0.1, "drive").drive_matrix is None

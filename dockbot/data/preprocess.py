@@ -70,7 +70,8 @@ class Preprocessor(nn.Module):
         """The length of a preprocessed image."""
         return self.whitening.shape[0]
 
-    def _center(self, images: torch.Tensor) -> torch.Tensor:
+    def center(self, images: torch.Tensor) -> torch.Tensor:
+        """The first step of preprocessing: images ``(B, 3, rows, cols)`` centred and flattened, ``(B, size)``."""
         if tuple(images.shape[1:]) != self.shape:
             raise DockbotError(f"images must be (batch, {', '.join(map(str, self.shape))}), got {tuple(images.shape)}")
         if self.cfg.center == "channels":
@@ -81,7 +82,7 @@ class Preprocessor(nn.Module):
     @torch.no_grad()
     def fit(self, images: torch.Tensor) -> None:
         """Fit the whitening matrix and the global scale on training images."""
-        x = self._center(images)
+        x = self.center(images)
         if self.cfg.whiten == "zca":
             covariance = (x - x.mean(0)).T @ (x - x.mean(0)) / (len(x) - 1)
             values, vectors = torch.linalg.eigh(covariance.double())
@@ -93,11 +94,17 @@ class Preprocessor(nn.Module):
 
     def forward(self, images: torch.Tensor) -> torch.Tensor:
         """Preprocess a batch of images; the weights of the network are not involved."""
-        x = self._center(images) @ self.whitening
+        x = self.center(images) @ self.whitening
         if self.cfg.contrast == "crop":
             # The floor keeps a flat image (a bare table top) from having its noise blown up to full contrast.
             return x / x.norm(dim=1, keepdim=True).clamp_min(1e-3 * self.size**0.5)
         return x / self.scale if self.cfg.contrast == "global" else x
+
+    def linear_map(self) -> torch.Tensor | None:
+        """What follows the centring as one matrix ``(size, size)`` where it is linear; None for ``contrast=crop``."""
+        if self.cfg.contrast == "crop":  # each image's own scale
+            return None
+        return self.whitening / self.scale if self.cfg.contrast == "global" else self.whitening
 
     def receptive_fields(self, weight: torch.Tensor) -> torch.Tensor:
         """The filters on the (centred) image of units with input weights ``weight`` ``(H, size)``.

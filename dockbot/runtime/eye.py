@@ -9,7 +9,7 @@ of the ``where`` config group, which the trainer (:mod:`dockbot.phases.where`) a
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -51,6 +51,12 @@ class Eye:
     window: int
     threshold: float
     what_input: str = "drive"  # drive: W^bu I | onoff: its rectified halves | code: the sparse code u (the paper)
+    drive_matrix: torch.Tensor | None = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        # An eye's vision is trained and stays as it is, so whitening and W^bu can be one matrix: 1152 x 256
+        # multiply-adds per pixel value of a centred image, not 1152 x 1152 and then 1152 x 256.
+        self.drive_matrix = None if self.what_input == "code" else self.vision.drive_matrix()
 
     @property
     def input_shape(self) -> tuple[int, int, int]:
@@ -70,7 +76,7 @@ class Eye:
         ``onoff`` splits the drive into its rectified positive and negative halves (ON and OFF cells), so the
         associator's linear what->where weights read a piecewise-linear, not a linear, function of the image.
         """
-        return what_activity(self.vision, images, self.what_input)
+        return what_activity(self.vision, images, self.what_input, self.drive_matrix)
 
     @torch.no_grad()
     def read(self, where: torch.Tensor) -> Sighting:
@@ -98,11 +104,17 @@ class Eye:
         return torch.from_numpy(np.ascontiguousarray(small)).permute(2, 0, 1).clamp(0.0, 1.0)
 
 
-def what_activity(vision: VisionModel, images: torch.Tensor, what_input: str) -> torch.Tensor:
-    """The what activity ``what_input`` (drive | onoff | code) of a vision model for RGB images."""
+def what_activity(
+    vision: VisionModel, images: torch.Tensor, what_input: str, drive_matrix: torch.Tensor | None = None
+) -> torch.Tensor:
+    """The what activity ``what_input`` (drive | onoff | code) of a vision model for RGB images.
+
+    With ``drive_matrix`` (the model's :meth:`~dockbot.runtime.vision.VisionModel.drive_matrix`) the drive
+    is one product with the centred images.
+    """
     if what_input == "code":
         return vision.encode(images)
-    drive = vision.drive(images)
+    drive = vision.drive(images) if drive_matrix is None else vision.preprocessor.center(images) @ drive_matrix
     return torch.cat([drive.clamp_min(0.0), (-drive).clamp_min(0.0)], 1) if what_input == "onoff" else drive
 
 

@@ -131,6 +131,11 @@ class VisionModel:
         """The what units' input W^bu I before the sparse transfer function, ``(B, units)``."""
         return self.network.drive(self.preprocessor(images))
 
+    def drive_matrix(self) -> torch.Tensor | None:
+        """The drive as one product with the centred image, ``(inputs, units)``; None for nonlinear preprocessing."""
+        linear = self.preprocessor.linear_map()
+        return None if linear is None else linear @ self.network.w_bu.T
+
     def receptive_fields(self) -> torch.Tensor:
         """Each unit's W^bu as an RGB patch on the network's input, ``(units, 3, rows, cols)``."""
         return self.network.w_bu.reshape(self.network.units, *self.preprocessor.shape)

@@ -110,6 +110,7 @@ class Camera:
                              config.texture_contrast)  # fmt: skip
         self.floor = texture(_photo(config.floor_photo) if floor is None else floor, config.floor_colour,
                              config.texture_contrast)  # fmt: skip
+        self.atlas, self.floor_offset = texture_atlas(self.table, self.floor)
 
     def render(self, x: torch.Tensor, y: torch.Tensor, phi: torch.Tensor,
                generator: torch.Generator | None = None) -> torch.Tensor:  # fmt: skip
@@ -129,13 +130,27 @@ class Camera:
         # A floor point at (fwd, lat) in view is at robot + fwd * (-cos, -sin) + lat * (sin, -cos).
         px = x[:, None, None] - fwd * cos_phi + lat * sin_phi
         py = y[:, None, None] - fwd * sin_phi - lat * cos_phi
-        table = _sample(self.table, px, py, cfg.texels_per_pixel)
-        floor = _sample(self.floor, px, py, cfg.texels_per_pixel)
-        on_table = (px < 0).float()[:, None]
-        edge = ((px < 0) & (px > -cfg.edge_width)).float()[:, None]
-        image = table * on_table + floor * (1 - on_table)
+        on_table = px < 0
+        image = self._sample(on_table, px, py)
+        edge = (on_table & (px > -cfg.edge_width)).float()[:, None]
         image = image * (1 - 0.5 * edge)
         return F.avg_pool2d(image, n)  # the supersampled picture to one value per pixel
+
+    def _sample(self, on_table: torch.Tensor, px: torch.Tensor, py: torch.Tensor) -> torch.Tensor:
+        """Bilinear samples ``(B, 3, h, w)`` of the table's or the floor's world-anchored, tiled texture at ``px, py``.
+
+        Each point samples only its own surface's texture, through the atlas that holds both.
+        """
+        texels = self.config.texels_per_pixel
+        (_, table_height, table_width), (_, floor_height, floor_width) = self.table.shape, self.floor.shape
+        width = torch.where(on_table, table_width, floor_width)
+        height = torch.where(on_table, table_height, floor_height)
+        # Texture coordinates wrap around (mirrored tiling keeps the seams invisible).
+        u = _mirror(py * texels, width) + torch.where(on_table, 0, self.floor_offset)
+        v = _mirror(px * texels, height)
+        _, atlas_height, atlas_width = self.atlas.shape
+        grid = torch.stack([u / (atlas_width - 1) * 2 - 1, v / (atlas_height - 1) * 2 - 1], -1)
+        return F.grid_sample(self.atlas.expand(px.shape[0], -1, -1, -1), grid, mode="bilinear", align_corners=True)
 
     def target_position(self, x: torch.Tensor, y: torch.Tensor, phi: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """Where the orange's centre is in the image (col, row in px), for checking the eye against the world."""
@@ -201,17 +216,21 @@ def texture(image: torch.Tensor | None, colour: list, contrast: float) -> torch.
     return (base + contrast * (image - image.mean((1, 2), keepdim=True))).clamp(0.0, 1.0)
 
 
-def _sample(texture: torch.Tensor, px: torch.Tensor, py: torch.Tensor, texels: float) -> torch.Tensor:
-    """Bilinear samples ``(B, 3, h, w)`` of a world-anchored, tiled texture at world points ``px, py``."""
-    _, height, width = texture.shape
-    # Texture coordinates wrap around (mirrored tiling keeps the seams invisible).
-    u = _mirror(py * texels, width) / (width - 1) * 2 - 1
-    v = _mirror(px * texels, height) / (height - 1) * 2 - 1
-    grid = torch.stack([u, v], -1)
-    return F.grid_sample(texture.expand(px.shape[0], -1, -1, -1), grid, mode="bilinear", align_corners=True)
+def texture_atlas(table: torch.Tensor, floor: torch.Tensor) -> tuple[torch.Tensor, int]:
+    """The table's and the floor's textures ``(3, h, w)`` side by side in one, and the floor's column offset.
+
+    Each is padded with copies of its last row and column, so a bilinear sample at its far edge never
+    weighs in the other texture (or the padding below a lower one).
+    """
+    height = max(table.shape[1], floor.shape[1]) + 1
+
+    def padded(image: torch.Tensor) -> torch.Tensor:
+        return F.pad(image[None], (0, 1, 0, height - image.shape[1]), mode="replicate")[0]
+
+    return torch.cat([padded(table), padded(floor)], 2), table.shape[2] + 1
 
 
-def _mirror(coordinate: torch.Tensor, size: int) -> torch.Tensor:
+def _mirror(coordinate: torch.Tensor, size: torch.Tensor | int) -> torch.Tensor:
     """Fold a coordinate into [0, size - 1] by mirrored repetition."""
     period = 2 * (size - 1)
     folded = torch.remainder(coordinate, period)
