@@ -25,8 +25,6 @@ from dataclasses import dataclass
 import torch
 from torch import nn
 
-from dockbot.compute import matmul_precision
-
 TRANSFERS: tuple[str, ...] = ("hard_threshold", "shifted_relu")
 # A float32 product with a code costs less through the code's nonzeros (compressed sparse rows) than dense
 # while at most this share of it is active: 100 x 256 codes by 256 x 1152 weights on one AVX2 core cost
@@ -68,7 +66,8 @@ def sparse_enough(code: torch.Tensor) -> bool:
     They do for float32 products (oneDNN's bfloat16 ones are fast enough dense) with at most
     :data:`SPARSE_SHARE` of the code active.
     """
-    return matmul_precision() == "ieee" and int(torch.count_nonzero(code)) <= SPARSE_SHARE * code.numel()
+    bfloat16 = torch.backends.mkldnn.matmul.fp32_precision == "bf16"  # the run's matmul_precision (dockbot.compute)
+    return not bfloat16 and int(torch.count_nonzero(code)) <= SPARSE_SHARE * code.numel()
 
 
 def sparse_rows(matrix: torch.Tensor) -> torch.Tensor:
