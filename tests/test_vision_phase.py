@@ -195,3 +195,23 @@ def test_an_eye_drives_its_what_area_in_one_product_equal_to_preprocessing_then_
     assert Eye(model, associator, 3, 2, 0.1, "code").drive_matrix is None
     model.preprocessor.cfg = replace(model.preprocessor.cfg, contrast="crop")  # each image's own scale
     assert model.drive_matrix() is None and Eye(model, associator, 3, 2, 0.1, "drive").drive_matrix is None
+
+
+def test_the_sleep_phase_beside_or_in_turn_trains_the_same_weights(vision_run, tmp_path, monkeypatch):
+    import dockbot.phases.vision as phase
+
+    monkeypatch.setattr(torch, "get_num_threads", lambda: 1)  # a core to spare for the sleep phase's thread
+    monkeypatch.setattr(phase, "usable_cores", lambda: 2)
+    threads = []
+    executor = phase.ThreadPoolExecutor
+    monkeypatch.setattr(
+        phase, "ThreadPoolExecutor", lambda *args, **kwargs: threads.append(1) or executor(*args, **kwargs)
+    )
+    train_vision(compose_vision(), tmp_path / "beside")
+    train_vision(compose_vision("phase.sleep_beside=false"), tmp_path / "in_turn")
+    runs = [
+        load_checkpoint(folder, "vision")["state"]["network"]
+        for folder in (tmp_path / "beside", tmp_path / "in_turn", vision_run)
+    ]
+    assert threads == [1]  # the first run had the sleep phase's thread, the second not
+    assert all(torch.equal(runs[0][k], run[k]) for run in runs[1:] for k in runs[0])

@@ -113,8 +113,10 @@ def train_vision(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
 
     window = {"wake": 0.0, "sleep": 0.0, "active": 0.0, "steps": 0}
     draw_dream = partial(network.draw_dream, training.batch_size)
-    # With a core to spare, each step's sleep phase runs on a thread beside its wake phase (the same weights).
-    sleep_beside = flag(cfg.phase, "sleep_beside") and usable_cores() >= 2 * torch.get_num_threads()
+    # With a core to spare, each step's sleep phase runs on a thread beside its wake phase (the same weights;
+    # so a checkpoint from before the setting resumes with it on).
+    wanted = flag(cfg.phase, "sleep_beside") if "sleep_beside" in cfg.phase else True
+    sleep_beside = wanted and usable_cores() >= 2 * torch.get_num_threads()
     with (
         Prefetch(draw_dream, dream_generator) as dreams,  # checkpoint() reads its state
         ThreadPoolExecutor(1, thread_name_prefix="dockbot-sleep") if sleep_beside else nullcontext() as beside,
