@@ -201,7 +201,7 @@ def test_the_sleep_phase_beside_or_in_turn_trains_the_same_weights(vision_run, t
     import dockbot.phases.vision as phase
 
     monkeypatch.setattr(torch, "get_num_threads", lambda: 1)  # a core to spare for the sleep phase's thread
-    monkeypatch.setattr(phase, "usable_cores", lambda: 2)
+    monkeypatch.setattr(phase.common, "usable_cores", lambda: 2)
     threads = []
     executor = phase.ThreadPoolExecutor
     monkeypatch.setattr(

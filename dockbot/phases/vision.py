@@ -27,15 +27,8 @@ from dockbot.data.preprocess import Preprocessor
 from dockbot.errors import DockbotError, TrainingDiverged
 from dockbot.figures import receptive_field_figure, save_rgb_png
 from dockbot.networks.helmholtz import WakeSleep
-from dockbot.phases.common import (
-    Prefetch,
-    log_hparams,
-    prepare_run_dir,
-    resume_config,
-    resuming,
-    save_summary,
-    usable_cores,
-)
+from dockbot.phases import common
+from dockbot.phases.common import Prefetch, log_hparams, prepare_run_dir, resume_config, resuming, save_summary
 from dockbot.phases.loop import PhaseLoop
 from dockbot.receptive_fields import active_share, field_shares, kurtosis
 from dockbot.runtime.vision import PHASE, TrainingConfig, VisionConfigs, VisionModel, build_vision
@@ -116,7 +109,7 @@ def train_vision(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
     # With a core to spare, each step's sleep phase runs on a thread beside its wake phase (the same weights;
     # so a checkpoint from before the setting resumes with it on).
     wanted = flag(cfg.phase, "sleep_beside") if "sleep_beside" in cfg.phase else True
-    sleep_beside = wanted and usable_cores() >= 2 * torch.get_num_threads()
+    sleep_beside = wanted and common.usable_cores() >= 2 * torch.get_num_threads()
     with (
         Prefetch(draw_dream, dream_generator) as dreams,  # checkpoint() reads its state
         ThreadPoolExecutor(1, thread_name_prefix="dockbot-sleep") if sleep_beside else nullcontext() as beside,
