@@ -199,6 +199,26 @@ def test_wake_sleep_beside_lets_its_sleep_phase_finish_when_the_wake_phase_fails
     assert torch.equal(net.w_bu, expected.w_bu)  # its change was made in full before the failure went on
 
 
+@pytest.mark.parametrize("with_thread", [False, True])
+def test_wake_sleep_runs_each_after_hook_once_its_phase_has_learnt_on_that_phases_thread(with_thread):
+    import threading
+    from concurrent.futures import ThreadPoolExecutor
+
+    net, images, generator = trained_a_little()
+    dream = net.draw_dream(40, generator)
+    seen = {}
+
+    def hook(name: str, weight: str) -> None:  # the weight its phase writes, as it is when the hook runs
+        seen[name] = (threading.current_thread().name, getattr(net, weight).clone())
+
+    with ThreadPoolExecutor(1, thread_name_prefix="beside") as beside:
+        net.wake_sleep(images, dream, 2.0, 3.0, 0.01, beside if with_thread else None,
+                       after_wake=lambda: hook("wake", "w_td"), after_sleep=lambda: hook("sleep", "w_bu"))  # fmt: skip
+    assert seen["wake"][0] == threading.current_thread().name
+    assert seen["sleep"][0].startswith("beside") == with_thread
+    assert torch.equal(seen["wake"][1], net.w_td) and torch.equal(seen["sleep"][1], net.w_bu)  # after learning
+
+
 def test_td_columns_keep_their_norm():
     net = tiny(td_column_norm=2.0)
     net.wake(torch.randn(8, 6), rate=0.5)

@@ -2,14 +2,11 @@
 
 import io
 import signal
-import threading
 
 import pytest
-import torch
 from omegaconf import OmegaConf
 
 from dockbot.errors import DockbotError
-from dockbot.phases.common import Prefetch
 from dockbot.phases.loop import LineProgress, PhaseLoop, progress_bar
 
 PHASE = OmegaConf.create({"log_every_steps": 3, "figure_every_steps": 4, "checkpoint_every_steps": 5})
@@ -126,26 +123,3 @@ def test_failed_saves_keep_training_and_the_last_goes_to_a_rescue_folder(tmp_pat
     assert counters["steps"] == 12  # the failed periodic saves at 5 and 10 did not stop the training
     assert capsys.readouterr().err.count("training goes on with the weights in memory") == 2
     assert len(saved) == 1 and saved[0].endswith("/last.pt")
-
-
-def test_prefetch_draws_what_drawing_in_line_draws_and_resumes_from_its_state():
-    def draw(generator: torch.Generator) -> torch.Tensor:
-        return torch.randn(4, generator=generator)
-
-    in_line = torch.Generator().manual_seed(5)
-    expected = [draw(in_line) for _ in range(6)]
-    with Prefetch(draw, torch.Generator().manual_seed(5)) as ahead:
-        first = [ahead.next() for _ in range(3)]
-        state = ahead.state()  # taken mid-stream, as a checkpoint does
-    with Prefetch(draw, torch.Generator().set_state(state)) as resumed:
-        rest = [resumed.next() for _ in range(3)]
-    assert all(torch.equal(a, b) for a, b in zip(first + rest, expected, strict=True))
-
-
-def test_prefetch_passes_on_an_error_of_its_draw_and_stops_its_thread():
-    def fail(generator: torch.Generator) -> None:
-        raise ValueError("no draw")
-
-    with pytest.raises(ValueError, match="no draw"), Prefetch(fail, torch.Generator()) as ahead:
-        ahead.next()
-    assert not any(t.name.startswith("dockbot-prefetch") for t in threading.enumerate())

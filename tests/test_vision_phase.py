@@ -64,12 +64,14 @@ def test_resume_equals_uninterrupted_run(vision_run, tmp_path):
     for part in ("network", "preprocessor"):
         assert all(torch.equal(resumed[part][k], straight[part][k]) for k in straight[part])
     assert resumed["counters"] == straight["counters"] and torch.equal(resumed["generator"], straight["generator"])
-    assert torch.equal(resumed["dream_generator"], straight["dream_generator"])
+    assert all(torch.equal(resumed[k], straight[k]) for k in ("dream_generator", "noise_generator"))
 
 
-def test_a_checkpoint_without_the_sleep_generator_resumes_with_a_seeded_stream(vision_run, tmp_path):
+@pytest.mark.parametrize("missing", [("dream_generator", "noise_generator"), ("noise_generator",)])
+def test_a_checkpoint_without_the_sleep_generators_resumes_with_seeded_streams(vision_run, tmp_path, missing):
     payload = load_checkpoint(vision_run / "checkpoints" / "step_00000150.pt", "vision")
-    del payload["state"]["dream_generator"]  # as a checkpoint written before the sleep draws had their own
+    for key in missing:  # as a checkpoint written before the sleep draws had their own generators
+        del payload["state"][key]
     older = save_checkpoint(tmp_path / "older.pt", "vision", payload["config"], payload["state"])
     runs = []
     for name in ("a", "b"):

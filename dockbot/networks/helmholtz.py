@@ -183,6 +183,14 @@ class WakeSleepStats:
     active_share: float
 
 
+def _then(after: Callable[[], None] | None, learn: Callable[..., WakeSleepStats], *args: object) -> WakeSleepStats:
+    """``learn(*args)``, then ``after()`` if given; ``learn``'s statistics."""
+    stats = learn(*args)
+    if after is not None:
+        after()
+    return stats
+
+
 class WakeSleep(nn.Module):
     """Recognition W^bu ``(units, inputs)`` and generation W^td ``(inputs, units)`` over a sheet of units.
 
@@ -286,11 +294,14 @@ class WakeSleep(nn.Module):
             batch, self.units, self.code_active_share, self.code_amplitude, generator, self.kernel
         )
 
+    def sample_noise(self, batch: int, generator: torch.Generator) -> torch.Tensor | None:
+        """Sleep step 2's unit pixel noise ``(batch, inputs)`` (None without ``sleep_noise``)."""
+        return torch.randn(batch, self.inputs, generator=generator) if self.sleep_noise > 0 else None
+
     def draw_dream(self, batch: int, generator: torch.Generator) -> Dream:
         """The random part of a sleep phase: the codes of step 1 and the pixel noise of step 2."""
         code = self.sample_code(batch, generator)
-        noise = torch.randn(batch, self.inputs, generator=generator) if self.sleep_noise > 0 else None
-        return Dream(code, noise)
+        return Dream(code, self.sample_noise(batch, generator))
 
     def imagine(self, dream: Dream) -> torch.Tensor:
         """Sleep step 2: the imagined picture W^td u_orig, with the generative model's pixel noise."""
@@ -324,6 +335,8 @@ class WakeSleep(nn.Module):
         sleep_rate: float,
         threshold_rate: float = 0.0,
         beside: Executor | None = None,
+        after_wake: Callable[[], None] | None = None,
+        after_sleep: Callable[[], None] | None = None,
     ) -> tuple[WakeSleepStats, WakeSleepStats]:
         """A wake phase on ``images`` and a sleep phase on ``dream``, both on the weights as they are now.
 
@@ -331,19 +344,22 @@ class WakeSleep(nn.Module):
         of W^td and the thresholds (it sees it one step later). Then neither phase reads what the other
         writes, so with ``beside`` (an executor, such as a one-thread pool) the sleep phase runs on its
         thread beside the wake phase, and the weights come out the same, to the bit, as without it.
+
+        ``after_wake`` and ``after_sleep`` run once that phase has learnt, on its thread: work that touches
+        no weight (such as drawing the next step's random numbers) then overlaps the other phase.
         """
         if beside is None:
             sleep_seen, wake_seen = self._sleep_infer(dream), self._wake_infer(images)
-            sleep = self._sleep_learn(dream, *sleep_seen, sleep_rate)
-            return self._wake_learn(images, *wake_seen, wake_rate, threshold_rate), sleep
+            sleep = _then(after_sleep, self._sleep_learn, dream, *sleep_seen, sleep_rate)
+            return _then(after_wake, self._wake_learn, images, *wake_seen, wake_rate, threshold_rate), sleep
         sleep_seen = beside.submit(self._sleep_infer, dream)
         try:
             wake_seen = self._wake_infer(images)
         finally:
             wait([sleep_seen])  # the sleep phase has read W^td and the thresholds; the wake phase, W^bu
-        sleep = beside.submit(self._sleep_learn, dream, *sleep_seen.result(), sleep_rate)
+        sleep = beside.submit(_then, after_sleep, self._sleep_learn, dream, *sleep_seen.result(), sleep_rate)
         try:
-            wake = self._wake_learn(images, *wake_seen, wake_rate, threshold_rate)
+            wake = _then(after_wake, self._wake_learn, images, *wake_seen, wake_rate, threshold_rate)
         finally:
             wait([sleep])  # no weight is changing when this returns, or raises
         return wake, sleep.result()

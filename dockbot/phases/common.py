@@ -7,20 +7,16 @@ from __future__ import annotations
 
 import json
 import os
-from collections.abc import Callable, Iterator
-from concurrent.futures import ThreadPoolExecutor
+from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Any, Generic, TypeVar
+from typing import Any
 
-import torch
 from omegaconf import DictConfig, OmegaConf
 from torch.utils.tensorboard import SummaryWriter
 
 from dockbot.checkpoint import check_writable, load_checkpoint
 from dockbot.errors import DockbotError
-
-T = TypeVar("T")
 
 
 def resume_config(cfg: DictConfig, phase: str, counter: str) -> tuple[DictConfig, dict[str, Any] | None]:
@@ -102,44 +98,3 @@ def usable_cores() -> int:
     if hasattr(os, "sched_getaffinity"):
         return len(os.sched_getaffinity(0))
     return os.cpu_count() or 1
-
-
-class Prefetch(Generic[T]):
-    """Draws ``draw(generator)`` one call ahead on a thread of its own, so drawing overlaps the step.
-
-    torch's CPU generator is serial and single-threaded, so on a phase that runs one torch thread a second
-    core can draw the next step's random numbers meanwhile. The generator belongs to the prefetch: its
-    draws come in order, so the results equal drawing in line. :meth:`state` is the generator's state
-    before the draw not yet taken, so a checkpoint of it resumes to the same draws. Nothing else may use
-    the generator while the prefetch lives. Use it as a context manager (the thread is stopped on every
-    exit path).
-    """
-
-    def __init__(self, draw: Callable[[torch.Generator], T], generator: torch.Generator) -> None:
-        self._draw, self._generator = draw, generator
-        self._executor = ThreadPoolExecutor(1, thread_name_prefix="dockbot-prefetch")
-        self._submit()
-
-    def _submit(self) -> None:
-        self._state = self._generator.get_state()  # the worker is idle here, so the state is between draws
-        self._pending = self._executor.submit(self._draw, self._generator)
-
-    def next(self) -> T:
-        """The next draw (waiting for it if it is not ready yet); the one after it starts now."""
-        drawn = self._pending.result()
-        self._submit()
-        return drawn
-
-    def state(self) -> torch.Tensor:
-        """The generator's state from which the next :meth:`next` was drawn (for a checkpoint)."""
-        return self._state
-
-    def close(self) -> None:
-        """Stop the thread (the draw in flight is finished and dropped)."""
-        self._executor.shutdown(wait=True, cancel_futures=True)
-
-    def __enter__(self) -> Prefetch[T]:
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self.close()

@@ -12,7 +12,6 @@ import math
 from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
 from contextlib import nullcontext
-from functools import partial
 from pathlib import Path
 from typing import Any
 
@@ -26,15 +25,16 @@ from dockbot.data.photos import DataConfig, PhotoSet, load_photo_sets
 from dockbot.data.preprocess import Preprocessor
 from dockbot.errors import DockbotError, TrainingDiverged
 from dockbot.figures import receptive_field_figure, save_rgb_png
-from dockbot.networks.helmholtz import WakeSleep
+from dockbot.networks.helmholtz import Dream, WakeSleep
 from dockbot.phases import common
-from dockbot.phases.common import Prefetch, log_hparams, prepare_run_dir, resume_config, resuming, save_summary
+from dockbot.phases.common import log_hparams, prepare_run_dir, resume_config, resuming, save_summary
 from dockbot.phases.loop import PhaseLoop
 from dockbot.receptive_fields import active_share, field_shares, kurtosis
 from dockbot.runtime.vision import PHASE, TrainingConfig, VisionConfigs, VisionModel, build_vision
 
 POOL_SEED_OFFSET = 7919  # the crop pool's generator is seeded apart from the training generator
-DREAM_SEED_OFFSET = 104729  # so is the sleep phase's (its codes and noise are drawn ahead, on a thread)
+DREAM_SEED_OFFSET = 104729  # so are the sleep phase's codes
+NOISE_SEED_OFFSET = 130363  # and its pixel noise
 
 
 @torch.no_grad()
@@ -77,6 +77,7 @@ def train_vision(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
     model = VisionModel(preprocessor, network, config)
     counters = {"steps": 0, "crops": 0}
     dream_generator = torch.Generator().manual_seed(seed + DREAM_SEED_OFFSET)
+    noise_generator = torch.Generator().manual_seed(seed + NOISE_SEED_OFFSET)
     photos = split.record()
     if resumed and resumed.get("photos") != photos:
         raise DockbotError(f"the photos differ from those the checkpoint was trained on ({resumed.get('photos')}); "
@@ -87,10 +88,13 @@ def train_vision(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
             network.load_state_dict(resumed["network"])
             generator.set_state(resumed["generator"])
             counters = dict(resumed["counters"])
-            if "dream_generator" in resumed:
-                dream_generator.set_state(resumed["dream_generator"])
-            else:  # a checkpoint from before the sleep draws had their own generator: a fresh, seeded stream
-                dream_generator.manual_seed(seed + DREAM_SEED_OFFSET + counters["steps"])
+            # A checkpoint from before the sleep draws had their own generators: fresh, seeded streams.
+            for name, generator_of, offset in (("dream_generator", dream_generator, DREAM_SEED_OFFSET),
+                                               ("noise_generator", noise_generator, NOISE_SEED_OFFSET)):  # fmt: skip
+                if name in resumed:
+                    generator_of.set_state(resumed[name])
+                else:
+                    generator_of.manual_seed(seed + offset + counters["steps"])
     else:
         preprocessor.fit(train_set.crops(configs.preprocess.fit_crops, generator))
     start_steps = counters["steps"]
@@ -100,18 +104,17 @@ def train_vision(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
 
     def checkpoint(name: str) -> None:
         state = {"preprocessor": preprocessor.state_dict(), "network": network.state_dict(),
-                 "generator": generator.get_state(), "dream_generator": dreams.state(),
-                 "counters": dict(counters), "photos": photos}  # fmt: skip
+                 "generator": generator.get_state(), **dreams.state(), "counters": dict(counters),
+                 "photos": photos}  # fmt: skip
         save_checkpoint(checkpoints / name, PHASE, config, state)
 
     window = {"wake": 0.0, "sleep": 0.0, "active": 0.0, "steps": 0}
-    draw_dream = partial(network.draw_dream, training.batch_size)
+    dreams = DreamDraws(network, training.batch_size, dream_generator, noise_generator)  # checkpoint() reads it
     # With a core to spare, each step's sleep phase runs on a thread beside its wake phase (the same weights;
     # so a checkpoint from before the setting resumes with it on).
     wanted = flag(cfg.phase, "sleep_beside") if "sleep_beside" in cfg.phase else True
     sleep_beside = wanted and common.usable_cores() >= 2 * torch.get_num_threads()
     with (
-        Prefetch(draw_dream, dream_generator) as dreams,  # checkpoint() reads its state
         ThreadPoolExecutor(1, thread_name_prefix="dockbot-sleep") if sleep_beside else nullcontext() as beside,
         PhaseLoop(PHASE, run_dir, cfg.phase, counters, "steps", training.steps, checkpoint) as loop,
     ):
@@ -119,7 +122,9 @@ def train_vision(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
             images = draw(generator)
             share = training.rate_share(counters["steps"])
             rates = (training.wake_rate * share, training.sleep_rate * share, training.threshold_rate)
-            wake, sleep = network.wake_sleep(images, dreams.next(), *rates, beside=beside)
+            wake, sleep = network.wake_sleep(
+                images, dreams.take(), *rates, beside=beside, after_wake=dreams.draw_noise, after_sleep=dreams.draw_code
+            )
             if not math.isfinite(wake.error + sleep.error):
                 raise TrainingDiverged(
                     f"vision training diverged at step {counters['steps']}; lower vision.training.wake_rate "
@@ -151,6 +156,40 @@ def train_vision(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
             f"vision: trained {counters['steps']} steps ({counters['crops']} crops) in {loop.seconds:.1f} s",
         )
     return summary
+
+
+class DreamDraws:
+    """The sleep phases' random numbers, each step's drawn during the step before.
+
+    The codes come from one generator and the pixel noise from another, so that the wake-sleep step can
+    draw the next codes on the sleep phase's thread and the next noise on the wake phase's, each once its
+    phase has learnt (:meth:`WakeSleep.wake_sleep`'s ``after_sleep`` and ``after_wake``): then neither
+    waits for a third thread, and the draws are the same whichever thread makes them. :meth:`state` holds
+    both generators' states before the draws not yet taken, so a checkpoint of it resumes to the same draws.
+    """
+
+    def __init__(self, network: WakeSleep, batch: int, codes: torch.Generator, noise: torch.Generator) -> None:
+        self._network, self._batch, self._codes, self._noise = network, batch, codes, noise
+        self.draw_code()
+        self.draw_noise()
+
+    def draw_code(self) -> None:
+        """Draw the next sleep phase's codes (sleep step 1)."""
+        self._code_state = self._codes.get_state()
+        self._code = self._network.sample_code(self._batch, self._codes)
+
+    def draw_noise(self) -> None:
+        """Draw the next sleep phase's pixel noise (sleep step 2)."""
+        self._noise_state = self._noise.get_state()
+        self._pixel_noise = self._network.sample_noise(self._batch, self._noise)
+
+    def take(self) -> Dream:
+        """The dream of the step now beginning: the codes and the noise drawn last."""
+        return Dream(self._code, self._pixel_noise)
+
+    def state(self) -> dict[str, torch.Tensor]:
+        """The generators' states from which the dream not yet taken was drawn (for a checkpoint)."""
+        return {"dream_generator": self._code_state, "noise_generator": self._noise_state}
 
 
 def _batch_source(
