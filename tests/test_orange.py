@@ -60,3 +60,28 @@ def test_orange_is_orange():
 def test_bad_orange_config_is_a_clear_error(values, message):
     with pytest.raises(DockbotError, match=message):
         OrangeConfig.from_mapping(values)
+
+
+@pytest.mark.parametrize("largest_radius", [2.6, 9.0, 30.0])
+def test_painting_in_windows_matches_painting_a_larger_canvas_cropped(largest_radius):
+    # paint_orange shades only a window around each orange; on a canvas 12 px larger on every side, no
+    # window meets a border, so the crop of it checks the windows near (and over) the small image's borders.
+    generator = torch.Generator().manual_seed(3)
+    batch, height, width, pad = 64, 16, 24, 12
+    oranges = Oranges(
+        col=torch.rand(batch, generator=generator) * (width + 6) - 3,
+        row=torch.rand(batch, generator=generator) * (height + 6) - 3,
+        radius=0.3 + torch.rand(batch, generator=generator) * (largest_radius - 0.3),
+        rgb=torch.rand(batch, 3, generator=generator),
+        highlight=torch.rand(batch, generator=generator),
+        light=torch.rand(batch, generator=generator) * 6.3,
+        present=torch.rand(batch, generator=generator) < 0.8,
+    )
+    images = torch.rand(batch, 3, height, width, generator=generator)
+    canvas = torch.rand(batch, 3, height + 2 * pad, width + 2 * pad, generator=generator)
+    canvas[:, :, pad:-pad, pad:-pad] = images
+    shifted = Oranges(**{**vars(oranges), "col": oranges.col + pad, "row": oranges.row + pad})
+    painted = paint_orange(images, oranges, 0.5)
+    assert torch.allclose(painted, paint_orange(canvas, shifted, 0.5)[:, :, pad:-pad, pad:-pad], atol=1e-5)
+    assert torch.equal(painted[~oranges.present], images[~oranges.present])
+    assert not torch.equal(painted[oranges.present], images[oranges.present])

@@ -93,11 +93,18 @@ def hsv_to_rgb(hue_deg: torch.Tensor, saturation: torch.Tensor, value: torch.Ten
 
 def paint_orange(images: torch.Tensor, oranges: Oranges, shading: float) -> torch.Tensor:
     """The images ``(B, 3, H, W)`` in [0, 1] with each present orange painted over them (a new tensor)."""
-    _, _, height, width = images.shape
-    ys = torch.arange(height, dtype=images.dtype) + 0.5
-    xs = torch.arange(width, dtype=images.dtype) + 0.5
-    dx = xs[None, None, :] - oranges.col[:, None, None]
-    dy = ys[None, :, None] - oranges.row[:, None, None]
+    painted = images.clone(memory_format=torch.contiguous_format)
+    if not bool(oranges.present.any()):
+        return painted
+    # Only pixels whose centre lies within radius + 0.5 of a present orange's centre change: shading a
+    # window that holds them (the same sums, pixel by pixel) costs a third of shading the whole image.
+    batch, channels, height, width = images.shape
+    reach = float(oranges.radius[oranges.present].max()) + 0.5
+    side = math.ceil(2 * reach) + 2
+    rows = _window(oranges.row, reach, min(side, height), height)
+    cols = _window(oranges.col, reach, min(side, width), width)
+    dx = (cols.to(images.dtype) + 0.5)[:, None, :] - oranges.col[:, None, None]
+    dy = (rows.to(images.dtype) + 0.5)[:, :, None] - oranges.row[:, None, None]
     radius = oranges.radius[:, None, None]
     distance = torch.sqrt(dx**2 + dy**2)
     # Coverage of a pixel by the disc, linear across the one-pixel band of the rim: exact on average.
@@ -113,7 +120,22 @@ def paint_orange(images: torch.Tensor, oranges: Oranges, shading: float) -> torc
     specular = (oranges.highlight[:, None, None] * spot)[:, None]
     colour = oranges.rgb[:, :, None, None] * shade[:, None]
     colour = colour + specular * (1 - colour)
-    return images * (1 - alpha[:, None]) + colour.clamp(0.0, 1.0) * alpha[:, None]
+    # The windows' positions in the flattened images, (B, 3, window rows, window cols), each pixel once.
+    planes = torch.arange(batch)[:, None, None, None] * channels + torch.arange(channels)[None, :, None, None]
+    at = planes * (height * width) + (rows[:, :, None] * width + cols[:, None, :])[:, None]
+    blended = images.take(at) * (1 - alpha[:, None]) + colour.clamp(0.0, 1.0) * alpha[:, None]
+    painted.view(-1).index_copy_(0, at.view(-1), blended.view(-1))
+    return painted
+
+
+def _window(centre: torch.Tensor, reach: float, size: int, length: int) -> torch.Tensor:
+    """``size`` pixel indices ``(B, size)`` along an axis of ``length`` px holding all within ``reach`` of ``centre``.
+
+    Each window starts at floor(centre - reach), moved inside the axis where it would stick out; with
+    ``size`` at least 2 * reach + 2 (or the whole axis) it holds every pixel centre within ``reach``.
+    """
+    start = (centre - reach).floor().clamp(0, length - size).long()
+    return start[:, None] + torch.arange(size)
 
 
 class OrangeCompositor:
