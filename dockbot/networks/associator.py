@@ -113,27 +113,34 @@ class Associator(nn.Module):
         self.free_rows = slice(0 if into_what else self.what_units, self.units if into_where else self.what_units)
 
     # --- inference: never changes a weight ---------------------------------------------------------
-    def step(self, state: torch.Tensor, clamp_what: bool = False) -> torch.Tensor:
-        """One relaxation step A <- g(W^lat A) of ``(B, units)`` states; clamped units keep their values."""
+    def relax(self, state: torch.Tensor, steps: int, clamp_what: bool = False) -> list[torch.Tensor]:
+        """The states after each of ``steps`` relaxation steps A <- g(W^lat A) from ``(B, units)`` ``state``.
+
+        Clamped units (and, with ``clamp_what``, the what area) keep their values.
+        """
         rows = self.free_rows
         if clamp_what:
             rows = slice(max(rows.start, self.what_units), rows.stop)
-        new = state.clone()
         if rows.start >= rows.stop:
-            return new
-        drive = state @ self.weight[rows].T
-        if self.transfer == "relu":
-            drive.clamp_min_(0.0)
-        elif self.transfer == "clip":
-            drive.clamp_(0.0, 1.0)
-        new[:, rows] = drive
-        return new
-
-    def relax(self, state: torch.Tensor, steps: int, clamp_what: bool = False) -> list[torch.Tensor]:
-        """The states after each of ``steps`` relaxation steps from ``state`` (``steps`` tensors)."""
+            return [state.clone() for _ in range(steps)]
+        # The units outside `rows` keep their activity, so their share of the drive is the same at every step:
+        # it is computed once, and each step adds the moving units' share (none while they are all zero, as
+        # the where area starts). A default where training step: a third fewer products, 2.3 ms against 3.3.
+        weight = self.weight[rows]
+        held = state[:, : rows.start] @ weight[:, : rows.start].T
+        if rows.stop < self.units:
+            held.addmm_(state[:, rows.stop :], weight[:, rows.stop :].T)
         trajectory = []
+        silent = not bool(state[:, rows].any())  # after a step they move: only the start can be all zero
         for _ in range(steps):
-            state = self.step(state, clamp_what)
+            drive = held.clone() if silent else torch.addmm(held, state[:, rows], weight[:, rows].T)
+            silent = False
+            if self.transfer == "relu":
+                drive.clamp_min_(0.0)
+            elif self.transfer == "clip":
+                drive.clamp_(0.0, 1.0)
+            state = state.clone()
+            state[:, rows] = drive
             trajectory.append(state)
         return trajectory
 
