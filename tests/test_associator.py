@@ -71,6 +71,29 @@ def test_relaxation_never_changes_weights_and_clamps_what():
     assert torch.allclose(trajectory[0], first, atol=1e-6)
 
 
+@pytest.mark.parametrize("blocks", [("what_to_where", "where_to_where"), ("what_to_where", "where_to_what")])
+@pytest.mark.parametrize("transfer", ["relu", "clip", "linear"])
+@pytest.mark.parametrize("where_start", ["zero", "random"])
+def test_relaxation_equals_the_rule_applied_to_every_unit_then_clamped(blocks, transfer, where_start):
+    net = trained_at_random(blocks=blocks, seed=1)
+    net.transfer = transfer
+    generator = torch.Generator().manual_seed(2)
+    what = torch.rand(5, 3, generator=generator)
+    where = torch.zeros(5, 2, 2) if where_start == "zero" else torch.rand(5, 2, 2, generator=generator)
+    g = {"relu": lambda x: x.clamp_min(0), "clip": lambda x: x.clamp(0, 1), "linear": lambda x: x}[transfer]
+    for clamp_what in (False, True):
+        moving = torch.zeros(7, dtype=torch.bool)
+        moving[net.free_rows] = True
+        if clamp_what:
+            moving[:3] = False
+        state, expected = net.joint(what, where), []
+        for _ in range(3):  # A <- g(W^lat A) for every unit; the clamped ones keep their values
+            state = torch.where(moving, g(state @ net.weight.T), state)
+            expected.append(state)
+        relaxed = net.relax(net.joint(what, where), 3, clamp_what)
+        assert all(torch.allclose(a, b, atol=1e-6) for a, b in zip(relaxed, expected, strict=True))
+
+
 def test_readout_is_exact_on_gaussians_even_at_the_border():
     generator = torch.Generator().manual_seed(0)
     col, row = torch.rand(500, generator=generator) * 24, torch.rand(500, generator=generator) * 16
