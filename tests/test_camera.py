@@ -93,11 +93,12 @@ def test_bad_camera_config_is_a_clear_error(values, message):
         Camera(CameraConfig.from_mapping(values), WORLD)
 
 
-def test_each_surface_samples_its_own_texture_through_the_atlas_up_to_its_far_edges():
+@pytest.mark.parametrize("floor_shape", [(9, 4), (5, 4), (9, 7), (5, 7)])  # the table's: (5, 7)
+def test_each_surface_samples_its_own_texture_through_the_atlas_up_to_its_far_edges(floor_shape):
     import torch.nn.functional as F
 
     generator = torch.Generator().manual_seed(0)
-    table, floor = torch.rand(3, 5, 7, generator=generator), torch.rand(3, 9, 4, generator=generator)
+    table, floor = torch.rand(3, 5, 7, generator=generator), torch.rand(3, *floor_shape, generator=generator)
     camera = Camera(CameraConfig(texture_contrast=1.0), WorldConfig(), table=table, floor=floor)
 
     def fold(coordinate, size):  # mirrored tiling into [0, size - 1]
