@@ -123,6 +123,14 @@ def train_where(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
     eye = Eye(vision, associator, configs.network.relax_steps, readout.window, threshold, configs.network.what_input)
     shape = associator.where_shape
     validation = _validation_set(split.validation, compositor, training.validation_crops, seed)
+    # The vision weights stay as they are, so the what activity of the logged crops and of the threshold's
+    # scenes is computed once: each log and each checkpoint then only relaxes the where area.
+    validation_what = eye.what(validation[0])
+    calibration = (
+        None
+        if readout.threshold is not None
+        else _calibration_set(eye, validation_scenes, readout.calibration_crops, seed)
+    )
     checkpoints = run_dir / "checkpoints"
 
     calibrated_at = {"steps": -1}
@@ -144,7 +152,7 @@ def train_where(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
         # Every checkpoint is a usable eye: an unfinished run's threshold is chosen on its weights of now
         # (once per weights: the numbered checkpoint and last.pt share it).
         if readout.threshold is None and calibrated_at["steps"] != counters["steps"]:
-            eye.threshold = _calibrate(eye, validation_scenes, readout.calibration_crops, seed)
+            eye.threshold = _calibrate(eye, *calibration)
             calibrated_at["steps"] = counters["steps"]
         state = {"associator": associator.state_dict(), "vision": vision_record, "threshold": eye.threshold,
                  "generator": stream.state, "counters": dict(counters), "photos": photos}  # fmt: skip
@@ -173,7 +181,7 @@ def train_where(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
             window["joint"] += stats.error
             window["steps"] += 1
             if loop.due("log"):
-                errors = _log_window(loop.writer, window, eye, validation, counters["steps"])
+                errors = _log_window(loop.writer, window, eye, validation_what, validation[1], counters["steps"])
                 loop.show(median_px=f"{errors['last'].median():.2f}")
                 window = dict.fromkeys(window, 0.0)
             if loop.due("figure"):
@@ -267,19 +275,24 @@ def _validation_set(photos: PhotoSet, compositor: OrangeCompositor, count: int, 
     return compositor(photos.crops(count, generator), generator, absent_share=0.0)
 
 
-def _calibrate(eye: Eye, scenes: SceneMix, count: int, seed: int) -> float:
-    """Choose the "no orange" threshold on scenes of the validation photos, half of them without an orange."""
+def _calibration_set(eye: Eye, scenes: SceneMix, count: int, seed: int) -> tuple[torch.Tensor, torch.Tensor]:
+    """The threshold's scenes of the validation photos (half without an orange): what activity, orange or not."""
     generator = torch.Generator().manual_seed(seed + CALIBRATION_SEED_OFFSET)
     images, oranges = scenes(count, generator, absent_share=0.5)
-    return choose_threshold(eye.read(eye.relax(images)[1][-1]).strength, oranges.present)
+    return eye.what(images), oranges.present
 
 
-def _log_window(writer: SummaryWriter, window: dict, eye: Eye, validation: tuple, step: int) -> dict:
+def _calibrate(eye: Eye, what: torch.Tensor, present: torch.Tensor) -> float:
+    """Choose the "no orange" threshold on the calibration scenes (:func:`_calibration_set`)."""
+    return choose_threshold(eye.read(eye.complete(what)[-1]).strength, present)
+
+
+def _log_window(writer: SummaryWriter, window: dict, eye: Eye, what: torch.Tensor, oranges: Oranges,
+                step: int) -> dict:  # fmt: skip
     steps = max(window["steps"], 1)
     writer.add_scalar("where/association_error", window["where"] / steps, step)
     writer.add_scalar("where/joint_error", window["joint"] / steps, step)
-    images, oranges = validation
-    errors = localisation_errors(eye, eye.relax(images)[1], oranges)
+    errors = localisation_errors(eye, eye.complete(what), oranges)
     for name, values in errors.items():
         writer.add_scalar(f"where/median_px_{name}", float(values.median()), step)
         writer.add_scalar(f"where/p95_px_{name}", float(values.quantile(0.95)), step)

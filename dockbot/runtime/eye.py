@@ -67,7 +67,12 @@ class Eye:
     def relax(self, images: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """The what codes ``(B, units)`` and the where codes at each relaxation step ``(steps, B, rows, cols)``."""
         what = self.what(images)
-        return what, self.associator.complete(what, self.relax_steps)
+        return what, self.complete(what)
+
+    @torch.no_grad()
+    def complete(self, what: torch.Tensor) -> torch.Tensor:
+        """The where codes at each relaxation step ``(steps, B, rows, cols)`` from what activity (:meth:`what`)."""
+        return self.associator.complete(what, self.relax_steps)
 
     @torch.no_grad()
     def what(self, images: torch.Tensor) -> torch.Tensor:
