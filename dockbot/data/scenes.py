@@ -184,17 +184,9 @@ def paint_negatives(images: torch.Tensor, oranges: Oranges, share: float, hue_ra
         todo &= ~(oranges.present & (torch.hypot(col - oranges.col, row - oranges.row) < oranges.radius + extent + 1.5)
                   & (kind != 6))  # fmt: skip
         angle = _uniform(batch, 0, math.pi, generator)
-        dx, dy = xs - col[:, None, None], ys - row[:, None, None]
-        shape = _shape_alpha((kind != 0).long(), dx, dy, half_long, half_short, angle)
-        # An edge: the half-plane beyond a line through (col, row), on the side away from the orange.
-        normal_x, normal_y = torch.cos(angle)[:, None, None], torch.sin(angle)[:, None, None]
-        side = (oranges.col - col) * torch.cos(angle) + (oranges.row - row) * torch.sin(angle)
-        sign = torch.where(oranges.present & (side > 0), -1.0, 1.0)[:, None, None]
-        edge = (sign * (dx * normal_x + dy * normal_y) + 0.5).clamp(0, 1)
         edge_rgb = torch.where(
             torch.rand(batch, 1, generator=generator) < 0.5, rgb, torch.rand(batch, 3, generator=generator)
         )
-        alpha = torch.where(kind[:, None, None] == 6, edge, shape) * todo[:, None, None]
         colour = torch.where((kind == 6)[:, None], edge_rgb, rgb)
         colour = torch.where((kind == 5)[:, None], torch.tensor([1.0, 0.97, 0.9]), colour)
         spheres = (kind == 3) | (kind == 4)
@@ -202,8 +194,20 @@ def paint_negatives(images: torch.Tensor, oranges: Oranges, share: float, hue_ra
             discs = Oranges(col, row, half_long, rgb, _uniform(batch, 0, 0.6, generator),
                             _uniform(batch, 0, 2 * math.pi, generator), spheres & todo)  # fmt: skip
             images = paint_orange(images, discs, 0.5)
-            alpha = alpha * ~spheres[:, None, None]
-        images = images * (1 - alpha[:, None]) + colour[:, :, None, None] * alpha[:, None]
+        # Every image drew its shape above (so the draws do not depend on which get one); only those that
+        # get a flat one are shaded: about half the batch in the first pass, an eighth in the second.
+        flat = (todo & ~spheres).nonzero().squeeze(1)
+        if not len(flat):
+            continue
+        dx, dy = xs - col[flat, None, None], ys - row[flat, None, None]
+        shape = _shape_alpha((kind[flat] != 0).long(), dx, dy, half_long[flat], half_short[flat], angle[flat])
+        # An edge: the half-plane beyond a line through (col, row), on the side away from the orange.
+        normal_x, normal_y = torch.cos(angle[flat])[:, None, None], torch.sin(angle[flat])[:, None, None]
+        side = (oranges.col - col) * torch.cos(angle) + (oranges.row - row) * torch.sin(angle)
+        sign = torch.where(oranges.present & (side > 0), -1.0, 1.0)[flat, None, None]
+        edge = (sign * (dx * normal_x + dy * normal_y) + 0.5).clamp(0, 1)
+        alpha = torch.where(kind[flat, None, None] == 6, edge, shape)[:, None]
+        images = images.index_put((flat,), images[flat] * (1 - alpha) + colour[flat, :, None, None] * alpha)
     return images
 
 
