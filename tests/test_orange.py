@@ -66,11 +66,12 @@ def test_bad_orange_config_is_a_clear_error(values, message):
 def test_painting_in_windows_matches_painting_a_larger_canvas_cropped(largest_radius):
     # paint_orange shades only a window around each orange; on a canvas 12 px larger on every side, no
     # window meets a border, so the crop of it checks the windows near (and over) the small image's borders.
+    # Centres on a 1/64 px grid move by 12 px exactly, so every pixel must come out the same to the bit.
     generator = torch.Generator().manual_seed(3)
     batch, height, width, pad = 64, 16, 24, 12
     oranges = Oranges(
-        col=torch.rand(batch, generator=generator) * (width + 6) - 3,
-        row=torch.rand(batch, generator=generator) * (height + 6) - 3,
+        col=(torch.rand(batch, generator=generator) * (width + 6) - 3).mul(64).round().div(64),
+        row=(torch.rand(batch, generator=generator) * (height + 6) - 3).mul(64).round().div(64),
         radius=0.3 + torch.rand(batch, generator=generator) * (largest_radius - 0.3),
         rgb=torch.rand(batch, 3, generator=generator),
         highlight=torch.rand(batch, generator=generator),
@@ -82,6 +83,25 @@ def test_painting_in_windows_matches_painting_a_larger_canvas_cropped(largest_ra
     canvas[:, :, pad:-pad, pad:-pad] = images
     shifted = Oranges(**{**vars(oranges), "col": oranges.col + pad, "row": oranges.row + pad})
     painted = paint_orange(images, oranges, 0.5)
-    assert torch.allclose(painted, paint_orange(canvas, shifted, 0.5)[:, :, pad:-pad, pad:-pad], atol=1e-5)
+    assert torch.equal(painted, paint_orange(canvas, shifted, 0.5)[:, :, pad:-pad, pad:-pad])
     assert torch.equal(painted[~oranges.present], images[~oranges.present])
     assert not torch.equal(painted[oranges.present], images[oranges.present])
+
+
+def test_painting_promotes_dtypes_and_survives_degenerate_oranges():
+    images = torch.rand(2, 3, 16, 24, generator=torch.Generator().manual_seed(0))
+
+    def oranges(radius: float, col: float = 10.0, dtype: torch.dtype = torch.float32) -> Oranges:
+        def two(value: float) -> torch.Tensor:
+            return torch.full((2,), value, dtype=dtype)
+
+        return Oranges(two(col), two(8.0), two(radius), torch.full((2, 3), 0.8, dtype=dtype), two(0.3), two(1.0),
+                       torch.tensor([True, False]))  # fmt: skip
+
+    wide = paint_orange(images, oranges(2.0, dtype=torch.float64), 0.5)
+    assert wide.dtype == torch.float64  # as images * (1 - alpha) + colour * alpha would give
+    assert torch.allclose(wide.float(), paint_orange(images, oranges(2.0), 0.5), atol=1e-6)
+    assert torch.equal(paint_orange(images, oranges(-3.0), 0.5), images)  # no pixel within a negative radius
+    everywhere = paint_orange(images, oranges(float("inf")), 0.5)  # covers the whole image, like a huge one
+    assert (everywhere[0] != images[0]).all() and torch.equal(everywhere[1], images[1])
+    assert torch.isnan(paint_orange(images, oranges(2.0, col=float("nan")), 0.5)[0]).any()  # NaN in, NaN out

@@ -1,4 +1,4 @@
-"""The training loop that every phase runs in (dockbot.phases.loop) and its prefetch, apart from any phase."""
+"""The training loop that every phase runs in (dockbot.phases.loop), apart from any phase."""
 
 import io
 import signal

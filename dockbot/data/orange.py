@@ -93,14 +93,15 @@ def hsv_to_rgb(hue_deg: torch.Tensor, saturation: torch.Tensor, value: torch.Ten
 
 def paint_orange(images: torch.Tensor, oranges: Oranges, shading: float) -> torch.Tensor:
     """The images ``(B, 3, H, W)`` in [0, 1] with each present orange painted over them (a new tensor)."""
-    painted = images.clone(memory_format=torch.contiguous_format)
+    dtype = torch.promote_types(images.dtype, oranges.rgb.dtype)
+    painted = images.to(dtype, memory_format=torch.contiguous_format, copy=True)
     if not bool(oranges.present.any()):
         return painted
     # Only pixels whose centre lies within radius + 0.5 of a present orange's centre change: shading a
-    # window that holds them (the same sums, pixel by pixel) costs a third of shading the whole image.
+    # window that holds them (the same sums, pixel by pixel) costs about 40% of shading the whole image.
     batch, channels, height, width = images.shape
-    reach = float(oranges.radius[oranges.present].max()) + 0.5
-    side = math.ceil(2 * reach) + 2
+    reach = max(float(oranges.radius[oranges.present].max()) + 0.5, 0.0)
+    side = math.ceil(2 * reach) + 2 if math.isfinite(reach) else max(height, width)  # not finite: everywhere
     rows = _window(oranges.row, reach, min(side, height), height)
     cols = _window(oranges.col, reach, min(side, width), width)
     dx = (cols.to(images.dtype) + 0.5)[:, None, :] - oranges.col[:, None, None]
@@ -134,7 +135,7 @@ def _window(centre: torch.Tensor, reach: float, size: int, length: int) -> torch
     Each window starts at floor(centre - reach), moved inside the axis where it would stick out; with
     ``size`` at least 2 * reach + 2 (or the whole axis) it holds every pixel centre within ``reach``.
     """
-    start = (centre - reach).floor().clamp(0, length - size).long()
+    start = (centre - reach).nan_to_num(nan=0.0).floor().clamp(0, length - size).long()
     return start[:, None] + torch.arange(size)
 
 

@@ -131,7 +131,7 @@ class Associator(nn.Module):
         if rows.stop < self.units:
             held.addmm_(state[:, rows.stop :], weight[:, rows.stop :].T)
         trajectory = []
-        silent = not bool(state[:, rows].any())  # after a step they move: only the start can be all zero
+        silent = not bool(state[:, rows].any())  # checked at the start only: later steps multiply anyway
         for _ in range(steps):
             drive = held.clone() if silent else torch.addmm(held, state[:, rows], weight[:, rows].T)
             silent = False
