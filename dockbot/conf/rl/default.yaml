@@ -1,4 +1,4 @@
-# dockbot's default preset: the paper's rule on the same kind of f, with five changes that are all
+# dockbot's default preset: the paper's rule on the same kind of f, with six changes that are all
 # still local (see README, "Results"):
 # - 256 robots learn at once (their weight changes add up, each robot applying the paper's rule);
 # - the 'advantage' actor rule: every motor unit learns delta * (m_i - P(m_i)) * f, not just the active one;
@@ -6,11 +6,14 @@
 #   +-45 deg alias nearby headings, and greedy robots that turned past 45 deg swung until timeout);
 # - exploration annealed: the inverse temperature beta of Eq. 3 rises from 2 to 8 over the budget;
 # - the shortcut's Gaussian is moved by a per-trial offset (std 0.2 px), so the motor units also work
-#   with a real eye, whose reading is a little off (README, "The eye in the loop").
+#   with a real eye, whose reading is a little off (README, "The eye in the loop");
+# - a longer horizon: gamma 0.95, not the paper's 0.9. A start is about 25 steps from docking, where
+#   0.9^25 = 0.07 leaves the far field almost flat; with 0.95 the preset needs a third of the experience
+#   (2M env steps, not 6M). Chosen on the validation starts (phase.eval.seed=777, training seeds 0-7).
 name: default
 learner:
   num_robots: 256
-  gamma: 0.9
+  gamma: 0.95
   critic_rate: 0.04
   motor_rate: 0.04
   trace_decay: 0.0
@@ -29,5 +32,5 @@ percept:
   heading_max_deg: 57.29578
   heading_sigma_deg: 5.729578  # 0.1 rad: one turn step
 budget:
-  env_steps: 6000000
+  env_steps: 2000000
   trials: null

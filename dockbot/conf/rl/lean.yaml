@@ -10,7 +10,8 @@
 #   (not 8) over the budget. From 4 it shunned the table for good on 2 of 20 seeds (no robot had docked
 #   before the avoidance set in); from 3, on none (python bench/rl.py --only collapse); the faster rise to
 #   12 gives back the speed a start at 3 costs.
-# Chosen on starts of another seed than the reported ones (phase.eval.seed=777; training seeds 0-3).
+# Chosen on starts of another seed than the reported ones (phase.eval.seed=777; training seeds 0-3),
+# with the paper's gamma 0.9, which it keeps (the default's 0.95 came later).
 defaults:
   - default
   - _self_
@@ -18,6 +19,7 @@ defaults:
 name: lean
 learner:
   num_robots: 16
+  gamma: 0.9
   critic_rate: 0.015
   motor_rate: 0.015
   inverse_temperature: 3.0
