@@ -180,6 +180,7 @@ def main() -> None:
             "paper actor rule (active unit only)": ["rl.learner.actor_rule=active"],
             "fixed beta = 2": ["rl.learner.final_inverse_temperature=null"],
             "exact shortcut (no where offset)": ["rl.learner.where_offset_px=0"],
+            "paper discount (gamma = 0.9)": ["rl.learner.gamma=0.9"],
         }  # fmt: skip
         rows = []
         for label, overrides in variants.items():
