@@ -12,8 +12,9 @@ worst scene's. ``python train.py resume=<job folder>`` continues an interrupted 
 
 The rl phase needs nothing from the other two, so with ``phase.rl_beside`` and cores for both (twice the
 job's torch threads) it trains in its own process while where trains in this one, each with the job's
-threads (one by default: ``bench/contention.py`` shows why one thread each, not two in turn). Vision comes
-first with the cores to itself: its sleep phases run on the second one (``phase.vision.sleep_beside``).
+threads (one by default: ``bench/contention.py`` shows why one thread each, not two in turn). It starts
+once the where phase has drawn its training scenes, which every core draws. Vision comes first with the
+cores to itself: its sleep phases run on the second one (``phase.vision.sleep_beside``).
 """
 
 from __future__ import annotations
@@ -24,6 +25,7 @@ import os
 import signal
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -84,20 +86,24 @@ def train_all(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
     started = time.perf_counter()
     threads = torch.get_num_threads()  # the job's (dockbot.tasks.set_threads); the phase beside takes as many
     spare = flag(cfg.phase, "rl_beside") and usable_cores() >= 2 * threads
-    beside = None
+    beside: list[_Beside] = []  # the rl phase's process, once started
+
+    def start_rl() -> None:
+        beside.append(_start_beside(cfg, run_dir, "rl", threads))
+
     try:
         for name in PHASES:
-            if name == "where" and spare:  # vision had the cores to itself; rl shares them with where
-                beside = _start_beside(cfg, run_dir, "rl", threads)
             phase_started = time.perf_counter()
-            if name == "rl" and beside is not None:
-                results[name], seconds[name] = beside.finish()
+            if name == "rl" and beside:
+                results[name], seconds[name] = beside[0].finish()
                 continue
-            results[name] = _run_phase(cfg, run_dir, name)
+            # Vision had the cores to itself; rl shares them with where's training, once where's scenes are
+            # drawn. A where phase already done starts nothing, and rl then trains here.
+            results[name] = _run_phase(cfg, run_dir, name, start_rl if name == "where" and spare else None)
             seconds[name] = round(time.perf_counter() - phase_started, 1)
     finally:
-        if beside is not None:
-            beside.stop()
+        for process in beside:
+            process.stop()
     loop_started = time.perf_counter()
     loop = _closed_loop(cfg, run_dir)
     seconds["loop"] = round(time.perf_counter() - loop_started, 1)
@@ -109,8 +115,13 @@ def train_all(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
     return summary
 
 
-def _run_phase(cfg: DictConfig, run_dir: Path, name: str) -> dict[str, Any]:
-    """One phase into ``run_dir/name``: skipped when already done, resumed when interrupted, else trained."""
+def _run_phase(
+    cfg: DictConfig, run_dir: Path, name: str, after_scenes: Callable[[], None] | None = None
+) -> dict[str, Any]:
+    """One phase into ``run_dir/name``: skipped when already done, resumed when interrupted, else trained.
+
+    ``after_scenes`` goes to the where phase (:func:`dockbot.phases.where.train_where`).
+    """
     from dockbot.phases.rl import train_rl
     from dockbot.phases.vision import train_vision
     from dockbot.phases.where import train_where
@@ -128,9 +139,10 @@ def _run_phase(cfg: DictConfig, run_dir: Path, name: str) -> dict[str, Any]:
     sub.phase.resume_command = f"python train.py resume={run_dir}"  # what Ctrl-C says: continue all of the job
     if last.is_file():
         sub.resume = str(last)
-    train = {"vision": train_vision, "where": train_where, "rl": train_rl}[name]
     print(f"main job: phase {name} into {folder}")
-    return train(sub, folder)
+    if name == "where":
+        return train_where(sub, folder, after_scenes)
+    return {"vision": train_vision, "rl": train_rl}[name](sub, folder)
 
 
 class _Beside:

@@ -231,3 +231,16 @@ def test_scenes_drawn_by_other_processes_train_the_same_eye(pixel_vision_run, tm
         states[worker] = load_checkpoint(tmp_path / worker, "where")["state"]
     assert torch.equal(states["true"]["associator"]["weight"], states["false"]["associator"]["weight"])
     assert torch.equal(states["true"]["generator"], states["false"]["generator"])  # so a resume is exact too
+
+
+def test_after_scenes_runs_once_the_pool_is_drawn_and_before_the_first_step(pixel_vision_run, tmp_path, monkeypatch):
+    """The main job starts its rl phase there, so the pool's workers have every core while they draw."""
+    from dockbot.networks.associator import Associator
+    from dockbot.phases import where
+
+    events = []
+    draw_pool, learn = where._scene_pool, Associator.learn
+    monkeypatch.setattr(where, "_scene_pool", lambda *args: events.append("pool") or draw_pool(*args))
+    monkeypatch.setattr(Associator, "learn", lambda self, *args: events.append("step") or learn(self, *args))
+    train_where(compose_where(pixel_vision_run, "where.training.steps=3"), tmp_path, lambda: events.append("after"))
+    assert events == ["pool", "after", "step", "step", "step"]

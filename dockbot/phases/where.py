@@ -14,6 +14,7 @@ from __future__ import annotations
 import functools
 import math
 import time
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -83,8 +84,12 @@ def resolve_vision(cfg: DictConfig) -> Path:
     return newest_checkpoint(cfg.get("runs_root") or "outputs", "vision")
 
 
-def train_where(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
-    """Train phase where into ``run_dir`` (resuming from ``cfg.resume`` if set); return the eval summary."""
+def train_where(cfg: DictConfig, run_dir: str | Path, after_scenes: Callable[[], None] | None = None) -> dict[str, Any]:
+    """Train phase where into ``run_dir`` (resuming from ``cfg.resume`` if set); return the eval summary.
+
+    ``after_scenes`` is called once the training scenes are drawn, before the first step: the pool takes
+    every core while it is drawn, and the main job starts its rl phase beside the training from there.
+    """
     run_dir = Path(run_dir)
     cfg, resumed = resume_config(cfg, PHASE, "steps")
     configs = WhereConfigs.from_config(cfg)
@@ -147,6 +152,8 @@ def train_where(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
         pool_seconds = time.perf_counter() - started
         stream = BatchStream(functools.partial(_pool_batch, pool, training.batch_size), generator, worker=False)
         what_of = _same
+    if after_scenes is not None:
+        after_scenes()
 
     def checkpoint(name: str) -> None:
         # Every checkpoint is a usable eye: an unfinished run's threshold is chosen on its weights of now
