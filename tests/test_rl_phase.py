@@ -73,6 +73,11 @@ def test_paper_preset_composes_to_the_paper_algorithm():
     assert cfg.rl.percept.heading_cells == 7
 
 
+def test_lean_keeps_the_discount_it_was_chosen_with():
+    """rl=lean builds on rl=default; its figures were measured with gamma 0.9, not the default's 0.95."""
+    assert (compose_train("rl=lean").rl.learner.gamma, compose_train().rl.learner.gamma) == (0.9, 0.95)
+
+
 def test_bad_learner_key_is_a_clear_error(tmp_path):
     with pytest.raises(DockbotError, match="rl.actor_rule"):
         train_rl(compose_train("rl.learner.actor_rule=backprop"), tmp_path)

@@ -10,7 +10,7 @@ defaults:
   - _self_
 
 name: all
-rl_beside: true                 # with cores for both, rl trains in its own process beside where
+rl_beside: true                 # with cores for both, rl trains in its own process beside where's training
 loop:                            # as deploy.py perception=vision (conf/deploy.yaml says what each key does)
   episodes: ${phase.rl.eval.episodes}  # the rl evaluation's starts, so the shortcut's success is the baseline
   seed: ${phase.rl.eval.seed}
