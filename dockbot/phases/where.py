@@ -87,8 +87,9 @@ def resolve_vision(cfg: DictConfig) -> Path:
 def train_where(cfg: DictConfig, run_dir: str | Path, after_scenes: Callable[[], None] | None = None) -> dict[str, Any]:
     """Train phase where into ``run_dir`` (resuming from ``cfg.resume`` if set); return the eval summary.
 
-    ``after_scenes`` is called once the training scenes are drawn, before the first step: the pool takes
-    every core while it is drawn, and the main job starts its rl phase beside the training from there.
+    ``after_scenes`` is called before the first step, once the pool of training scenes is drawn (without a
+    pool, at once): the pool takes every core while it is drawn, and the main job starts its rl phase
+    beside the training from there.
     """
     run_dir = Path(run_dir)
     cfg, resumed = resume_config(cfg, PHASE, "steps")
