@@ -1,5 +1,5 @@
 # dockbot's sample-lean preset: the default preset's rules and percept with fewer robots and replay, so it
-# needs a tenth of the experience (see docs, "Results and baselines"); all rules stay local:
+# needs a fifth of the experience for 90% (see docs, "Results and baselines"); all rules stay local:
 # - 16 robots learn at once;
 # - each step, the robots' transitions go into a memory of the last 200 000 (poses, the unit chosen and its
 #   firing probability, the reward), and one batch of 512 of them is learnt from again by the same rules,
