@@ -202,10 +202,10 @@ def paint_negatives(images: torch.Tensor, oranges: Oranges, share: float, hue_ra
         dx, dy = xs - col[flat, None, None], ys - row[flat, None, None]
         shape = _shape_alpha((kind[flat] != 0).long(), dx, dy, half_long[flat], half_short[flat], angle[flat])
         # An edge: the half-plane beyond a line through (col, row), on the side away from the orange.
-        normal_x, normal_y = torch.cos(angle[flat])[:, None, None], torch.sin(angle[flat])[:, None, None]
-        side = (oranges.col - col) * torch.cos(angle) + (oranges.row - row) * torch.sin(angle)
-        sign = torch.where(oranges.present & (side > 0), -1.0, 1.0)[flat, None, None]
-        edge = (sign * (dx * normal_x + dy * normal_y) + 0.5).clamp(0, 1)
+        cos, sin = torch.cos(angle[flat]), torch.sin(angle[flat])
+        side = (oranges.col[flat] - col[flat]) * cos + (oranges.row[flat] - row[flat]) * sin
+        sign = torch.where(oranges.present[flat] & (side > 0), -1.0, 1.0)[:, None, None]
+        edge = (sign * (dx * cos[:, None, None] + dy * sin[:, None, None]) + 0.5).clamp(0, 1)
         alpha = torch.where(kind[flat, None, None] == 6, edge, shape)[:, None]
         images = images.index_put((flat,), images[flat] * (1 - alpha) + colour[flat, :, None, None] * alpha)
     return images
