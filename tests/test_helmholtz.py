@@ -140,6 +140,8 @@ def test_sparse_codes_multiply_through_their_nonzeros_with_the_same_results():
     assert not sparse_enough(code)  # bfloat16 products are dense: they are fast enough
     set_matmul_precision("ieee")
     assert torch.allclose(net.generate(code), code @ net.w_td.T, atol=1e-5)
+    for some_code in (code, dense):  # the wake image error, sparse and dense, as the subtraction it replaces
+        assert torch.allclose(net.image_error(image, some_code), image - net.generate(some_code), atol=1e-6)
     assert torch.allclose(wake_weight_change(error, code), error.T @ code / 50, atol=1e-6)
     assert torch.allclose(sleep_weight_change(code, image), code.T @ image / 50, atol=1e-6)
     w_td, w_bu = net.w_td.clone(), torch.randn(64, 96, generator=generator)

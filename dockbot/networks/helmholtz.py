@@ -75,6 +75,11 @@ def sparse_rows(matrix: torch.Tensor) -> torch.Tensor:
     return matrix.contiguous().to_sparse_csr()
 
 
+def _code_operand(code: torch.Tensor) -> torch.Tensor:
+    """``code`` as the left operand of its products: in compressed sparse rows if :func:`sparse_enough`."""
+    return sparse_rows(code) if sparse_enough(code) else code
+
+
 def wake_weight_change(
     image_error: torch.Tensor, code: torch.Tensor, out: torch.Tensor | None = None, rate: float = 1.0
 ) -> torch.Tensor:
@@ -279,10 +284,14 @@ class WakeSleep(nn.Module):
 
     def generate(self, code: torch.Tensor, noise: torch.Tensor | None = None, noise_scale: float = 1.0) -> torch.Tensor:
         """The image W^td u that a code stands for, ``(B, inputs)``; plus ``noise_scale * noise`` if given."""
-        left = sparse_rows(code) if sparse_enough(code) else code
         if noise is None:
-            return torch.mm(left, self.w_td.T)
-        return torch.addmm(noise, left, self.w_td.T, beta=noise_scale)
+            return torch.mm(_code_operand(code), self.w_td.T)
+        return torch.addmm(noise, _code_operand(code), self.w_td.T, beta=noise_scale)
+
+    def image_error(self, images: torch.Tensor, code: torch.Tensor) -> torch.Tensor:
+        """Wake step 3: I_orig - W^td u, what ``code`` leaves unexplained of ``images``, ``(B, inputs)``."""
+        # Subtracted by the product itself: one pass over the images fewer, and the same floats.
+        return torch.addmm(images, _code_operand(code), self.w_td.T, alpha=-1.0)
 
     def reconstruct(self, images: torch.Tensor) -> torch.Tensor:
         """The image that recognition's code stands for, W^td g(W^bu I)."""
@@ -367,7 +376,7 @@ class WakeSleep(nn.Module):
     def _wake_infer(self, images: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """Wake steps 2-3: the code u and the image error I_orig - I_rec (reads W^bu, W^td, thresholds)."""
         code = self.infer(images)
-        return code, images - self.generate(code)
+        return code, self.image_error(images, code)
 
     def _wake_learn(
         self,
