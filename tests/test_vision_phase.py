@@ -4,7 +4,7 @@ import json
 
 import pytest
 import torch
-from conftest import VISION_TINY, compose_vision, interrupt_at_call, run_entry
+from conftest import VISION_TINY, compose_train, compose_vision, interrupt_at_call, run_entry
 from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
 
 from dockbot.checkpoint import load_checkpoint, save_checkpoint
@@ -124,9 +124,11 @@ def test_bad_values_are_clear_errors(tmp_path, override, message):
         train_vision(compose_vision(override), tmp_path)
 
 
-def test_localised_preset_is_the_default_with_two_changes(tmp_path):
+def test_localised_preset_is_the_default_with_two_changes_and_its_own_budget(tmp_path):
     from omegaconf import OmegaConf
 
+    full = (compose_train("phase=vision", *o, tiny=[]).vision.training.steps for o in ([], ["vision=localised"]))
+    assert tuple(full) == (24000, 36000)  # localised keeps the budget its figures were measured with
     default, localised = (OmegaConf.to_container(compose_vision(*o).vision) for o in ([], ["vision=localised"]))
     assert (
         localised["network"].pop("wake_relaxation_steps") == 3 and default["network"].pop("wake_relaxation_steps") == 0

@@ -73,7 +73,7 @@ class NetworkConfig:
 class TrainingConfig:
     """``vision.training``: budget, batch and the rates of the two local rules (and of homeostasis)."""
 
-    steps: int = 36000  # one step = one wake phase and one sleep phase, each on a batch
+    steps: int = 24000  # one step = one wake phase and one sleep phase, each on a batch
     batch_size: int = 100
     wake_rate: float = 15.0
     sleep_rate: float = 8.0

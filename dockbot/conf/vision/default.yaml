@@ -29,7 +29,7 @@ network:
                             # (0: the feed-forward code g(W^bu I), the one recognition always uses)
   wake_relaxation_rate: 1.0 # the rate of those steps, in (0, 1]
 training:
-  steps: 36000
+  steps: 24000        # chosen on the validation photo: as good there as 36 000 (docs: Vision, Results)
   batch_size: 100
   wake_rate: 15.0
   sleep_rate: 8.0

@@ -9,3 +9,5 @@ preprocess:
   center: channels
 network:
   wake_relaxation_steps: 3
+training:
+  steps: 36000     # the budget its figures were measured with (the default preset now trains 24 000)
