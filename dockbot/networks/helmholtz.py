@@ -290,7 +290,7 @@ class WakeSleep(nn.Module):
 
     def image_error(self, images: torch.Tensor, code: torch.Tensor) -> torch.Tensor:
         """Wake step 3: I_orig - W^td u, what ``code`` leaves unexplained of ``images``, ``(B, inputs)``."""
-        # Subtracted by the product itself: one pass over the images fewer, and the same floats.
+        # Subtracted by the product itself: one pass over the batch of images fewer.
         return torch.addmm(images, _code_operand(code), self.w_td.T, alpha=-1.0)
 
     def reconstruct(self, images: torch.Tensor) -> torch.Tensor:
