@@ -69,21 +69,30 @@ def throughput(job: str, run_dir: Path) -> float:
     return summary["steps"] / summary["train_seconds"]
 
 
-def measure(job: str, overrides: list[str], folder: Path, contended: bool) -> dict:
-    """One timed run of ``job``, beside a busy process if ``contended``; its throughput and the machine's state."""
+def run_beside(program: str, overrides: list[str], run_dir: Path, contended: bool) -> dict:
+    """Run ``program`` into ``run_dir``, beside a busy process if ``contended``; the machine's state meanwhile.
+
+    The state: the 1-minute load average as the run began and the share of CPU time the hypervisor stole.
+    """
     hog = subprocess.Popen([sys.executable, "-c", "while True: pass"]) if contended else None
     try:
         load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
         total, steal = cpu_times()
-        run_dir = folder / f"{job}_{'contended' if contended else 'quiet'}"
-        run("deploy.py" if job == "deploy" else "train.py", overrides, run_dir)
+        run(program, overrides, run_dir)
         total_after, steal_after = cpu_times()
     finally:
         if hog is not None:
             hog.kill()
             hog.wait()
     stolen = (steal_after - steal) / max(total_after - total, 1)
-    return {"rate": throughput(job, run_dir), "load_1min": round(load, 2), "steal": round(stolen, 4)}
+    return {"load_1min": round(load, 2), "steal": round(stolen, 4)}
+
+
+def measure(job: str, overrides: list[str], folder: Path, contended: bool) -> dict:
+    """One timed run of ``job``, beside a busy process if ``contended``; its throughput and the machine's state."""
+    run_dir = folder / f"{job}_{'contended' if contended else 'quiet'}"
+    state = run_beside("deploy.py" if job == "deploy" else "train.py", overrides, run_dir, contended)
+    return {"rate": throughput(job, run_dir), **state}
 
 
 def main() -> None:

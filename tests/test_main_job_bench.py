@@ -1,0 +1,54 @@
+"""bench/main_job.py: the main job's figures read from its folder and judged against the targets."""
+
+import importlib.util
+import json
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def load_bench():
+    spec = importlib.util.spec_from_file_location("bench_main_job", ROOT / "bench" / "main_job.py")
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = module
+    spec.loader.exec_module(module)
+    return module
+
+
+def finished_job(folder: Path, total: float, vision_train: float, worst_points: float) -> Path:
+    """A main job's folder holding just what the bench reads (the keys train.py writes)."""
+    (folder / "vision").mkdir(parents=True)
+    seconds = {"vision": vision_train + 6.0, "where": 50.0, "rl": 17.0, "loop": 22.0, "total": total}
+    summary = {"seconds": seconds, "scenes": {"flower_contrast0.5": 0.983, "flower_contrast1": 0.982},
+               "oracle_success": 0.999, "worst_minus_oracle_points": worst_points}  # fmt: skip
+    (folder / "summary.json").write_text(json.dumps(summary))
+    vision = {"train_seconds": vision_train, "reconstruction_error": 0.5912, "fields": {"localised": 0.484}}
+    (folder / "vision" / "eval.json").write_text(json.dumps(vision))
+    return folder
+
+
+@pytest.mark.parametrize(
+    ("total", "vision_train", "worst_points", "met"),
+    [
+        (165.1, 86.4, -1.7, (True, True, True)),
+        (180.0, 90.0, -3.0, (True, True, True)),  # a bound itself meets its target
+        (180.1, 86.4, -1.7, (False, True, True)),
+        (165.1, 90.5, -1.7, (True, False, True)),
+        (165.1, 86.4, -3.5, (True, True, False)),
+    ],
+)
+def test_each_target_is_judged_on_its_own_figure(tmp_path, total, vision_train, worst_points, met):
+    bench = load_bench()
+    figures = bench.job_figures(finished_job(tmp_path / "job", total, vision_train, worst_points))
+    assert figures["total_seconds"] == total and figures["vision_train_seconds"] == vision_train
+    assert figures["loop_seconds"] == 22.0 and figures["localised"] == 0.484
+    assert tuple(bench.verdicts(figures).values()) == met
+
+
+def test_a_folder_that_is_no_finished_job_is_one_clear_error(tmp_path):
+    bench = load_bench()
+    with pytest.raises(SystemExit, match="is not a finished main job"):
+        bench.job_figures(tmp_path)
