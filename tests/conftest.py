@@ -124,6 +124,17 @@ def compose_where(vision_run: Path, *overrides: str) -> DictConfig:
     return compose_train(f"vision_checkpoint={vision_run}", *overrides, tiny=WHERE_TINY)
 
 
+def load_script(path: str, name: str):
+    """The repository's script at ``path`` (not a module of a package), imported by its path as ``name``."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location(name, ROOT / path)
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[name] = module  # dataclasses look their module up while the class is made
+    spec.loader.exec_module(module)
+    return module
+
+
 def run_entry(script: str, *args: str) -> subprocess.CompletedProcess:
     """Run ``train.py`` or ``deploy.py`` in a fresh interpreter, as a user would."""
     env = {**os.environ, "PYTHONPATH": str(ROOT)}

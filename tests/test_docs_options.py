@@ -2,24 +2,19 @@
 
 from __future__ import annotations
 
-import importlib.util
 import re
-import sys
 from pathlib import Path
 
 import pytest
 import yaml
+from conftest import load_script
 from omegaconf import OmegaConf
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
 def load_hook():
-    spec = importlib.util.spec_from_file_location("docs_options_hook", ROOT / "docs" / "hooks" / "options.py")
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = module  # dataclasses look their module up while the class is made
-    spec.loader.exec_module(module)
-    return module
+    return load_script("docs/hooks/options.py", "docs_options_hook")
 
 
 def flatten(tree, prefix=""):

@@ -1,21 +1,14 @@
 """bench/main_job.py: the main job's figures read from its folder and judged against the targets."""
 
-import importlib.util
 import json
-import sys
 from pathlib import Path
 
 import pytest
-
-ROOT = Path(__file__).resolve().parents[1]
+from conftest import load_script
 
 
 def load_bench():
-    spec = importlib.util.spec_from_file_location("bench_main_job", ROOT / "bench" / "main_job.py")
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = module
-    spec.loader.exec_module(module)
-    return module
+    return load_script("bench/main_job.py", "bench_main_job")
 
 
 def finished_job(folder: Path, total: float, vision_train: float, worst_points: float) -> Path:
