@@ -9,6 +9,7 @@ from tensorboard.backend.event_processing.event_accumulator import EventAccumula
 
 from dockbot.checkpoint import load_checkpoint, save_checkpoint
 from dockbot.data.photos import DataConfig, load_photo_sets
+from dockbot.data.preprocess import PreprocessConfig, Preprocessor
 from dockbot.errors import DockbotError, TrainingDiverged
 from dockbot.phases.vision import eval_crops, evaluate_vision, train_vision
 from dockbot.runtime.policy import load_rl_model
@@ -208,14 +209,32 @@ def test_the_sleep_phase_beside_or_in_turn_trains_the_same_weights(vision_run, t
     monkeypatch.setattr(phase.common, "usable_cores", lambda: 2)
     threads = []
     executor = phase.ThreadPoolExecutor
-    monkeypatch.setattr(
-        phase, "ThreadPoolExecutor", lambda *args, **kwargs: threads.append(1) or executor(*args, **kwargs)
-    )
+
+    def counted(*args, **kwargs):
+        threads.append(kwargs["thread_name_prefix"])  # the sleep phase's executor, or the crop pool's
+        return executor(*args, **kwargs)
+
+    monkeypatch.setattr(phase, "ThreadPoolExecutor", counted)
     train_vision(compose_vision(), tmp_path / "beside")
     train_vision(compose_vision("phase.sleep_beside=false"), tmp_path / "in_turn")
     runs = [
         load_checkpoint(folder, "vision")["state"]["network"]
         for folder in (tmp_path / "beside", tmp_path / "in_turn", vision_run)
     ]
-    assert threads == [1]  # the first run had the sleep phase's thread, the second not
+    assert threads.count("dockbot-sleep") == 1  # the first run had the sleep phase's thread, the second not
     assert all(torch.equal(runs[0][k], run[k]) for run in runs[1:] for k in runs[0])
+
+
+@pytest.mark.parametrize("cores", [1, 2, 3])
+def test_the_crop_pool_is_the_same_floats_on_any_number_of_cores(monkeypatch, cores):
+    import dockbot.phases.vision as phase
+
+    train = load_photo_sets(DataConfig(short_side=48)).train
+    preprocessor = Preprocessor(PreprocessConfig(), (3, 16, 24))
+    preprocessor.fit(train.crops(500, torch.Generator().manual_seed(1)))
+    generator = torch.Generator().manual_seed(2)
+    with torch.no_grad():  # chunk by chunk on this thread, drawn in order: the pool as it was built before
+        expected = torch.cat([preprocessor(train.crops(n, generator)) for n in (300, 300, 300, 100)])
+    monkeypatch.setattr(phase.common, "usable_cores", lambda: cores)
+    pool = phase._crop_pool(train, preprocessor, 1000, torch.Generator().manual_seed(2), chunk=300)
+    assert torch.equal(pool, expected) and not pool.requires_grad

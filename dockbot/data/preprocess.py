@@ -84,7 +84,8 @@ class Preprocessor(nn.Module):
         """Fit the whitening matrix and the global scale on training images."""
         x = self.center(images)
         if self.cfg.whiten == "zca":
-            covariance = (x - x.mean(0)).T @ (x - x.mean(0)) / (len(x) - 1)
+            deviation = x - x.mean(0)
+            covariance = deviation.T @ deviation / (len(x) - 1)
             values, vectors = torch.linalg.eigh(covariance.double())
             values = values.clamp_min(0) + self.cfg.zca_epsilon * values.max()
             self.whitening.copy_((vectors * values.rsqrt()) @ vectors.T)
