@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import time
 from pathlib import Path
 
@@ -81,7 +82,10 @@ def throughput(cfg, robots: int, seconds: float = 10.0) -> dict:
     """Learner env steps per second (no evaluation) with ``robots`` robots learning at once.
 
     Rates are scaled by preset robots / ``robots``, so the summed weight change per step stays the same
-    (the preset's rates with 4x the robots diverge).
+    (the preset's rates with 4x the robots diverge). ``network_us`` is the network's part of a step alone
+    (:func:`network_seconds`): reading the percept, the next state's value and the learning product.
+    ``network_ceiling`` is the env steps/s those three products alone would allow: the most that any
+    change to the world or the percept could reach on this machine.
     """
     world, percept, learner_cfg, _ = build_configs(cfg)
     scale = learner_cfg.num_robots / robots
@@ -96,8 +100,33 @@ def throughput(cfg, robots: int, seconds: float = 10.0) -> dict:
         learner.step(0.0)
         steps += robots
     elapsed = time.perf_counter() - started
+    network = network_seconds(learner, seconds / 4)
     return {"preset": cfg.rl.name, "robots": robots, "env_steps_per_s": round(steps / elapsed),
-            "us_per_learner_step": round(1e6 * elapsed / (steps / robots), 1)}  # fmt: skip
+            "us_per_learner_step": round(1e6 * elapsed / (steps / robots), 1),
+            "network_us": round(1e6 * network, 1), "network_ceiling": round(robots / network)}  # fmt: skip
+
+
+@torch.inference_mode()
+def network_seconds(learner: ActorCriticLearner, seconds: float) -> float:
+    """Seconds a step of the network alone takes: read, next value and learning, on the learner's percept.
+
+    For a learner without traces (every preset the bench times), whose percept is the factors of f. The
+    learning product is the learner's own, with delta 0: it adds exact zeros, so no weight changes.
+    """
+    network, (where, heading) = learner.network, learner.percept
+    delta, factors = torch.zeros(len(where)), torch.ones(len(where), 1 + network.num_motors)
+
+    def step() -> None:
+        network.factored_forward(where, heading), network.factored_value(where, heading)
+        network.learn_factored(delta, factors, where, heading, 0.0, 0.0)
+
+    for _ in range(5):
+        step()
+    steps, started = 0, time.perf_counter()
+    while time.perf_counter() - started < seconds:
+        step()
+        steps += 1
+    return (time.perf_counter() - started) / steps
 
 
 def still_docking(cfg, seeds: int, window: tuple[int, int] = (60_000, 80_000)) -> list[dict]:
@@ -153,12 +182,14 @@ def main() -> None:
         print(table(rows, ["seed", "docked", "trials_ended", "collapsed"]))
         if parts == ["collapse"]:
             return
-    started = time.perf_counter()
-    torch.set_num_threads(SEARCH_THREADS)
-    shortest = shortest_lengths(world, fixed_starts(world, base.phase.eval.episodes, base.phase.eval.seed))
     torch.set_num_threads(args.threads)
-    print(f"shortest paths of {shortest.numel()} starts: mean {shortest[shortest > 0].float().mean():.2f} steps, "
-          f"{int((shortest < 0).sum())} not found, {time.perf_counter() - started:.0f} s")  # fmt: skip
+    if set(parts) & {"default", "ablation", "paper"}:  # the parts that evaluate against the shortest paths
+        started = time.perf_counter()
+        torch.set_num_threads(SEARCH_THREADS)
+        shortest = shortest_lengths(world, fixed_starts(world, base.phase.eval.episodes, base.phase.eval.seed))
+        torch.set_num_threads(args.threads)
+        print(f"shortest paths of {shortest.numel()} starts: mean {shortest[shortest > 0].float().mean():.2f} "
+              f"steps, {int((shortest < 0).sum())} not found, {time.perf_counter() - started:.0f} s")  # fmt: skip
     columns = ["run", "trials", "env_steps", "train_seconds", "env_steps_per_s", "greedy_success",
                "sampled_success", "mean_steps_docked", "mean_shortest_same_starts", "path_vs_shortest"]  # fmt: skip
     if "default" in parts:
@@ -168,8 +199,13 @@ def main() -> None:
         print(table(train_and_evaluate("rl=default", cfg, marks, shortest), columns))
     if "throughput" in parts:
         rows = [throughput(preset(name), robots) for name, robots in
-                (("paper", 1), ("default", int(base.rl.learner.num_robots)), ("default", 1024))]  # fmt: skip
-        print(table(rows, ["preset", "robots", "env_steps_per_s", "us_per_learner_step"]))
+                (("paper", 1), ("default", int(base.rl.learner.num_robots)), ("default", 1024),
+                 ("default", 4096))]  # fmt: skip
+        for row in rows:
+            print(json.dumps(row), flush=True)
+        print(f"{args.threads} torch threads, {os.cpu_count()} cores, load {os.getloadavg()[0]:.2f}")
+        print(table(rows, ["preset", "robots", "env_steps_per_s", "us_per_learner_step", "network_us",
+                           "network_ceiling"]))  # fmt: skip
     if "ablation" in parts:
         # Each of the default preset's changes undone alone, for the default budget.
         variants = {
