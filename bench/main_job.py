@@ -9,9 +9,9 @@ folder of its own, once on the machine as it is ("quiet") and, with ``--contende
 ``python -c "while True: pass"`` at normal priority. From each run's own ``summary.json`` and
 ``vision/eval.json`` it prints each phase's seconds (vision's training apart), the closed loop's docked
 share in each unseen scene against the shortcut's, the vision figures on the test photo, and each target
-as met or not: the whole job within 180 s, vision's training within 90 s, the worst unseen scene within 3
-points of the shortcut. Beside each run: the load average and the share of CPU time stolen by the
-hypervisor. Prints a Markdown table and JSON lines.
+as met or not: the whole job within 180 s, the vision phase within 90 s (its setup and evaluation too,
+not just its training), the worst unseen scene within 3 points of the shortcut. Beside each run: the
+load average and the share of CPU time stolen by the hypervisor. Prints a Markdown table and JSON lines.
 """
 
 from __future__ import annotations
@@ -30,7 +30,7 @@ from bench.contention import run_beside  # noqa: E402  (bench/ is a folder of sc
 # Each target: the figure, the bound, and whether the figure must stay at most (True) or at least it.
 TARGETS = {
     "job ≤ 180 s": ("total_seconds", 180.0, True),
-    "vision training ≤ 90 s": ("vision_train_seconds", 90.0, True),
+    "vision phase ≤ 90 s": ("vision_seconds", 90.0, True),  # all of it: setup, training, evaluation
     "worst unseen scene within 3 points of the shortcut": ("worst_minus_oracle_points", -3.0, False),
 }
 

@@ -11,33 +11,34 @@ def load_bench():
     return load_script("bench/main_job.py", "bench_main_job")
 
 
-def finished_job(folder: Path, total: float, vision_train: float, worst_points: float) -> Path:
+def finished_job(folder: Path, total: float, vision: float, worst_points: float) -> Path:
     """A main job's folder holding just what the bench reads (the keys train.py writes)."""
     (folder / "vision").mkdir(parents=True)
-    seconds = {"vision": vision_train + 6.0, "where": 50.0, "rl": 17.0, "loop": 22.0, "total": total}
+    seconds = {"vision": vision, "where": 50.0, "rl": 17.0, "loop": 22.0, "total": total}
     summary = {"seconds": seconds, "scenes": {"flower_contrast0.5": 0.983, "flower_contrast1": 0.982},
                "oracle_success": 0.999, "worst_minus_oracle_points": worst_points}  # fmt: skip
     (folder / "summary.json").write_text(json.dumps(summary))
-    vision = {"train_seconds": vision_train, "reconstruction_error": 0.5912, "fields": {"localised": 0.484}}
-    (folder / "vision" / "eval.json").write_text(json.dumps(vision))
+    figures = {"train_seconds": vision - 6.0, "reconstruction_error": 0.5912, "fields": {"localised": 0.484}}
+    (folder / "vision" / "eval.json").write_text(json.dumps(figures))
     return folder
 
 
 @pytest.mark.parametrize(
-    ("total", "vision_train", "worst_points", "met"),
+    ("total", "vision", "worst_points", "met"),
     [
-        (165.1, 86.4, -1.7, (True, True, True)),
+        (148.7, 86.8, -1.7, (True, True, True)),
         (180.0, 90.0, -3.0, (True, True, True)),  # a bound itself meets its target
-        (180.1, 86.4, -1.7, (False, True, True)),
-        (165.1, 90.5, -1.7, (True, False, True)),
-        (165.1, 86.4, -3.5, (True, True, False)),
+        (180.1, 86.8, -1.7, (False, True, True)),
+        (165.1, 90.5, -1.7, (True, False, True)),  # the phase, though its training took 84.5 s
+        (165.1, 86.8, -3.5, (True, True, False)),
     ],
 )
-def test_each_target_is_judged_on_its_own_figure(tmp_path, total, vision_train, worst_points, met):
+def test_each_target_is_judged_on_its_own_figure(tmp_path, total, vision, worst_points, met):
     bench = load_bench()
-    figures = bench.job_figures(finished_job(tmp_path / "job", total, vision_train, worst_points))
-    assert figures["total_seconds"] == total and figures["vision_train_seconds"] == vision_train
-    assert figures["loop_seconds"] == 22.0 and figures["localised"] == 0.484
+    figures = bench.job_figures(finished_job(tmp_path / "job", total, vision, worst_points))
+    assert figures["total_seconds"] == total and figures["vision_seconds"] == vision
+    assert figures["vision_train_seconds"] == vision - 6.0 and figures["loop_seconds"] == 22.0
+    assert figures["localised"] == 0.484
     assert tuple(bench.verdicts(figures).values()) == met
 
 
