@@ -32,6 +32,8 @@ from dockbot.world.shortest import SEARCH_THREADS, shortest_lengths
 from dockbot.world.starts import fixed_starts
 
 ROOT = Path(__file__).resolve().parents[1]
+PAPER_HEADING = ("rl.percept.heading_cells=7", "rl.percept.heading_min_deg=-45", "rl.percept.heading_max_deg=45",
+                 "rl.percept.heading_sigma_deg=15")  # fmt: skip
 
 
 def preset(name: str, *overrides: str):
@@ -101,7 +103,8 @@ def throughput(cfg, robots: int, seconds: float = 10.0) -> dict:
         steps += robots
     elapsed = time.perf_counter() - started
     network = network_seconds(learner, seconds / 4)
-    return {"preset": cfg.rl.name, "robots": robots, "env_steps_per_s": round(steps / elapsed),
+    return {"preset": cfg.rl.name, "heading_cells": percept.heading_cells, "robots": robots,
+            "env_steps_per_s": round(steps / elapsed),
             "us_per_learner_step": round(1e6 * elapsed / (steps / robots), 1),
             "network_us": round(1e6 * network, 1), "network_ceiling": round(robots / network)}  # fmt: skip
 
@@ -198,21 +201,21 @@ def main() -> None:
         marks = [("env_steps", budget // 4), ("env_steps", budget // 2), ("env_steps", budget)]
         print(table(train_and_evaluate("rl=default", cfg, marks, shortest), columns))
     if "throughput" in parts:
-        rows = [throughput(preset(name), robots) for name, robots in
-                (("paper", 1), ("default", int(base.rl.learner.num_robots)), ("default", 1024),
-                 ("default", 4096))]  # fmt: skip
+        # The last row is the default preset on the paper's heading code: the 54-kflop step issue 18's 400k
+        # target was set for (the default's 21 cells make a step 177 kflop of products).
+        rows = [throughput(preset(name, *overrides), robots) for name, robots, overrides in
+                (("paper", 1, ()), ("default", int(base.rl.learner.num_robots), ()), ("default", 1024, ()),
+                 ("default", 4096, ()), ("default", 4096, PAPER_HEADING))]  # fmt: skip
         for row in rows:
             print(json.dumps(row), flush=True)
         print(f"{args.threads} torch threads, {os.cpu_count()} cores, load {os.getloadavg()[0]:.2f}")
-        print(table(rows, ["preset", "robots", "env_steps_per_s", "us_per_learner_step", "network_us",
-                           "network_ceiling"]))  # fmt: skip
+        print(table(rows, ["preset", "heading_cells", "robots", "env_steps_per_s", "us_per_learner_step",
+                           "network_us", "network_ceiling"]))  # fmt: skip
     if "ablation" in parts:
         # Each of the default preset's changes undone alone, for the default budget.
         variants = {
             "default": [],
-            "paper heading code (7 cells, +-45 deg, sigma 15)": [
-                "rl.percept.heading_cells=7", "rl.percept.heading_min_deg=-45", "rl.percept.heading_max_deg=45",
-                "rl.percept.heading_sigma_deg=15"],
+            "paper heading code (7 cells, +-45 deg, sigma 15)": list(PAPER_HEADING),
             "paper actor rule (active unit only)": ["rl.learner.actor_rule=active"],
             "fixed beta = 2": ["rl.learner.final_inverse_temperature=null"],
             "exact shortcut (no where offset)": ["rl.learner.where_offset_px=0"],

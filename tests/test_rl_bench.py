@@ -17,3 +17,10 @@ def test_the_network_is_timed_on_the_learners_percept_without_changing_a_weight(
     assert weights.abs().sum() > 0  # it has learnt, so a change by the timing would show
     assert 0 < bench.network_seconds(learner, 0.05) < 0.05
     assert torch.equal(learner.network.weight, weights) and torch.equal(learner.percept[0], where)
+
+
+def test_each_throughput_row_names_the_heading_code_it_timed():
+    bench = load_script("bench/rl.py", "bench_rl")
+    row = bench.throughput(bench.preset("default", *bench.PAPER_HEADING), robots=8, seconds=0.05)
+    assert row["heading_cells"] == 7 and row["robots"] == 8
+    assert row["env_steps_per_s"] > 0 and row["network_ceiling"] > 0
