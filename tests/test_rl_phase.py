@@ -152,13 +152,13 @@ def test_a_negative_where_offset_is_a_clear_error(tmp_path):
 
 
 def signal_mid_run(command: list[str], run, sig: signal.Signals) -> tuple[int, str]:
-    """Start ``command`` (a training run into ``run``), send ``sig`` a second into its loop; its status and stderr."""
+    """Start ``command`` (a training run into ``run``), send ``sig`` once its loop has written its first
+    checkpoint (after TINY's 2000 env steps, so mid-run however fast the machine); its status and stderr."""
     process = subprocess.Popen(command, cwd=ROOT, stderr=subprocess.PIPE, text=True)
     try:
         deadline = time.monotonic() + 120
-        while not (run / "tensorboard").is_dir() and time.monotonic() < deadline:  # the loop has begun
-            time.sleep(0.2)
-        time.sleep(1.0)
+        while not (run / "checkpoints" / "last.pt").is_file() and time.monotonic() < deadline:
+            time.sleep(0.05)
         process.send_signal(sig)
         _, err = process.communicate(timeout=120)
     finally:
@@ -187,15 +187,16 @@ def test_a_requeue_signal_saves_then_hands_over_and_resume_auto_continues(tmp_pa
                 f"signal.signal(signal.SIGUSR2, requeue)\n"
                 f"sys.argv = sys.argv[1:]\n"
                 f"runpy.run_path(sys.argv[0], run_name='__main__')\n")  # fmt: skip
-    train = [str(ROOT / "train.py"), *TINY, "rl.budget.env_steps=400000", "resume=auto", f"hydra.run.dir={run}"]
+    # 40 000 env steps: the signal comes at 2000, and the resumed run has the rest to do.
+    train = [str(ROOT / "train.py"), *TINY, "rl.budget.env_steps=40000", "resume=auto", f"hydra.run.dir={run}"]
     status, err = signal_mid_run([sys.executable, "-c", launcher, *train], run, signal.SIGUSR2)
     assert status == 255 and marker.read_text() == "requeued", err[-2000:]  # the launcher's exit
     assert "resume=auto: nothing to continue" in err and "stopped by SIGUSR2 at" in err and "requeues" in err
     saved = load_checkpoint(run / "checkpoints" / "last.pt", "rl")["state"]["counters"]["env_steps"]
-    assert 0 < saved < 400000
+    assert 0 < saved < 40000
     again = subprocess.run([sys.executable, *train], cwd=ROOT, capture_output=True, text=True, timeout=300)
     assert again.returncode == 0 and f"resume=auto: continuing {run / 'checkpoints' / 'last.pt'}" in again.stderr
-    assert json.loads((run / "eval.json").read_text())["env_steps"] >= 400000
+    assert json.loads((run / "eval.json").read_text())["env_steps"] >= 40000
 
 
 def test_a_checkpoint_folder_that_cannot_be_written_stops_the_run_at_once(tmp_path):

@@ -124,7 +124,9 @@ def test_sigterm_stops_the_robot(ros_python, forward_motor, where_run, tmp_path)
         time.sleep(0.3)
         driver.send_signal(signal.SIGTERM)
         out, err = driver.communicate(timeout=30)
-        base.wait(timeout=30)
+        time.sleep(1.0)  # for the driver's last (stop) command to reach the base
+        base.send_signal(signal.SIGINT)  # it writes what it saw and ends, rather than after its --duration
+        assert base.wait(timeout=30) == 130
     finally:
         driver.kill()
         base.kill()

@@ -12,8 +12,8 @@ seconds ago. It publishes odometry (position and yaw in its odom frame, from an 
 that unwrapping is exercised) and the camera frames of :mod:`dockbot.world.camera`, and stops publishing
 ``--silent-after`` seconds after the first moving command, to test the driver's timeout. It ends when
 the world says hit or lost, when the gripper command comes (``docked`` if the robot stood still on a pose
-the world calls docked, else ``false_dock``), or after
-``--duration``, and writes what happened to ``--out``: the outcome, the moves, whether the gripper
+the world calls docked, else ``false_dock``), after ``--duration`` or on Ctrl-C (SIGINT; exit
+status 130), and writes what happened to ``--out``: the outcome, the moves, whether the gripper
 command came and on what pose, the command rate, and when the first zero command came after the sensors
 went silent.
 """
@@ -25,6 +25,8 @@ import collections
 import json
 import math
 import random
+import signal
+import sys
 import time
 
 import numpy as np
@@ -198,6 +200,7 @@ def main(argv: list[str] | None = None) -> None:
     node.create_timer(1.0 / args.sensor_hz, publish)
     if args.mode == "hold":
         node.create_timer(1.0 / args.physics_hz, physics)
+    interrupted = False
     try:
         while time.monotonic() - start < args.duration:
             rclpy.spin_once(node, timeout_sec=0.01)
@@ -207,7 +210,10 @@ def main(argv: list[str] | None = None) -> None:
             begins = silence_start()
             if state["zero_after_silence"] is not None and time.monotonic() > begins + 1.0:
                 break
+    except KeyboardInterrupt:  # Ctrl-C (or SIGINT from a test) ends the run as --duration would, quietly
+        interrupted = True
     finally:
+        signal.signal(signal.SIGINT, signal.SIG_IGN)  # a second Ctrl-C must not lose the result
         # The command rate from the gaps between commands; a stop sent several times at once is one command.
         gaps = np.diff(state["command_times"])
         times = gaps[gaps > 0.005] if (gaps > 0.005).sum() >= 2 else np.array([math.nan])
@@ -225,6 +231,9 @@ def main(argv: list[str] | None = None) -> None:
             recorder.close()
         node.destroy_node()
         rclpy.try_shutdown()
+    if interrupted:
+        print(f"fake base: interrupted; wrote {args.out}", file=sys.stderr)
+        raise SystemExit(130)
 
 
 if __name__ == "__main__":
