@@ -6,7 +6,9 @@ figures); the where phase starts from this job's vision checkpoint. Then ``loop/
 evaluations in the simulator: camera -> eye -> motor units on the rl phase's evaluation starts, beside
 the paper's shortcut on the same starts (the rl phase's own evaluation), in unseen scenes: one run for
 each test photo (which neither the vision nor the where phase saw) as table and floor at each of
-``phase.loop.texture_contrasts``, into ``loop/<photo>_contrast<c>/``. ``summary.json`` gathers the
+``phase.loop.texture_contrasts``, into ``loop/<photo>_contrast<c>/``, and with ``phase.loop.distractors``
+orange-coloured objects and red and yellow discs around the target at each of
+``phase.loop.distractor_contrasts``, into ``loop/<photo>_contrast<c>_distractors<n>/``. ``summary.json`` gathers the
 figures of all of it: ``vision_success`` is the mean over those scenes, ``vision_success_worst`` the
 worst scene's. ``python train.py resume=<job folder>`` continues an interrupted job in place.
 
@@ -216,15 +218,18 @@ def _closed_loop(cfg: DictConfig, run_dir: Path) -> dict[str, dict[str, Any]]:
     contrasts = [float(c) for c in loop.texture_contrasts]
     if not contrasts:
         raise DockbotError("phase.loop.texture_contrasts names no contrast; the loop needs at least one scene")
-    job_keys = ("episodes", "seed", "videos", "texture_contrasts", "parallel")
+    distractors = whole_number(loop, "distractors", 0)
+    scenes = [(contrast, 0) for contrast in contrasts]
+    scenes += [(float(c), distractors) for c in (loop.get("distractor_contrasts") or []) if distractors > 0]
+    job_keys = ("episodes", "seed", "videos", "texture_contrasts", "parallel", "distractors", "distractor_contrasts")
     settings = {key: loop[key] for key in loop if key not in job_keys}
     runs: list[tuple[str, dict, str]] = []
     for name in split.test.names:
-        for contrast in contrasts:
-            scene = f"{Path(name).stem}_contrast{contrast:g}"
+        for contrast, count in scenes:
+            scene = f"{Path(name).stem}_contrast{contrast:g}" + (f"_distractors{count}" if count else "")
             photo = str(split.paths[name])
             camera = {**OmegaConf.to_container(loop.camera, resolve=True), "table_photo": photo,
-                      "floor_photo": photo, "texture_contrast": contrast}  # fmt: skip
+                      "floor_photo": photo, "texture_contrast": contrast, "distractors": count}  # fmt: skip
             deploy_cfg = OmegaConf.create({
                 **settings,
                 "checkpoint": str(run_dir / "rl" / "checkpoints" / LAST),

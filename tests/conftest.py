@@ -43,14 +43,19 @@ VISION_TINY = [
 ]
 
 # Tiny where runs train on plain crops: the hand-made what area of pixel_vision_run is a pixel-wise orange
-# detector, which a red disc of the default scene mix would fool (tests/test_scenes.py tests the mix).
+# detector, which a red disc of the default scene mix would fool (tests/test_scenes.py tests the mix). They
+# read it directly (the one-layer eye); tests/test_hierarchy.py trains the deep eye, and so does ALL_TINY.
+ONE_LAYER = "where.network.what_input=drive"
 WHERE_TINY = [
     "phase=where",
     "where=plain",
+    ONE_LAYER,
     "where.training.steps=200",
     "where.training.batch_size=50",
     "where.training.validation_crops=100",
     "where.training.pool_scenes=3000",  # two chunks, so two processes can draw the pool
+    "where.hierarchy.steps=60",
+    "where.hierarchy.channels=[4,4]",
     "where.readout.calibration_crops=200",
     "phase.log_every_steps=50",
     "phase.figure_every_steps=100",
@@ -61,7 +66,7 @@ WHERE_TINY = [
 def _in_main_job(overrides: list[str], phase: str) -> list[str]:
     """A phase's tiny overrides as the main job takes them: ``phase.<key>`` becomes ``phase.<phase>.<key>``."""
     return [o.replace("phase.", f"phase.{phase}.", 1) if o.startswith("phase.") else o
-            for o in overrides if not o.startswith("phase=") and o != "where=plain"]  # fmt: skip
+            for o in overrides if not o.startswith("phase=") and o not in ("where=plain", ONE_LAYER)]  # fmt: skip
 
 
 # The main job (phase=all) with every phase tiny (the where phase on the default scene mix), one short movie

@@ -47,6 +47,7 @@ from dockbot.world.docking import WorldConfig
 
 CALIBRATION_SEED_OFFSET = 104729  # the threshold's calibration crops are drawn apart from training
 SCENE_POOL_SEED_OFFSET = 7919  # and so is the pool of training scenes
+HIERARCHY_SEED_OFFSET = 31337  # a deep eye's initial and fixed feedback weights
 
 
 def targets(oranges: Oranges, shape: tuple[int, int], sigma: float) -> torch.Tensor:
@@ -126,16 +127,22 @@ def train_where(cfg: DictConfig, run_dir: str | Path, after_scenes: Callable[[],
             associator.load_state_dict(resumed["associator"])
             generator.set_state(resumed["generator"])
             counters, threshold = dict(resumed["counters"]), float(resumed["threshold"])
-    eye = Eye(vision, associator, configs.network.relax_steps, readout.window, threshold, configs.network.what_input)
+    deep = configs.network.what_input == "deep"
+    hierarchy = configs.hierarchy.build(torch.Generator().manual_seed(seed + HIERARCHY_SEED_OFFSET)) if deep else None
+    if resumed and deep:
+        with resuming(cfg.resume):
+            hierarchy.load_state_dict(resumed["hierarchy"])
+            hierarchy.load_extra_state(resumed["hierarchy_rates"])
+    eye = Eye(vision, associator, configs.network.relax_steps, readout.window, threshold, configs.network.what_input,
+              hierarchy)  # fmt: skip
+    # A deep eye's hierarchy learns first, for its own steps; then the associator learns on its fixed what activity.
+    hierarchy_steps = configs.hierarchy.steps if deep else 0
     shape = associator.where_shape
     validation = _validation_set(split.validation, compositor, training.validation_crops, seed)
-    # The vision weights stay as they are, so the what activity of the logged crops and of the threshold's
-    # scenes is computed once: each log and each checkpoint then only relaxes the where area.
-    validation_what = eye.what(validation[0])
     calibration = (
         None
         if readout.threshold is not None
-        else _calibration_set(eye, validation_scenes, readout.calibration_crops, seed)
+        else _calibration_set(validation_scenes, readout.calibration_crops, seed)
     )
     checkpoints = run_dir / "checkpoints"
 
@@ -155,6 +162,14 @@ def train_where(cfg: DictConfig, run_dir: str | Path, after_scenes: Callable[[],
         what_of = _same
     if after_scenes is not None:
         after_scenes()
+    # The vision weights stay as they are, and so does a hierarchy once it has learnt: the what activity of
+    # the logged crops (and of a pool of images) is computed once, when the associator starts learning.
+    fixed_what: dict[str, torch.Tensor] = {}
+
+    def validation_what() -> torch.Tensor:
+        if "validation" not in fixed_what:
+            fixed_what["validation"] = eye.what(validation[0])
+        return fixed_what["validation"]
 
     def checkpoint(name: str) -> None:
         # Every checkpoint is a usable eye: an unfinished run's threshold is chosen on its weights of now
@@ -164,33 +179,51 @@ def train_where(cfg: DictConfig, run_dir: str | Path, after_scenes: Callable[[],
             calibrated_at["steps"] = counters["steps"]
         state = {"associator": associator.state_dict(), "vision": vision_record, "threshold": eye.threshold,
                  "generator": stream.state, "counters": dict(counters), "photos": photos}  # fmt: skip
+        if hierarchy is not None:
+            state |= {"hierarchy": hierarchy.state_dict(), "hierarchy_rates": hierarchy.extra_state()}
         save_checkpoint(checkpoints / name, PHASE, config, state)
 
-    window = {"where": 0.0, "joint": 0.0, "steps": 0}
+    window = {"where": 0.0, "joint": 0.0, "hierarchy": 0.0, "steps": 0}
     start_steps = counters["steps"]
-    with stream, PhaseLoop(PHASE, run_dir, cfg.phase, counters, "steps", training.steps, checkpoint) as loop:
+    total = hierarchy_steps + training.steps
+    with stream, PhaseLoop(PHASE, run_dir, cfg.phase, counters, "steps", total, checkpoint) as loop:
         for _ in loop:
+            step = counters["steps"]
+            if deep and training.pool_scenes is not None and step >= hierarchy_steps and "pool" not in fixed_what:
+                pool[0] = fixed_what["pool"] = _what_in_chunks(eye, pool[0])  # the next batches are what activity
             examples, oranges = next(stream)
             target = targets(oranges, shape, configs.network.where_sigma)
-            stats = associator.learn(
-                what_of(examples),
-                target,
-                training.relax_steps,
-                training.rate_at(counters["steps"]),
-                training.start,
-                training.normalise_rate,
-            )
-            if not math.isfinite(stats.error):
-                raise TrainingDiverged(f"where training diverged at step {counters['steps']}; "
-                                       f"lower where.training.rate (now {training.rate})")  # fmt: skip
+            if step < hierarchy_steps:
+                images = _as_images(examples)
+                error = hierarchy.learn(images, target, configs.hierarchy.rate_at(step)).error
+                if not math.isfinite(error):
+                    raise TrainingDiverged(f"where training diverged at step {step}; lower where.hierarchy.rate "
+                                           f"(now {configs.hierarchy.rate})")  # fmt: skip
+                window["hierarchy"] += error
+            else:
+                stats = associator.learn(
+                    what_of(examples),
+                    target,
+                    training.relax_steps,
+                    training.rate_at(step - hierarchy_steps),
+                    training.start,
+                    training.normalise_rate,
+                )
+                if not math.isfinite(stats.error):
+                    raise TrainingDiverged(f"where training diverged at step {step}; "
+                                           f"lower where.training.rate (now {training.rate})")  # fmt: skip
+                window["where"] += stats.where_error
+                window["joint"] += stats.error
             counters["steps"] += 1
             counters["images"] += training.batch_size
-            window["where"] += stats.where_error
-            window["joint"] += stats.error
             window["steps"] += 1
             if loop.due("log"):
-                errors = _log_window(loop.writer, window, eye, validation_what, validation[1], counters["steps"])
-                loop.show(median_px=f"{errors['last'].median():.2f}")
+                if step < hierarchy_steps:
+                    loop.writer.add_scalar("where/hierarchy_error", window["hierarchy"] / window["steps"], step + 1)
+                    loop.show(hierarchy_error=f"{window['hierarchy'] / window['steps']:.5f}")
+                else:
+                    errors = _log_window(loop.writer, window, eye, validation_what(), validation[1], step + 1)
+                    loop.show(median_px=f"{errors['last'].median():.2f}")
                 window = dict.fromkeys(window, 0.0)
             if loop.due("figure"):
                 _log_figures(loop.writer, eye, validation, counters["steps"])
@@ -201,7 +234,7 @@ def train_where(cfg: DictConfig, run_dir: str | Path, after_scenes: Callable[[],
                    "threshold": round(eye.threshold, 5), "held_out": held_out.names,
                    "validation": split.validation.names, "trained_on": train_set.names,
                    "vision_checkpoint": vision_record["path"], "train_seconds": round(loop.seconds, 2),
-                   "pool_seconds": round(pool_seconds, 2), **counters,
+                   "pool_seconds": round(pool_seconds, 2), **counters, "hierarchy_steps": hierarchy_steps,
                    "images_per_second": round((counters["steps"] - start_steps) * training.batch_size
                                               / max(loop.seconds, 1e-9), 1)}  # fmt: skip
         _log_summary(loop.writer, config, summary)
@@ -245,23 +278,39 @@ def evaluate_eye(eye: Eye, photos: PhotoSet, compositor: OrangeCompositor, sigma
     return summary
 
 
-def _scene_pool(eye: Eye, scenes: SceneMix, count: int, seed: int, workers: int) -> tuple[torch.Tensor, Oranges]:
-    """The what activity of ``count`` training scenes and their oranges, drawn by ``workers`` processes.
+def _scene_pool(eye: Eye, scenes: SceneMix, count: int, seed: int, workers: int) -> list:
+    """``[examples, oranges]`` of ``count`` training scenes, drawn by ``workers`` processes.
 
-    Only the what activity is kept (the vision weights are fixed in this phase), a quarter of a scene's size.
+    For an eye without a hierarchy only the what activity is kept (the vision weights are fixed in this
+    phase), a quarter of a scene's size. A deep eye's hierarchy learns on the scenes themselves: they are
+    kept as 8-bit images (a camera's depth), a quarter of their float size, until the hierarchy has learnt.
     """
-    whats, oranges = [], []
+    examples, oranges = [], []
     for images, drawn in draw_chunks(scenes, count, seed + SCENE_POOL_SEED_OFFSET, workers):
-        whats.append(eye.what(images))
+        examples.append(_to_bytes(images) if eye.hierarchy is not None else eye.what(images))
         oranges.append(drawn)
-    return torch.cat(whats), Oranges.cat(oranges)
+    return [torch.cat(examples), Oranges.cat(oranges)]
 
 
-def _pool_batch(pool: tuple[torch.Tensor, Oranges], batch: int, generator: torch.Generator) -> tuple:
-    """A batch of ``batch`` pool examples, chosen with ``generator``."""
-    what, oranges = pool
-    index = torch.randint(len(what), (batch,), generator=generator)
-    return what[index], oranges.take(index)
+def _pool_batch(pool: list, batch: int, generator: torch.Generator) -> tuple:
+    """A batch of ``batch`` pool examples, chosen with ``generator``, from what the pool holds now."""
+    examples, oranges = pool
+    index = torch.randint(len(examples), (batch,), generator=generator)
+    return examples[index], oranges.take(index)
+
+
+def _to_bytes(images: torch.Tensor) -> torch.Tensor:
+    return (images * 255).round_().to(torch.uint8)
+
+
+def _as_images(examples: torch.Tensor) -> torch.Tensor:
+    """RGB floats in [0, 1] from pool examples (8-bit) or fresh scenes."""
+    return examples.float() / 255 if examples.dtype == torch.uint8 else examples
+
+
+def _what_in_chunks(eye: Eye, images: torch.Tensor, chunk: int = 4096) -> torch.Tensor:
+    """The what activity of 8-bit images, a chunk at a time (a float copy of the whole pool is not needed)."""
+    return torch.cat([eye.what(_as_images(images[i : i + chunk])) for i in range(0, len(images), chunk)])
 
 
 def _same(what: torch.Tensor) -> torch.Tensor:
@@ -283,16 +332,16 @@ def _validation_set(photos: PhotoSet, compositor: OrangeCompositor, count: int, 
     return compositor(photos.crops(count, generator), generator, absent_share=0.0)
 
 
-def _calibration_set(eye: Eye, scenes: SceneMix, count: int, seed: int) -> tuple[torch.Tensor, torch.Tensor]:
-    """The threshold's scenes of the validation photos (half without an orange): what activity, orange or not."""
+def _calibration_set(scenes: SceneMix, count: int, seed: int) -> tuple[torch.Tensor, torch.Tensor]:
+    """The threshold's scenes of the validation photos (half without an orange): images, orange or not."""
     generator = torch.Generator().manual_seed(seed + CALIBRATION_SEED_OFFSET)
     images, oranges = scenes(count, generator, absent_share=0.5)
-    return eye.what(images), oranges.present
+    return images, oranges.present
 
 
-def _calibrate(eye: Eye, what: torch.Tensor, present: torch.Tensor) -> float:
+def _calibrate(eye: Eye, images: torch.Tensor, present: torch.Tensor) -> float:
     """Choose the "no orange" threshold on the calibration scenes (:func:`_calibration_set`)."""
-    return choose_threshold(eye.read(eye.complete(what)[-1]).strength, present)
+    return choose_threshold(eye.read(eye.relax(images)[1][-1]).strength, present)
 
 
 def _log_window(writer: SummaryWriter, window: dict, eye: Eye, what: torch.Tensor, oranges: Oranges,
@@ -315,11 +364,11 @@ def _log_figures(writer: SummaryWriter, eye: Eye, validation: tuple, step: int, 
         units = eye.vision.network.units
         what, what_to_where = what[:, :units] - what[:, units:], what_to_where[:, :units] - what_to_where[:, units:]
     figures = {
-        "relaxation": relaxation_figure(images, what, eye.vision.network.sheet, trajectory[0], trajectory[-1]),
+        "relaxation": relaxation_figure(images, what, eye.what_sheet, trajectory[0], trajectory[-1]),
         "fields": lateral_field_figure(
             what_to_where,
             eye.associator.block("where_to_where"),
-            eye.vision.network.sheet,
+            eye.what_sheet,
             eye.associator.where_shape,
         ),
     }

@@ -23,12 +23,13 @@ from dockbot.data.orange import OrangeConfig
 from dockbot.data.scenes import SceneConfig
 from dockbot.errors import DockbotError
 from dockbot.networks.associator import BLOCKS, WHERE_TRANSFERS, Associator
+from dockbot.networks.hierarchy import FEEDBACKS, RULES, ConvHierarchy
 from dockbot.perception import decode_where
 from dockbot.runtime.vision import VisionModel, vision_model_from_state
 
 PHASE = "where"
 STARTS = ("target", "what")
-WHAT_INPUTS = ("code", "drive", "onoff")
+WHAT_INPUTS = ("code", "drive", "onoff", "deep")
 
 
 @dataclass
@@ -50,13 +51,16 @@ class Eye:
     relax_steps: int
     window: int
     threshold: float
-    what_input: str = "drive"  # drive: W^bu I | onoff: its rectified halves | code: the sparse code u (the paper)
+    what_input: str = "drive"  # drive: W^bu I | onoff: its rectified halves | code: u (the paper) | deep
+    hierarchy: ConvHierarchy | None = None  # what_input "deep": the convolutional what layers it reads
     drive_matrix: torch.Tensor | None = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
+        if (self.what_input == "deep") != (self.hierarchy is not None):
+            raise ValueError("an eye has a hierarchy exactly when its what_input is 'deep'")
         # An eye's vision is trained and stays as it is, so whitening and W^bu can be one matrix: 1152 x 256
         # multiply-adds per pixel value of a centred image, not 1152 x 1152 and then 1152 x 256.
-        self.drive_matrix = None if self.what_input == "code" else self.vision.drive_matrix()
+        self.drive_matrix = self.vision.drive_matrix() if self.what_input in ("drive", "onoff") else None
 
     @property
     def input_shape(self) -> tuple[int, int, int]:
@@ -80,8 +84,16 @@ class Eye:
 
         ``onoff`` splits the drive into its rectified positive and negative halves (ON and OFF cells), so the
         associator's linear what->where weights read a piecewise-linear, not a linear, function of the image.
+        ``deep`` is the top read-out of the convolutional hierarchy, a map over the where area.
         """
+        if self.hierarchy is not None:
+            return self.hierarchy(images)
         return what_activity(self.vision, images, self.what_input, self.drive_matrix)
+
+    @property
+    def what_sheet(self) -> tuple[int, int]:
+        """The sheet on which the what activity is laid out in figures: the vision sheet, or the where area."""
+        return self.associator.where_shape if self.hierarchy is not None else self.vision.network.sheet
 
     @torch.no_grad()
     def read(self, where: torch.Tensor) -> Sighting:
@@ -123,9 +135,9 @@ def what_activity(
     return torch.cat([drive.clamp_min(0.0), (-drive).clamp_min(0.0)], 1) if what_input == "onoff" else drive
 
 
-def what_units(units: int, what_input: str) -> int:
-    """How many what units the associator reads for a what sheet of ``units``."""
-    return 2 * units if what_input == "onoff" else units
+def what_units(units: int, what_input: str, places: int) -> int:
+    """How many what units the associator reads for a what sheet of ``units`` and a where area of ``places``."""
+    return {"onoff": 2 * units, "deep": places}.get(what_input, units)
 
 
 def load_eye(path: str | Path) -> Eye:
@@ -137,6 +149,10 @@ def load_eye(path: str | Path) -> Eye:
         configs = WhereConfigs.from_config(payload["config"])
         associator = configs.network.build(vision)
         associator.load_state_dict(state["associator"])
+        hierarchy = None
+        if configs.network.what_input == "deep":
+            hierarchy = configs.hierarchy.build()
+            hierarchy.load_state_dict(state["hierarchy"])
         threshold = float(state["threshold"])
     except DockbotError:
         raise
@@ -145,7 +161,51 @@ def load_eye(path: str | Path) -> Eye:
     if not math.isfinite(threshold):
         raise DockbotError(f"checkpoint {payload['path']} has no 'no orange' threshold")
     net = configs.network
-    return Eye(vision, associator, net.relax_steps, configs.readout.window, threshold, net.what_input)
+    return Eye(vision, associator, net.relax_steps, configs.readout.window, threshold, net.what_input, hierarchy)
+
+
+@dataclass(frozen=True)
+class HierarchyConfig:
+    """``where.hierarchy``: the convolutional what layers of ``what_input: deep`` and their local rule."""
+
+    rule: str = "local"  # local | dfa | backprop (not local: the reference, never the default)
+    feedback: str = "readout"  # local rule: a layer's error through its own read-out weights | random (fixed)
+    channels: tuple[int, ...] = (16, 16, 16)  # units per place of each layer
+    kernel: int = 3
+    steps: int = 3000  # training steps (batches of where.training.batch_size), before the associator's
+    rate: float = 0.002  # per-synapse normalised rate (see dockbot.networks.hierarchy)
+    final_rate_share: float = 0.05  # cosine annealing of the rate to this share
+
+    @classmethod
+    def from_mapping(cls, values: Any) -> HierarchyConfig:
+        """Build from ``where.hierarchy``, checking the values."""
+        hierarchy = build_section(cls, values, "where.hierarchy")
+        if hierarchy.rule not in RULES:
+            raise DockbotError(f"where.hierarchy.rule must be one of {list(RULES)}, got {hierarchy.rule!r}")
+        if hierarchy.feedback not in FEEDBACKS:
+            raise DockbotError(f"where.hierarchy.feedback must be one of {list(FEEDBACKS)}, got {hierarchy.feedback!r}")
+        if not hierarchy.channels or min(hierarchy.channels) < 1 or hierarchy.kernel < 1 or hierarchy.kernel % 2 == 0:
+            raise DockbotError("where.hierarchy.channels must be a non-empty list of positive counts and kernel odd, "
+                               f"got {list(hierarchy.channels)} and {hierarchy.kernel}")  # fmt: skip
+        if hierarchy.steps < 1 or hierarchy.rate <= 0:
+            raise DockbotError("where.hierarchy.steps must be >= 1 and rate > 0")
+        if not 0 < hierarchy.final_rate_share <= 1:
+            raise DockbotError(f"where.hierarchy.final_rate_share must be in (0, 1], got {hierarchy.final_rate_share}")
+        return hierarchy
+
+    def build(self, generator: torch.Generator | None = None) -> ConvHierarchy:
+        """An untrained hierarchy with this shape and rule."""
+        return ConvHierarchy(self.channels, self.kernel, self.rule, self.feedback, generator=generator)
+
+    def rate_at(self, step: int) -> float:
+        """The rate at ``step`` (cosine annealing from ``rate``)."""
+        return self.rate * cosine_share(step, self.steps, self.final_rate_share)
+
+
+def cosine_share(step: int, steps: int, final_share: float) -> float:
+    """The share of a rate at ``step`` of ``steps``: 1 at the first step, ``final_share`` at the last (cosine)."""
+    progress = step / max(steps - 1, 1)
+    return final_share + (1 - final_share) * 0.5 * (1 + math.cos(math.pi * progress))
 
 
 @dataclass(frozen=True)
@@ -178,7 +238,7 @@ class WhereNetworkConfig:
     def build(self, vision: VisionModel, generator: torch.Generator | None = None) -> Associator:
         """An untrained associator over the vision model's what sheet and a where area of its input size."""
         _, rows, cols = vision.preprocessor.shape
-        units = what_units(vision.network.units, self.what_input)
+        units = what_units(vision.network.units, self.what_input, rows * cols)
         return Associator(units, (rows, cols), blocks=tuple(self.blocks), transfer=self.transfer,
                           init_scale=self.init_scale, generator=generator)  # fmt: skip
 
@@ -230,9 +290,7 @@ class WhereTrainingConfig:
 
     def rate_at(self, step: int) -> float:
         """The attractor rule's rate at ``step`` (cosine annealing from ``rate``)."""
-        progress = step / max(self.steps - 1, 1)
-        share = self.final_rate_share + (1 - self.final_rate_share) * 0.5 * (1 + math.cos(math.pi * progress))
-        return self.rate * share
+        return self.rate * cosine_share(step, self.steps, self.final_rate_share)
 
 
 @dataclass(frozen=True)
@@ -242,6 +300,7 @@ class WhereConfigs(ConfigGroup):
     orange: OrangeConfig
     scenes: SceneConfig
     network: WhereNetworkConfig
+    hierarchy: HierarchyConfig
     readout: ReadoutConfig
     training: WhereTrainingConfig
 

@@ -6,7 +6,9 @@ sides. It renders the table (the half-plane x < 0, with a darker edge strip) and
 textured with a natural photo anchored to the world (so the texture moves with the robot's moves), and
 the orange at the target with the where phase's orange model (:func:`dockbot.data.orange.paint_orange`).
 Options: a perspective tilt (a camera that does not point straight down sees far rows compressed), a
-lighting gain and gradient, and sensor noise; all randomness comes from the caller's generator.
+lighting gain and gradient, sensor noise, and distractors: flat orange-coloured objects of other shapes
+(bars, ellipses) and red and yellow discs lying on the table and the floor at seeded places around the
+target, anchored to the world as the textures are. All other randomness comes from the caller's generator.
 
 The image is a camera image: its left is the robot's left. The world's where code has its columns the
 other way round (column = lat + width/2, with lat > 0 on the robot's left), so the target seen at
@@ -54,6 +56,9 @@ class CameraConfig:
     gradient: float = 0.0  # the brightest side is this much brighter than the darkest (random direction)
     noise: float = 0.0  # std of Gaussian sensor noise per pixel
     supersampling: int = 3  # samples per pixel side (anti-aliasing of the edge and the textures)
+    distractors: int = 0  # flat orange bars and ellipses, red and yellow discs lying around the target
+    distractor_seed: int = 0  # places, shapes and colours of the distractors
+    distractor_spread: float = 14.0  # px: they lie within this distance of the target, each >= 4 px clear of it
 
     @classmethod
     def from_mapping(cls, values: Any) -> CameraConfig:
@@ -74,7 +79,57 @@ class CameraConfig:
             raise DockbotError("camera.supersampling must be >= 1, texels_per_pixel and orange_radius > 0")
         if config.noise < 0 or config.gradient < 0 or not 0 <= config.texture_contrast <= 1:
             raise DockbotError("camera.noise and gradient must be >= 0, texture_contrast in [0, 1]")
+        if config.distractors < 0 or config.distractor_spread < DISTRACTOR_CLEARANCE + 2:
+            raise DockbotError(f"camera.distractors must be >= 0 and distractor_spread >= {DISTRACTOR_CLEARANCE + 2} "
+                               f"px, got {config.distractors} and {config.distractor_spread}")  # fmt: skip
         return config
+
+
+DISTRACTOR_CLEARANCE = 4.0  # px between the target's centre and a distractor's nearest point
+DISTRACTOR_KINDS = ("bar", "ellipse", "red disc", "yellow disc")
+
+
+@dataclass(frozen=True)
+class Distractors:
+    """Flat objects lying in the world: centres ``x, y``, half sizes, orientation, kind and RGB, ``(K,)`` each."""
+
+    x: torch.Tensor
+    y: torch.Tensor
+    half_long: torch.Tensor
+    half_short: torch.Tensor
+    angle: torch.Tensor
+    kind: torch.Tensor  # index into DISTRACTOR_KINDS
+    rgb: torch.Tensor  # (K, 3)
+
+    @classmethod
+    def draw(cls, count: int, spread: float, seed: int) -> Distractors:
+        """``count`` objects around the target (the world's origin), each clear of it (seeded, see the module)."""
+        generator = torch.Generator().manual_seed(seed)
+
+        def uniform(low: float, high: float) -> torch.Tensor:
+            return low + (high - low) * torch.rand(count, generator=generator)
+
+        kind = torch.randint(len(DISTRACTOR_KINDS), (count,), generator=generator)
+        disc = kind >= 2
+        half_long = torch.where(disc, uniform(1.2, 2.8), uniform(2.0, 4.5))
+        half_short = torch.where(disc, half_long, uniform(0.6, 1.4))
+        angle = uniform(0.0, math.pi)
+        radius = DISTRACTOR_CLEARANCE + half_long + uniform(0.0, 1.0) * (spread - DISTRACTOR_CLEARANCE - half_long)
+        bearing = uniform(-math.pi, math.pi)
+        hue = torch.where(kind == 2, uniform(-8.0, 6.0) % 360, torch.where(kind == 3, uniform(48.0, 60.0),
+                                                                           uniform(15.0, 40.0)))  # fmt: skip
+        rgb = hsv_to_rgb(hue, uniform(0.7, 1.0), uniform(0.6, 1.0))
+        return cls(radius * torch.cos(bearing), radius * torch.sin(bearing), half_long, half_short, angle, kind, rgb)
+
+    def paint(self, image: torch.Tensor, px: torch.Tensor, py: torch.Tensor) -> torch.Tensor:
+        """``image`` ``(B, 3, h, w)`` with the objects over it, ``px, py`` ``(B, h, w)`` each sample's world point."""
+        for k in range(len(self.x)):
+            dx, dy = px - self.x[k], py - self.y[k]
+            c, s = torch.cos(self.angle[k]), torch.sin(self.angle[k])
+            u, v = (dx * c + dy * s) / self.half_long[k], (-dx * s + dy * c) / self.half_short[k]
+            inside = (u.abs() <= 1) & (v.abs() <= 1) if int(self.kind[k]) == 0 else u**2 + v**2 <= 1
+            image = torch.where(inside[:, None], self.rgb[k][None, :, None, None], image)
+        return image
 
 
 def image_to_view(rows: torch.Tensor, cols: torch.Tensor, world: WorldConfig,
@@ -111,6 +166,7 @@ class Camera:
         self.floor = texture(_photo(config.floor_photo) if floor is None else floor, config.floor_colour,
                              config.texture_contrast)  # fmt: skip
         self.atlas, self.floor_offset = texture_atlas(self.table, self.floor)
+        self.distractors = Distractors.draw(config.distractors, config.distractor_spread, config.distractor_seed)
 
     def render(self, x: torch.Tensor, y: torch.Tensor, phi: torch.Tensor,
                generator: torch.Generator | None = None) -> torch.Tensor:  # fmt: skip
@@ -133,7 +189,7 @@ class Camera:
         on_table = px < 0
         image = self._sample(on_table, px, py)
         edge = (on_table & (px > -cfg.edge_width)).float()[:, None]
-        image = image * (1 - 0.5 * edge)
+        image = self.distractors.paint(image * (1 - 0.5 * edge), px, py)
         return F.avg_pool2d(image, n)  # the supersampled picture to one value per pixel
 
     def _sample(self, on_table: torch.Tensor, px: torch.Tensor, py: torch.Tensor) -> torch.Tensor:

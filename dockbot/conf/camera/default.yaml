@@ -20,3 +20,6 @@ brightness: [1.0, 1.0]       # a gain drawn per image from this range
 gradient: 0.0                # lighting gradient across the image
 noise: 0.0                   # std of Gaussian sensor noise
 supersampling: 3
+distractors: 0               # flat orange bars and ellipses, red and yellow discs lying around the target
+distractor_seed: 0           # their places, shapes and colours
+distractor_spread: 14.0      # px: within this distance of the target, each at least 4 px clear of it

@@ -25,6 +25,8 @@ loop:                            # as deploy.py perception=vision (conf/deploy.y
   calibration_seed: 1
   calibration_scene: validation  # the read-out is calibrated in a scene of the eye's validation photo
   texture_contrasts: [0.5, 1.0]  # one loop per test photo (as table and floor) and contrast: the unseen scenes
+  distractors: 8                 # and a scene with this many orange-coloured objects and red / yellow discs
+  distractor_contrasts: [1.0]    # around the target (camera.distractors), at each of these contrasts
   top_views: 3
   batch_episodes: 100
   paths: true

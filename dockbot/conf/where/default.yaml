@@ -25,8 +25,16 @@ network:
   transfer: relu             # relu | clip (within [0, 1]) | linear
   where_sigma: 1.0           # px: width of the Gaussian target p^L
   relax_steps: 3             # relaxation at performance time: u clamped, p from zero (as trained)
-  what_input: drive          # drive: W^bu I before the threshold | code: the sparse what code u (the paper)
+  what_input: deep           # deep: the hierarchy's top read-out (below) | drive: W^bu I | onoff | code: u (the paper)
   init_scale: 0.01           # small random initial weights (a freely relaxing area needs them to learn)
+hierarchy:                   # what_input deep: convolutional what layers, each learning by a local rule
+  rule: local                # local: each layer's own read-out error | dfa: the top error, fixed random feedback | backprop (not local)
+  feedback: readout          # local: a layer's error reaches it through its own read-out weights | random (fixed)
+  channels: [16, 16, 16]     # units per place of each 3x3 layer; the length is the depth
+  kernel: 3
+  steps: 3000                # training steps of the hierarchy, before the associator's (where.training.steps)
+  rate: 0.002                # per-synapse normalised rate, annealed on a cosine
+  final_rate_share: 0.05
 readout:
   window: 2                  # fit the peak on the 5x5 units around the strongest one
   threshold: null            # strength below which there is no orange (null: chosen on validation scenes)
