@@ -1,7 +1,9 @@
 """A deeper 'what' hierarchy: convolutional layers between the image and the where area, each learning locally.
 
 Layer l maps the activity h_{l-1} (the image, centred, for l = 1) to h_l = relu(a_l), a_l = W_l * h_{l-1}
-+ b_l: a 3x3 convolution with weights shared across the 24x16 field. Each layer has a 1x1 read-out
++ b_l: a 3x3 convolution with weights shared across the 24x16 field. With ``position``, the first layer
+also reads two fixed maps of each place's row and column, so the layers can tell the border from the
+middle (an orange cut off by the lower edge, as at docking, has its centre below what the layer sees). Each layer has a 1x1 read-out
 y_l = R_l h_l + c_l, a map over the where area; the top layer's read-out is what the associator reads.
 
 Every weight change is computed explicitly under ``torch.no_grad()`` from signals at the layer it changes,
@@ -99,11 +101,12 @@ class ConvHierarchy(nn.Module):
         rule: ``local``, ``dfa`` or ``backprop`` (the non-local reference).
         feedback: with ``local``, ``readout`` (a layer's own read-out weights) or ``random`` (fixed).
         in_channels: the image's channels.
+        position: the first layer also reads each place's row and column (module docstring).
         generator: seeds the initial and the fixed feedback weights.
     """
 
     def __init__(self, channels: tuple[int, ...] = (16, 16, 16), kernel: int = 3, rule: str = "local",
-                 feedback: str = "readout", in_channels: int = 3,
+                 feedback: str = "readout", in_channels: int = 3, position: bool = False,
                  generator: torch.Generator | None = None) -> None:  # fmt: skip
         super().__init__()
         if rule not in RULES:
@@ -113,8 +116,9 @@ class ConvHierarchy(nn.Module):
         if not channels or min(channels) < 1 or kernel < 1 or kernel % 2 == 0:
             raise ValueError(f"channels must be positive and kernel odd, got {channels} and {kernel}")
         self.channels, self.kernel, self.rule, self.feedback = tuple(channels), kernel, rule, feedback
+        self.position = position
         generator = generator or torch.Generator().manual_seed(0)
-        sizes = (in_channels, *self.channels)
+        sizes = (in_channels + (2 if position else 0), *self.channels)
         self.weights = nn.ParameterList()
         self.biases = nn.ParameterList()
         self.readouts = nn.ParameterList()
@@ -137,9 +141,19 @@ class ConvHierarchy(nn.Module):
         return len(self.channels)
 
     # --- inference: never changes a weight ---------------------------------------------------------
+    def inputs(self, images: torch.Tensor) -> torch.Tensor:
+        """The first layer's input: the centred images, and with ``position`` the row and column maps."""
+        centred = images - INPUT_CENTRE
+        if not self.position:
+            return centred
+        batch, _, rows, cols = images.shape
+        row = ((torch.arange(rows, dtype=images.dtype) + 0.5) / rows - 0.5)[:, None].expand(rows, cols)
+        col = ((torch.arange(cols, dtype=images.dtype) + 0.5) / cols - 0.5)[None, :].expand(rows, cols)
+        return torch.cat([centred, torch.stack([row, col]).expand(batch, 2, rows, cols)], 1)
+
     def layers(self, images: torch.Tensor) -> list[tuple[torch.Tensor, torch.Tensor]]:
         """``(a_l, h_l)`` of every layer for RGB images in [0, 1] ``(B, 3, rows, cols)``."""
-        activity = images - INPUT_CENTRE
+        activity = self.inputs(images)
         states = []
         for weight, bias in zip(self.weights, self.biases, strict=True):
             drive = F.conv2d(activity, weight, bias, padding=self.kernel // 2)
@@ -166,7 +180,7 @@ class ConvHierarchy(nn.Module):
             return self._backprop(images, target, rate)
         target = target[:, None]
         states = self.layers(images)
-        inputs = [images - INPUT_CENTRE] + [activity for _, activity in states[:-1]]
+        inputs = [self.inputs(images)] + [activity for _, activity in states[:-1]]
         top_error = self.readout(self.depth - 1, states[-1][1]) - target
         for layer, ((drive, activity), below) in enumerate(zip(states, inputs, strict=True)):
             own_error = top_error if layer == self.depth - 1 else self.readout(layer, activity) - target
@@ -192,7 +206,7 @@ class ConvHierarchy(nn.Module):
         names += [f"r{self.depth - 1}", f"c{self.depth - 1}"]
         with torch.enable_grad():
             leaves = [p.detach().requires_grad_(True) for p in parameters]
-            activity = images - INPUT_CENTRE
+            activity = self.inputs(images)
             for weight, bias in zip(leaves[: self.depth], leaves[self.depth : 2 * self.depth], strict=True):
                 activity = F.conv2d(activity, weight, bias, padding=self.kernel // 2).clamp_min(0.0)
             output = F.conv2d(activity, leaves[-2][:, :, None, None], leaves[-1])

@@ -140,9 +140,7 @@ def train_where(cfg: DictConfig, run_dir: str | Path, after_scenes: Callable[[],
     shape = associator.where_shape
     validation = _validation_set(split.validation, compositor, training.validation_crops, seed)
     calibration = (
-        None
-        if readout.threshold is not None
-        else _calibration_set(validation_scenes, readout.calibration_crops, seed)
+        None if readout.threshold is not None else _calibration_set(validation_scenes, readout.calibration_crops, seed)
     )
     checkpoints = run_dir / "checkpoints"
 

@@ -32,6 +32,7 @@ hierarchy:                   # what_input deep: convolutional what layers, each 
   feedback: readout          # local: a layer's error reaches it through its own read-out weights | random (fixed)
   channels: [16, 16, 16]     # units per place of each 3x3 layer; the length is the depth
   kernel: 3
+  position: false            # the first layer also reads each place's row and column (the border is not the middle)
   steps: 3000                # training steps of the hierarchy, before the associator's (where.training.steps)
   rate: 0.002                # per-synapse normalised rate, annealed on a cosine
   final_rate_share: 0.05
@@ -40,7 +41,7 @@ readout:
   threshold: null            # strength below which there is no orange (null: chosen on validation scenes)
   calibration_crops: 2000
 training:
-  steps: 10000
+  steps: 5000               # the associator's (after where.hierarchy.steps)
   batch_size: 100
   rate: 1.0
   final_rate_share: 0.05     # cosine annealing of the rate to this share
@@ -48,4 +49,4 @@ training:
   start: what                # what: relax from (u, 0), as at performance | target: from A_orig = (u, p^L), the paper
   normalise_rate: true       # divide the rate by the batch's mean squared norm of A_attrac
   validation_crops: 500
-  pool_scenes: 200000        # batches come from this many scenes (each seen 5 times), drawn once by every core (null: fresh scenes)
+  pool_scenes: 100000        # batches come from this many scenes, drawn once by every core (null: fresh scenes)

@@ -7,3 +7,6 @@ defaults:
 name: onelayer
 network:
   what_input: drive
+training:              # the budget the one-layer eye was measured with
+  steps: 10000
+  pool_scenes: 200000
