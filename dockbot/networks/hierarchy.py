@@ -3,8 +3,9 @@
 Layer l maps the activity h_{l-1} (the image, centred, for l = 1) to h_l = relu(a_l), a_l = W_l * h_{l-1}
 + b_l: a 3x3 convolution with weights shared across the 24x16 field. With ``position``, the first layer
 also reads two fixed maps of each place's row and column, so the layers can tell the border from the
-middle (an orange cut off by the lower edge, as at docking, has its centre below what the layer sees). Each layer has a 1x1 read-out
-y_l = R_l h_l + c_l, a map over the where area; the top layer's read-out is what the associator reads.
+middle (an orange cut off by the lower edge, as at docking, has its centre below what the layer sees).
+Each layer has a 1x1 read-out y_l = R_l h_l + c_l, a map over the where area; the top layer's read-out is
+what the associator reads.
 
 Every weight change is computed explicitly under ``torch.no_grad()`` from signals at the layer it changes,
 against the Gaussian target p^L of the where phase (a map e = y - p^L, the association error of a
