@@ -4,9 +4,10 @@
     python bench/eye_pictures.py --run outputs/all/<run>/where --source crops --out docs/images/eye_crops.png
 
 ``--source camera`` renders seeded frames of the simulated camera at random poses (target in view) with
-the where run's test photo as table and floor (``--contrast``); ``crops`` takes seeded crops of the test
-photo with an orange composited at a random place (the where phase's orange). It runs the eye on them and
-saves one PNG of up to three rows, each ``--per-row`` frames: found within 1 px, missed (no orange
+the where run's test photo as table and floor (``--contrast``), with ``--distractors`` orange-coloured
+objects and red / yellow discs lying around the target (``camera.distractors``); ``crops`` takes seeded
+crops of the test photo with an orange composited at a random place (the where phase's orange). It runs
+the eye on them and saves one PNG of up to three rows, each ``--per-row`` frames: found within 1 px, missed (no orange
 reported), and misplaced by more than 2 px (a row with no such frame is left out).
 Each frame is shown beside the eye's relaxed where activity; a green cross marks the true centre and a
 red one the eye's reading. Prints how many frames fell in each row.
@@ -59,6 +60,7 @@ def main() -> None:
     parser.add_argument("--out", required=True, help="the PNG to write")
     parser.add_argument("--source", choices=("camera", "crops"), default="camera")
     parser.add_argument("--contrast", type=float, default=1.0, help="the camera's texture contrast")
+    parser.add_argument("--distractors", type=int, default=0, help="camera: distractors around the target")
     parser.add_argument("--frames", type=int, default=600)
     parser.add_argument("--per-row", type=int, default=4)
     parser.add_argument("--seed", type=int, default=3)
@@ -70,7 +72,9 @@ def main() -> None:
     generator = torch.Generator().manual_seed(args.seed)
     if args.source == "camera":
         world = WorldConfig()
-        camera = Camera(CameraConfig(table_photo=photo, floor_photo=photo, texture_contrast=args.contrast), world)
+        settings = CameraConfig(table_photo=photo, floor_photo=photo, texture_contrast=args.contrast,
+                                distractors=args.distractors)  # fmt: skip
+        camera = Camera(settings, world)
         x, y, phi = calibration_poses(world, args.frames, 0.5, generator).unbind(1)
         images = camera.render(x, y, phi, generator)
         col, row = camera.target_position(x, y, phi)
@@ -99,7 +103,8 @@ def main() -> None:
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
     save_rgb_png(out, np.concatenate(lines, axis=0), zoom=1)
-    scene = f"contrast {args.contrast}" if args.source == "camera" else "composited crops"
+    camera_scene = f"contrast {args.contrast}, {args.distractors} distractors"
+    scene = camera_scene if args.source == "camera" else "composited crops"
     print(f"wrote {out}: rows {[n for n, c in rows.items() if c.any()]}; test photo {split.test.names[0]}, {scene}")
 
 
