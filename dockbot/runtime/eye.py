@@ -172,7 +172,7 @@ class HierarchyConfig:
     feedback: str = "readout"  # local rule: a layer's error through its own read-out weights | random (fixed)
     channels: tuple[int, ...] = (16, 16, 16)  # units per place of each layer
     kernel: int = 3
-    position: bool = False  # the first layer also reads each place's row and column
+    position: bool = True  # the first layer also reads each place's row and column
     steps: int = 3000  # training steps (batches of where.training.batch_size), before the associator's
     rate: float = 0.002  # per-synapse normalised rate (see dockbot.networks.hierarchy)
     final_rate_share: float = 0.05  # cosine annealing of the rate to this share
