@@ -170,7 +170,7 @@ class HierarchyConfig:
 
     rule: str = "local"  # local | dfa | backprop (not local: the reference, never the default)
     feedback: str = "readout"  # local rule: a layer's error through its own read-out weights | random (fixed)
-    channels: tuple[int, ...] = (16, 16, 16)  # units per place of each layer
+    channels: tuple[int, ...] = (16, 16, 16, 16)  # units per place of each layer
     kernel: int = 3
     position: bool = True  # the first layer also reads each place's row and column
     steps: int = 3000  # training steps (batches of where.training.batch_size), before the associator's

@@ -30,7 +30,7 @@ network:
 hierarchy:                   # what_input deep: convolutional what layers, each learning by a local rule
   rule: local                # local: each layer's own read-out error | dfa: the top error, fixed random feedback | backprop (not local)
   feedback: readout          # local: a layer's error reaches it through its own read-out weights | random (fixed)
-  channels: [16, 16, 16]     # units per place of each 3x3 layer; the length is the depth
+  channels: [16, 16, 16, 16] # units per place of each 3x3 layer; the length is the depth
   kernel: 3
   position: true             # the first layer also reads each place's row and column (the border is not the middle)
   steps: 3000                # training steps of the hierarchy, before the associator's (where.training.steps)
