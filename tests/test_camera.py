@@ -86,7 +86,8 @@ def test_eye_reads_the_rendered_orange_where_the_world_says(where_run):
     "values, message",
     [({"perspective": 1.0}, "perspective must be in"), ({"brightness": [1.2, 0.8]}, "brightness must be"),
      ({"table_colour": [2, 0, 0]}, "table_colour must be"), ({"table_photo": "nope.png"}, "neither a bundled"),
-     ({"zoom": 2}, "unknown camera key")],
+     ({"zoom": 2}, "unknown camera key"), ({"distractors": -1}, "distractors must be >= 0"),
+     ({"distractor_spread": 3.0}, "distractor_spread >=")],
 )  # fmt: skip
 def test_bad_camera_config_is_a_clear_error(values, message):
     with pytest.raises(DockbotError, match=message):
@@ -117,3 +118,31 @@ def test_each_surface_samples_its_own_texture_through_the_atlas_up_to_its_far_ed
     expected = torch.where(on_table[:, None], alone(camera.table, px, py), alone(camera.floor, px, py))
     assert torch.allclose(camera._sample(on_table, px, py), expected, atol=1e-6)
     assert torch.allclose(camera._sample(on_table, px, py)[1], camera.table[:, 4, 6, None, None].expand(3, 6, 8))
+
+
+def test_distractors_are_seeded_world_anchored_and_clear_of_the_orange():
+    x, y, phi = poses(50)
+    plain = Camera(CameraConfig.from_mapping(PLAIN), WORLD)
+    cluttered = Camera(CameraConfig.from_mapping({**PLAIN, "distractors": 8, "distractor_seed": 4}), WORLD)
+    again = Camera(CameraConfig.from_mapping({**PLAIN, "distractors": 8, "distractor_seed": 4}), WORLD)
+    other = Camera(CameraConfig.from_mapping({**PLAIN, "distractors": 8, "distractor_seed": 5}), WORLD)
+    images = cluttered.render(x, y, phi)
+    assert torch.equal(images, again.render(x, y, phi)) and not torch.equal(images, other.render(x, y, phi))
+    assert torch.equal(Camera(CameraConfig.from_mapping({**PLAIN, "distractors": 0}), WORLD).render(x, y, phi),
+                       plain.render(x, y, phi))  # fmt: skip
+    assert not torch.equal(images, plain.render(x, y, phi))
+    objects = cluttered.distractors
+    assert (torch.hypot(objects.x, objects.y) - objects.half_long >= 4.0).all()  # clear of the target
+    col, row = cluttered.target_position(x, y, phi)
+    inside = (col > 3) & (col < 21) & (row > 3) & (row < 13)
+
+    def around_the_orange(frames: torch.Tensor) -> list[torch.Tensor]:
+        return [frames[i, :, int(row[i]) - 1 : int(row[i]) + 2, int(col[i]) - 1 : int(col[i]) + 2]
+                for i in inside.nonzero().squeeze(1)]  # fmt: skip
+
+    near, clean = around_the_orange(images), around_the_orange(plain.render(x, y, phi))
+    assert all(
+        torch.equal(a, b) for a, b in zip(near, clean, strict=True)
+    )  # the orange and what is just around it are as without distractors
+    moved = cluttered.render(x + 1.0, y, phi)  # the objects lie in the world: a step changes where they are seen
+    assert not torch.equal(moved, images)

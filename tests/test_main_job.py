@@ -30,15 +30,17 @@ def test_the_job_runs_every_phase_and_the_loop(job):
     summary = json.loads((job / "summary.json").read_text())
     assert set(summary["phases"]) == {"vision", "where", "rl"}
     assert summary["oracle_success"] == summary["phases"]["rl"]["success_rate"]
-    scenes = ["flower_contrast0.5", "flower_contrast1"]  # the held-out test photo as table and floor
+    # the held-out test photo as table and floor, at two contrasts, and with distractors around the target
+    scenes = ["flower_contrast0.5", "flower_contrast1", "flower_contrast1_distractors8"]
     assert list(summary["loop"]) == list(summary["scenes"]) == scenes
     rates = [summary["loop"][scene]["success_rate"] for scene in scenes]
-    assert summary["vision_success"] == round(sum(rates) / 2, 4) and summary["vision_success_worst"] == min(rates)
-    for scene, contrast in zip(scenes, (0.5, 1.0), strict=True):
+    assert summary["vision_success"] == round(sum(rates) / 3, 4) and summary["vision_success_worst"] == min(rates)
+    for scene, contrast, distractors in zip(scenes, (0.5, 1.0, 1.0), (0, 0, 8), strict=True):
         loop = summary["loop"][scene]
         assert loop["perception"] == "vision" and loop["episodes"] == 20  # the rl eval's starts
         assert loop["calibration"]  # a fit (in the validation photo's scene), or the reason it was skipped
         assert loop["scene"]["table_photo"].endswith("flower.jpg") and loop["scene"]["texture_contrast"] == contrast
+        assert loop["scene"]["distractors"] == distractors
         assert loop["track_steps"] == 5
     assert set(summary["seconds"]) == {"vision", "where", "rl", "loop", "total"}
     for name in ("vision", "where", "rl"):
@@ -60,7 +62,7 @@ def test_the_scenes_run_at_once_give_the_figures_of_one_after_the_other(job, tmp
     cfg = OmegaConf.load(copy / "resolved_config.yaml")
     cfg.phase.loop.parallel = False
     scenes = list(_closed_loop(cfg, copy))
-    summary = json.loads((job / "summary.json").read_text())  # the job ran its two scenes at once (two cores)
+    summary = json.loads((job / "summary.json").read_text())  # the job ran its scenes two at once (two cores)
     assert scenes == list(summary["loop"])
     for scene in scenes:
         serial = json.loads((copy / "loop" / scene / "summary.json").read_text())

@@ -249,7 +249,8 @@ def _sensing(cfg: DictConfig, model: RLModel, recorded: bool) -> SimSensing:
         raise DockbotError("track_steps > 0 needs where_code=decoded (a position to move with the robot); "
                            "set track_steps=0 for where_code=relaxed")  # fmt: skip
     scene = {"table_photo": config.table_photo, "floor_photo": config.floor_photo,
-             "texture_contrast": config.texture_contrast}  # fmt: skip
+             "texture_contrast": config.texture_contrast, "distractors": config.distractors,
+             "distractor_seed": config.distractor_seed}  # fmt: skip
     record = {"eye": str(eye_path), "calibration": report, "scene": scene, "track_steps": track,
               "search_steps": search, "docked_by": docked_by, "dock_margin": margin}  # fmt: skip
     return SimSensing(model.encoder, camera, network, keep, track, search, margin, record)
