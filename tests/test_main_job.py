@@ -96,9 +96,9 @@ def test_an_interrupted_job_continues_in_place(tmp_path, monkeypatch, capsys, si
     assert said.count("continue with: ") == 1 and f"continue with: python train.py resume={tmp_path}\n" in said
     monkeypatch.undo()
     assert (tmp_path / "vision" / "eval.json").is_file() and not (tmp_path / "where" / "eval.json").exists()
-    assert load_checkpoint(tmp_path / "where", "where")["state"]["counters"]["steps"] == 50
+    assert load_checkpoint(tmp_path / "where", "where")["state"]["counters"]["steps"] == 60 + 50  # the hierarchy's
     summary = train_all(compose_train("seed=5", f"resume={tmp_path}", tiny=ALL_TINY), tmp_path / "ignored")
-    assert summary["phases"]["where"]["steps"] == 200 and (tmp_path / "summary.json").is_file()
+    assert summary["phases"]["where"]["steps"] == 60 + 200 and (tmp_path / "summary.json").is_file()
     assert not (tmp_path / "ignored").exists()  # the job went on in its own folder, with its own config
 
 
