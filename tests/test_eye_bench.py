@@ -23,23 +23,31 @@ def test_each_fold_holds_its_photo_out_and_the_bench_reports_the_worst(tmp_path,
     photos.mkdir()
     _photos(photos, 3)
     args = ["--images-dir", str(photos), "--photos", "p0.png", "p2.png", "--count", "40",
-            "--out", str(tmp_path / "runs"), "--rl", str(tiny_run), "--episodes", "5"]  # fmt: skip
+            "--out", str(tmp_path / "runs"), "--rl", str(tiny_run), "--episodes", "5", "--distractors", "3",
+            "--eye", "deep=where.network.what_input=deep"]  # fmt: skip
     result = run_entry("bench/eye.py", *args, *[f"--override={o}" for o in TINY])
     assert result.returncode == 0, result.stderr
     lines = [json.loads(line) for line in result.stdout.splitlines() if line.startswith("{")]
     rows, loops = [r for r in lines if "set" in r], [r for r in lines if "contrast" in r]
-    assert sorted((r["photo"], r["contrast"]) for r in loops) == [
-        (p, c) for p in ("p0.png", "p2.png") for c in (0.5, 1.0)
+    assert sorted((r["photo"], r["contrast"], r["distractors"]) for r in loops) == [
+        (p, c, d) for p in ("p0.png", "p2.png") for c, d in ((0.5, 0), (1.0, 0), (1.0, 3))
     ]
     assert all(0 <= r["vision_success"] <= 1 and 0 <= r["oracle_success"] <= 1 for r in loops)
     assert {(r["photo"], r["validation"]) for r in rows} == {("p0.png", "p2.png"), ("p2.png", "p1.png")}
-    assert {(r["set"], r["method"]) for r in rows} == {(s, m) for s in ("clean", "distractor")
-                                                       for m in ("dockbot eye", "HSV threshold")}  # fmt: skip
+    methods = ("dockbot eye", "eye deep", "HSV threshold")
+    assert {(r["set"], r["method"]) for r in rows} == {(s, m) for s in ("clean", "distractor") for m in methods}
     for fold, test, validation in (("fold_p0", "p0.png", "p2.png"), ("fold_p2", "p2.png", "p1.png")):
         where = json.loads((tmp_path / "runs" / fold / "where" / "eval.json").read_text())
         assert where["held_out"] == [test] and where["validation"] == [validation]
         assert test not in where["trained_on"] and validation not in where["trained_on"]
+        deep = json.loads((tmp_path / "runs" / fold / "where_deep" / "eval.json").read_text())
+        assert deep["hierarchy_steps"] == 60 and deep["vision_checkpoint"] == where["vision_checkpoint"]  # one vision
     assert "**worst**" in result.stdout and "**mean**" in result.stdout
+
+
+def test_a_bad_eye_spec_is_a_usage_error(tmp_path):
+    result = run_entry("bench/eye.py", "--eye", "local=where=onelayer")
+    assert result.returncode == 2 and "--eye takes NAME=OVERRIDE" in result.stderr and "Traceback" not in result.stderr
 
 
 def test_the_bench_needs_three_photos(tmp_path):

@@ -219,7 +219,7 @@ class WhereNetworkConfig:
     where_sigma: float = 1.0  # width (px) of the Gaussian target p^L on the where area
     relax_steps: int = 3  # relaxation steps at performance time (u clamped, p from zero)
     init_scale: float = 0.01  # initial random weights (see Associator)
-    what_input: str = "drive"  # drive: W^bu I | onoff: its rectified halves | code: the sparse code u (the paper)
+    what_input: str = "deep"  # deep: the hierarchy | drive: W^bu I | onoff: its halves | code: u (the paper)
 
     @classmethod
     def from_mapping(cls, values: Any) -> WhereNetworkConfig:
@@ -266,7 +266,7 @@ class ReadoutConfig:
 class WhereTrainingConfig:
     """``where.training``: budget, batch, the attractor rule's rate and its relaxation."""
 
-    steps: int = 10000
+    steps: int = 5000  # the associator's, after a deep eye's hierarchy's
     batch_size: int = 100
     rate: float = 1.0
     final_rate_share: float = 0.05  # the rate falls on a cosine to this share of itself by the last step
@@ -274,7 +274,7 @@ class WhereTrainingConfig:
     start: str = "what"  # what: from (u, 0), as at performance | target: from A_orig = (u, p^L) (the paper)
     normalise_rate: bool = True  # divide the rate by the mean squared norm of A_attrac
     validation_crops: int = 500  # held-out crops with an orange for the logged localisation error
-    pool_scenes: int | None = 200000  # batches come from this many scenes, drawn once (null: fresh scenes)
+    pool_scenes: int | None = 100000  # batches come from this many scenes, drawn once (null: fresh scenes)
 
     @classmethod
     def from_mapping(cls, values: Any) -> WhereTrainingConfig:
