@@ -3,8 +3,9 @@
 ``train_where(cfg, run_dir)`` is the whole program behind ``python train.py phase=where``: it loads a
 trained vision checkpoint, draws training scenes from the training photos (:mod:`dockbot.data.scenes`:
 augmented photo crops, dead-leaves scenes, simulated camera frames, hard negatives) with simulated
-oranges, trains the associator with the attractor rule to the step budget with a progress bar, logs to
-TensorBoard (errors, figures 4b/c and 5), chooses the "no orange" threshold on scenes of the validation
+oranges, trains a deep eye's convolutional what hierarchy by its local rule (``where.hierarchy``, for
+its own steps) and then the associator with the attractor rule to the step budget with a progress bar,
+logs to TensorBoard (errors, figures 4b/c and 5), chooses the "no orange" threshold on scenes of the validation
 photos, writes checkpoints that carry the vision weights, and ends with an evaluation on crops of the
 test photos, which no phase saw.
 """

@@ -1,6 +1,8 @@
-"""The robot's eye: camera image -> what code u -> where code p (relaxation) -> location of the orange.
+"""The robot's eye: camera image -> what activity -> where code p (relaxation) -> location of the orange.
 
-:class:`Eye` chains the trained vision model (preprocessing and W^bu) and the associator (W^lat) with the
+The what activity is the top read-out of a convolutional what hierarchy (``what_input="deep"``, the
+default) or the vision model's what sheet (the one-layer eye). :class:`Eye` chains it, with the trained
+vision model (preprocessing and W^bu), and the associator (W^lat) with the
 sub-pixel read-out and the "no orange in view" decision. :func:`load_eye` rebuilds it from a where
 checkpoint alone, which carries the vision weights it was trained on. :class:`WhereConfigs` is the schema
 of the ``where`` config group, which the trainer (:mod:`dockbot.phases.where`) and the loader share.
