@@ -15,8 +15,9 @@ worst scene's. ``python train.py resume=<job folder>`` continues an interrupted 
 The rl phase needs nothing from the other two, so with ``phase.rl_beside`` and cores for both (twice the
 job's torch threads) it trains in its own process while where trains in this one, each with the job's
 threads (one by default: ``bench/contention.py`` shows why one thread each, not two in turn). It starts
-once the where phase has drawn its training scenes, which every core draws. Vision comes first with the
-cores to itself: its sleep phases run on the second one (``phase.vision.sleep_beside``).
+when the where phase's associator starts learning: before that, every core draws the training scenes,
+and a deep eye's hierarchy learns on ``phase.where.hierarchy_threads`` (both cores). Vision comes first
+with the cores to itself: its sleep phases run on the second one (``phase.vision.sleep_beside``).
 """
 
 from __future__ import annotations
@@ -99,8 +100,9 @@ def train_all(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
             if name == "rl" and beside:
                 results[name], seconds[name] = beside[0].finish()
                 continue
-            # Vision had the cores to itself; rl shares them with where's training, once where's scenes are
-            # drawn. A where phase already done starts nothing, and rl then trains here.
+            # Vision had the cores to itself; rl shares them with the associator's training, once where's
+            # scenes are drawn and its hierarchy has learnt. A where phase already done starts nothing, and rl
+            # then trains here.
             results[name] = _run_phase(cfg, run_dir, name, start_rl if name == "where" and spare else None)
             seconds[name] = round(time.perf_counter() - phase_started, 1)
     finally:
@@ -118,11 +120,11 @@ def train_all(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
 
 
 def _run_phase(
-    cfg: DictConfig, run_dir: Path, name: str, after_scenes: Callable[[], None] | None = None
+    cfg: DictConfig, run_dir: Path, name: str, before_associator: Callable[[], None] | None = None
 ) -> dict[str, Any]:
     """One phase into ``run_dir/name``: skipped when already done, resumed when interrupted, else trained.
 
-    ``after_scenes`` goes to the where phase (:func:`dockbot.phases.where.train_where`).
+    ``before_associator`` goes to the where phase (:func:`dockbot.phases.where.train_where`).
     """
     from dockbot.phases.rl import train_rl
     from dockbot.phases.vision import train_vision
@@ -143,7 +145,7 @@ def _run_phase(
         sub.resume = str(last)
     print(f"main job: phase {name} into {folder}")
     if name == "where":
-        return train_where(sub, folder, after_scenes)
+        return train_where(sub, folder, before_associator)
     return {"vision": train_vision, "rl": train_rl}[name](sub, folder)
 
 
@@ -255,9 +257,13 @@ def _closed_loop(cfg: DictConfig, run_dir: Path) -> dict[str, dict[str, Any]]:
         return {scene: _deploy_scene((config, folder)) for scene, config, folder in runs}
     context = multiprocessing.get_context("spawn")
     initargs = (threads, matmul_precision(), os.getpid())
+    # The scenes with distractors first: drawing them makes those scenes the slowest, and started last one
+    # would run alone while the other cores wait.
+    ordered = sorted(runs, key=lambda run: -run[1]["camera"]["distractors"])
     with context.Pool(processes, initializer=_start_loop_worker, initargs=initargs) as pool:
-        summaries = pool.map(_deploy_scene, [(config, folder) for _, config, folder in runs])
-    return {scene: summary for (scene, _, _), summary in zip(runs, summaries, strict=True)}
+        summaries = pool.map(_deploy_scene, [(config, folder) for _, config, folder in ordered], chunksize=1)
+    done = {scene: summary for (scene, _, _), summary in zip(ordered, summaries, strict=True)}
+    return {scene: done[scene] for scene, _, _ in runs}
 
 
 def _deploy_scene(run: tuple[dict, str]) -> dict[str, Any]:

@@ -9,6 +9,7 @@ from tensorboard.backend.event_processing.event_accumulator import EventAccumula
 
 from dockbot.checkpoint import load_checkpoint, save_checkpoint
 from dockbot.errors import DockbotError
+from dockbot.phases.common import usable_cores
 from dockbot.phases.where import train_where
 from dockbot.runtime.eye import load_eye
 from dockbot.runtime.vision import load_vision_model
@@ -233,7 +234,8 @@ def test_scenes_drawn_by_other_processes_train_the_same_eye(pixel_vision_run, tm
     assert torch.equal(states["true"]["generator"], states["false"]["generator"])  # so a resume is exact too
 
 
-def test_after_scenes_runs_once_the_pool_is_drawn_and_before_the_first_step(pixel_vision_run, tmp_path, monkeypatch):
+def test_before_associator_runs_once_the_pool_is_drawn_and_before_the_first_step(pixel_vision_run, tmp_path,
+                                                                                   monkeypatch):  # fmt: skip
     """The main job starts its rl phase there, so the pool's workers have every core while they draw."""
     from dockbot.networks.associator import Associator
     from dockbot.phases import where
@@ -244,3 +246,30 @@ def test_after_scenes_runs_once_the_pool_is_drawn_and_before_the_first_step(pixe
     monkeypatch.setattr(Associator, "learn", lambda self, *args: events.append("step") or learn(self, *args))
     train_where(compose_where(pixel_vision_run, "where.training.steps=3"), tmp_path, lambda: events.append("after"))
     assert events == ["pool", "after", "step", "step", "step"]
+
+
+def test_a_deep_eye_learns_its_hierarchy_on_its_threads_before_the_associator(pixel_vision_run, tmp_path,
+                                                                              monkeypatch):  # fmt: skip
+    """``phase.hierarchy_threads`` while the hierarchy learns; the run's threads again for the associator."""
+    from dockbot.networks.associator import Associator
+    from dockbot.networks.hierarchy import ConvHierarchy
+
+    torch.set_num_threads(1)  # conftest gives the count back
+    events = []
+    learn, hierarchy_learn = Associator.learn, ConvHierarchy.learn
+    monkeypatch.setattr(
+        Associator, "learn", lambda self, *args: events.append(("step", torch.get_num_threads())) or learn(self, *args)
+    )
+    monkeypatch.setattr(ConvHierarchy, "learn", lambda self, *args: events.append(
+        ("hierarchy", torch.get_num_threads())) or hierarchy_learn(self, *args))  # fmt: skip
+    cfg = compose_where(pixel_vision_run, "where.network.what_input=deep", "where.hierarchy.steps=2",
+                        "where.training.steps=2", "phase.hierarchy_threads=2")  # fmt: skip
+    train_where(cfg, tmp_path, lambda: events.append(("after", torch.get_num_threads())))
+    hierarchy_threads = min(2, usable_cores())
+    assert events == [("hierarchy", hierarchy_threads)] * 2 + [("after", 1)] + [("step", 1)] * 2
+    assert torch.get_num_threads() == 1
+
+
+def test_a_bad_hierarchy_thread_count_is_refused(pixel_vision_run, tmp_path):
+    with pytest.raises(DockbotError, match="hierarchy_threads must be a whole number"):
+        train_where(compose_where(pixel_vision_run, "phase.hierarchy_threads=two"), tmp_path)

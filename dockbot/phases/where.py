@@ -12,10 +12,11 @@ test photos, which no phase saw.
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import math
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
 
@@ -86,12 +87,14 @@ def resolve_vision(cfg: DictConfig) -> Path:
     return newest_checkpoint(cfg.get("runs_root") or "outputs", "vision")
 
 
-def train_where(cfg: DictConfig, run_dir: str | Path, after_scenes: Callable[[], None] | None = None) -> dict[str, Any]:
+def train_where(
+    cfg: DictConfig, run_dir: str | Path, before_associator: Callable[[], None] | None = None
+) -> dict[str, Any]:
     """Train phase where into ``run_dir`` (resuming from ``cfg.resume`` if set); return the eval summary.
 
-    ``after_scenes`` is called before the first step, once the pool of training scenes is drawn (without a
-    pool, at once): the pool takes every core while it is drawn, and the main job starts its rl phase
-    beside the training from there.
+    ``before_associator`` is called once, before the associator's first step in this run: after the pool of
+    training scenes is drawn (on every core) and a deep eye's hierarchy has learnt (on
+    ``phase.hierarchy_threads``); the main job starts its rl phase beside the training from there.
     """
     run_dir = Path(run_dir)
     cfg, resumed = resume_config(cfg, PHASE, "steps")
@@ -159,8 +162,6 @@ def train_where(cfg: DictConfig, run_dir: str | Path, after_scenes: Callable[[],
         pool_seconds = time.perf_counter() - started
         stream = BatchStream(functools.partial(_pool_batch, pool, training.batch_size), generator, worker=False)
         what_of = _same
-    if after_scenes is not None:
-        after_scenes()
     # The vision weights stay as they are, and so does a hierarchy once it has learnt: the what activity of
     # the logged crops (and of a pool of images) is computed once, when the associator starts learning.
     fixed_what: dict[str, torch.Tensor] = {}
@@ -182,14 +183,30 @@ def train_where(cfg: DictConfig, run_dir: str | Path, after_scenes: Callable[[],
             state |= {"hierarchy": hierarchy.state_dict(), "hierarchy_rates": hierarchy.extra_state()}
         save_checkpoint(checkpoints / name, PHASE, config, state)
 
+    threads = torch.get_num_threads()
+    hierarchy_threads = _hierarchy_threads(cfg.phase, threads)
+
+    def start_associator() -> None:
+        if deep and training.pool_scenes is not None:
+            pool[0] = fixed_what["pool"] = _what_in_chunks(eye, pool[0])  # the next batches are what activity
+        torch.set_num_threads(threads)
+        if before_associator is not None:
+            before_associator()
+
     window = {"where": 0.0, "joint": 0.0, "hierarchy": 0.0, "steps": 0}
     start_steps = counters["steps"]
     total = hierarchy_steps + training.steps
-    with stream, PhaseLoop(PHASE, run_dir, cfg.phase, counters, "steps", total, checkpoint) as loop:
+    with (
+        stream,
+        _threads_restored(),
+        PhaseLoop(PHASE, run_dir, cfg.phase, counters, "steps", total, checkpoint) as loop,
+    ):
+        if counters["steps"] < hierarchy_steps:
+            torch.set_num_threads(hierarchy_threads)
         for _ in loop:
             step = counters["steps"]
-            if deep and training.pool_scenes is not None and step >= hierarchy_steps and "pool" not in fixed_what:
-                pool[0] = fixed_what["pool"] = _what_in_chunks(eye, pool[0])  # the next batches are what activity
+            if step == max(hierarchy_steps, start_steps):
+                start_associator()
             examples, oranges = next(stream)
             target = targets(oranges, shape, configs.network.where_sigma)
             if step < hierarchy_steps:
@@ -305,6 +322,23 @@ def _to_bytes(images: torch.Tensor) -> torch.Tensor:
 def _as_images(examples: torch.Tensor) -> torch.Tensor:
     """RGB floats in [0, 1] from pool examples (8-bit) or fresh scenes."""
     return examples.float() / 255 if examples.dtype == torch.uint8 else examples
+
+
+def _hierarchy_threads(phase: DictConfig, threads: int) -> int:
+    """``phase.hierarchy_threads`` (unset: ``threads``, the run's), at most the usable cores."""
+    if phase.get("hierarchy_threads") is None:
+        return threads
+    return min(whole_number(phase, "hierarchy_threads", 1), usable_cores())
+
+
+@contextlib.contextmanager
+def _threads_restored() -> Iterator[None]:
+    """Give torch back its number of threads of now on the way out, however the block ends."""
+    threads = torch.get_num_threads()
+    try:
+        yield
+    finally:
+        torch.set_num_threads(threads)
 
 
 def _what_in_chunks(eye: Eye, images: torch.Tensor, chunk: int = 4096) -> torch.Tensor:

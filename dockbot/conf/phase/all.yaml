@@ -11,6 +11,8 @@ defaults:
 
 name: all
 rl_beside: true                 # with cores for both, rl trains in its own process beside where's training
+where:
+  hierarchy_threads: 2           # the deep eye's hierarchy learns on both cores; then rl starts beside the associator
 loop:                            # as deploy.py perception=vision (conf/deploy.yaml says what each key does)
   episodes: ${phase.rl.eval.episodes}  # the rl evaluation's starts, so the shortcut's success is the baseline
   seed: ${phase.rl.eval.seed}
