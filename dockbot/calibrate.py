@@ -30,9 +30,10 @@ import torch
 from omegaconf import DictConfig
 
 from dockbot.checkpoint import newest_checkpoint
-from dockbot.config import whole_number
+from dockbot.config import finite_number, positive_number, required, whole_number
 from dockbot.errors import DockbotError
 from dockbot.locate import locate_source
+from dockbot.outputs import write_json
 from dockbot.robots.messages import FrameCrop
 from dockbot.runtime.calibration import (
     CALIBRATION_FILE,
@@ -41,9 +42,9 @@ from dockbot.runtime.calibration import (
     floor_errors,
     ideal_readout,
     just_outside,
-    write_json,
 )
 from dockbot.runtime.eye import PHASE, load_eye
+from dockbot.signals import Interrupt
 from dockbot.tasks import clear_errors, run_dir, set_compute
 from dockbot.world.docking import WorldConfig
 
@@ -57,6 +58,14 @@ def read_truth(path: str | Path) -> dict[str, tuple[float, float]]:
     path = Path(path).expanduser()
     if not path.is_file():
         raise DockbotError(f"truth file {path} does not exist (a CSV with columns {', '.join(TRUTH_COLUMNS)})")
+    try:
+        return _truth_rows(path)
+    except UnicodeDecodeError as error:
+        raise DockbotError(f"truth file {path} is not UTF-8 text (byte {error.start}: {error.reason}); save it as "
+                           "UTF-8 CSV") from None  # fmt: skip
+
+
+def _truth_rows(path: Path) -> dict[str, tuple[float, float]]:
     truth: dict[str, tuple[float, float]] = {}
     with open(path, newline="", encoding="utf-8-sig") as handle:  # -sig: a spreadsheet's byte-order mark
         reader = csv.DictReader(handle, skipinitialspace=True)
@@ -205,18 +214,21 @@ def measure_dock_margin(calibration: ReadoutCalibration, fwd: torch.Tensor, lat:
 def calibrate(cfg: DictConfig) -> dict[str, Any]:
     """The task behind ``python -m dockbot.calibrate``; returns the report it writes."""
     set_compute(cfg)
-    truth = read_truth(cfg.truth)
-    field_width_m, holdout_share = float(cfg.field_width_m), float(cfg.holdout_share)
+    source, truth = required(cfg, "source"), read_truth(required(cfg, "truth"))
+    field_width_m = positive_number(cfg, "field_width_m", 0.0)
+    holdout_share = finite_number(cfg, "holdout_share", 0.0)
     degree, seed = whole_number(cfg, "degree", 0), whole_number(cfg, "seed", 0)
-    if not field_width_m > 0:
-        raise DockbotError(f"field_width_m must be > 0, got {field_width_m}")
     check_holdout_share(holdout_share)
     crop = FrameCrop.from_mapping(cfg.crop)
     path = cfg.checkpoint or newest_checkpoint(cfg.get("runs_root") or "outputs", PHASE)
     eye = load_eye(path)
     out = run_dir()
-    located = locate_source(eye, str(cfg.source), out / "locations.csv", whole_number(cfg, "batch_size", 1),
-                            cfg.get("image_topic"), crop)  # fmt: skip
+    with Interrupt() as interrupt:
+        located = locate_source(eye, source, out / "locations.csv", whole_number(cfg, "batch_size", 1),
+                                cfg.get("image_topic"), crop, interrupt)  # fmt: skip
+    if interrupt.requested:  # a map fitted on part of the frames is not the one asked for
+        interrupt.end(f"{interrupt.describe()} after {located['images']} frames; {out / 'locations.csv'} holds "
+                      "their sightings, and no calibration was fitted")  # fmt: skip
     pairs, counts = pair_sightings(out / "locations.csv", truth)
     for key, what in (("measured_not_seen", "measured frames in which the eye found no orange"),
                       ("measured_not_in_source", "truth rows that name no frame of the source")):  # fmt: skip
@@ -226,7 +238,7 @@ def calibrate(cfg: DictConfig) -> dict[str, Any]:
     px_per_m = width / field_width_m
     check_truth_against_readings(pairs, px_per_m, width, height)
     calibration, report = fit_with_holdout(pairs, px_per_m, degree, width, height, holdout_share, seed)
-    report = {"eye": str(path), "source": str(cfg.source), "images": located["images"], **counts, **report}
+    report = {"eye": str(path), "source": source, "images": located["images"], **counts, **report}
     calibration.save(out / CALIBRATION_FILE)
     write_json(out / REPORT_FILE, report)
     held = report.get("held_out")

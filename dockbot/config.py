@@ -80,28 +80,43 @@ def _type_name(hint: Any) -> str:
     return " or ".join(name(t) for t in _allowed(hint))
 
 
-def whole_number(cfg: Any, key: str, minimum: int) -> int:
-    """``cfg[key]`` as an int of at least ``minimum``, or one clear error naming the key."""
-    value = cfg.get(key)
+def whole_number(cfg: Any, key: str, minimum: int, name: str | None = None) -> int:
+    """``cfg[key]`` as an int of at least ``minimum``, or one clear error naming the key (as ``name``, if given)."""
+    value, name = cfg.get(key), name or key
     try:
         number = int(value)
-    except (TypeError, ValueError):
-        raise DockbotError(f"{key} must be a whole number, got {value!r}") from None
-    if number != value or number < minimum:
-        raise DockbotError(f"{key} must be a whole number of at least {minimum}, got {value!r}")
+    except (TypeError, ValueError, OverflowError):
+        raise DockbotError(f"{name} must be a whole number, got {value!r}") from None
+    if isinstance(value, bool) or number != value or number < minimum:
+        raise DockbotError(f"{name} must be a whole number of at least {minimum}, got {value!r}")
     return number
 
 
-def positive_number(cfg: Any, key: str, default: float) -> float:
+def positive_number(cfg: Any, key: str, default: float, name: str | None = None) -> float:
     """``cfg[key]`` (``default`` if unset) as a finite number above 0, or one clear error naming the key."""
-    value = cfg.get(key, default)
+    number, name = finite_number(cfg, key, default, name), name or key
+    if number <= 0:
+        raise DockbotError(f"{name} must be a finite number above 0, got {cfg.get(key, default)!r}")
+    return number
+
+
+def finite_number(cfg: Any, key: str, default: float, name: str | None = None) -> float:
+    """``cfg[key]`` (``default`` if unset) as a finite number, or one clear error naming the key."""
+    value, name = cfg.get(key, default), name or key
     try:
         number = float(value)
     except (TypeError, ValueError):
-        raise DockbotError(f"{key} must be a number, got {value!r}") from None
-    if isinstance(value, bool) or not math.isfinite(number) or number <= 0:
-        raise DockbotError(f"{key} must be a finite number above 0, got {value!r}")
+        raise DockbotError(f"{name} must be a number, got {value!r}") from None
+    if isinstance(value, bool) or not math.isfinite(number):
+        raise DockbotError(f"{name} must be a finite number, got {value!r}")
     return number
+
+
+def required(cfg: Any, key: str) -> str:
+    """``cfg[key]``, a value the user must give (``???`` in the YAML), as a string; one clear error if not given."""
+    if (OmegaConf.is_config(cfg) and OmegaConf.is_missing(cfg, key)) or cfg.get(key) in (None, ""):
+        raise DockbotError(f"{key} must be given: add {key}=... to the command line")
+    return str(cfg.get(key))
 
 
 def flag(cfg: Any, key: str) -> bool:

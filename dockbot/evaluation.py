@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import torch
 
@@ -54,15 +54,41 @@ class Episodes:
 
     def summary(self) -> dict:
         """The JSON-ready summary: episodes, success rate, mean steps of docked episodes, outcome counts."""
-        docked = self.outcome == Outcome.DOCKED
-        counts = {name: int((self.outcome == index).sum()) for index, name in enumerate(EPISODE_OUTCOMES, start=1)}
-        mean_steps = float(self.steps[docked].float().mean()) if docked.any() else math.nan
+        tally = EpisodeTally()
+        tally.add(self)
+        return tally.summary()
+
+
+@dataclass
+class EpisodeTally:
+    """The figures of :meth:`Episodes.summary` over batches of episodes, kept as counts (flat in their number)."""
+
+    episodes: int = 0
+    docked_steps: int = 0
+    blind_steps: int = 0
+    outcomes: dict[str, int] = field(default_factory=lambda: dict.fromkeys(EPISODE_OUTCOMES, 0))
+
+    def add(self, episodes: Episodes) -> None:
+        """Count a batch of episodes in."""
+        docked = episodes.outcome == Outcome.DOCKED
+        for index, name in enumerate(EPISODE_OUTCOMES, start=1):
+            self.outcomes[name] += int((episodes.outcome == index).sum())
+        self.episodes += int(episodes.outcome.numel())
+        self.docked_steps += int(episodes.steps[docked].sum())
+        self.blind_steps += 0 if episodes.blind_steps is None else int(episodes.blind_steps.sum())
+
+    def summary(self) -> dict:
+        """The JSON-ready summary: episodes, success rate, mean steps of docked episodes, outcome counts."""
+        docked = self.outcomes["docked"]
+        # float32 quotients, as torch's means of the episodes' tensors (exact sums below 2**24) give them
+        success = float(torch.tensor(float(docked)) / max(self.episodes, 1)) if self.episodes else math.nan
+        mean_steps = float(torch.tensor(float(self.docked_steps)) / docked) if docked else None
         return {
-            "episodes": int(self.outcome.numel()),
-            "success_rate": round(float(docked.float().mean()), 4),
-            "mean_steps_docked": None if math.isnan(mean_steps) else round(mean_steps, 3),
-            "outcomes": counts,
-            "blind_steps": 0 if self.blind_steps is None else int(self.blind_steps.sum()),
+            "episodes": self.episodes,
+            "success_rate": round(success, 4),
+            "mean_steps_docked": None if mean_steps is None else round(mean_steps, 3),
+            "outcomes": dict(self.outcomes),
+            "blind_steps": self.blind_steps,
         }
 
 

@@ -13,6 +13,7 @@ import numpy as np
 import torch
 
 from dockbot.errors import DockbotError
+from dockbot.outputs import write_bytes
 from dockbot.world.docking import WorldConfig
 
 UNIT_NAMES: tuple[str, ...] = ("critic", "forward", "backward", "left", "right")
@@ -130,8 +131,10 @@ def save_grey_png(path: str | Path, image: np.ndarray, zoom: int = 4) -> Path:
 def _write_png(path: str | Path, image: np.ndarray) -> Path:
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    if not cv2.imwrite(str(path), image):
-        raise DockbotError(f"could not write image {path}")
+    encoded, data = cv2.imencode(path.suffix or ".png", image)
+    if not encoded:
+        raise DockbotError(f"could not encode image {path}")
+    write_bytes(path, data.tobytes())
     return path
 
 

@@ -18,29 +18,32 @@ import torch
 from omegaconf import DictConfig
 
 from dockbot.checkpoint import newest_checkpoint
-from dockbot.config import whole_number
+from dockbot.config import required, whole_number
 from dockbot.data.frames import frames
+from dockbot.outputs import published_text
 from dockbot.robots.messages import FrameCrop
 from dockbot.runtime.eye import PHASE, Eye, load_eye
+from dockbot.signals import Interrupt
 from dockbot.tasks import clear_errors, run_dir, set_compute
 
 COLUMNS = ("name", "found", "col", "row", "strength")
 
 
 def locate_source(eye: Eye, source: str, csv_path: Path, batch_size: int = 256, image_topic: str | None = None,
-                  crop: FrameCrop | None = None) -> dict[str, Any]:  # fmt: skip
+                  crop: FrameCrop | None = None, interrupt: Interrupt | None = None) -> dict[str, Any]:  # fmt: skip
     """Write the eye's sighting of every image of ``source`` to ``csv_path``; return counts.
 
     ``image_topic``: the camera topic of a rosbag2 ``source`` (None: its only one). ``crop``: the part of
     each frame the eye sees, as ``robot.crop`` cuts it on the robot (None: the whole frame).
+    ``interrupt``: once it has a stop signal, the batch being read is seen and written, and no more.
 
-    The CSV is written to a temporary file and renamed when complete, so a source that fails half-way
-    (an unreadable image) leaves no CSV that looks whole.
+    The CSV appears under its name only when complete (:mod:`dockbot.outputs`), so a source that fails
+    half-way (an unreadable image) leaves no CSV that looks whole; an interrupted one leaves the images
+    seen so far.
     """
     csv_path.parent.mkdir(parents=True, exist_ok=True)
     counts = {"images": 0, "found": 0}
-    partial = csv_path.with_name(f".{csv_path.name}.partial")
-    with open(partial, "w", newline="") as handle, closing(frames(source, image_topic)) as sources:
+    with published_text(csv_path, newline="") as handle, closing(frames(source, image_topic)) as sources:
         writer = csv.writer(handle)
         writer.writerow(COLUMNS)
         names: list[str] = []
@@ -57,18 +60,15 @@ def locate_source(eye: Eye, source: str, csv_path: Path, batch_size: int = 256, 
             names.clear()
             batch.clear()
 
-        try:
-            for name, rgb in sources:
-                names.append(name)
-                batch.append(eye.resize(rgb if crop is None else crop.apply(rgb)))
-                if len(batch) == batch_size:
-                    flush()
-            if batch:
+        for name, rgb in sources:
+            names.append(name)
+            batch.append(eye.resize(rgb if crop is None else crop.apply(rgb)))
+            if len(batch) == batch_size or (interrupt is not None and interrupt.requested):
                 flush()
-        except BaseException:
-            partial.unlink(missing_ok=True)
-            raise
-    partial.replace(csv_path)
+            if interrupt is not None and interrupt.requested:
+                break
+        if batch:
+            flush()
     return counts
 
 
@@ -79,8 +79,12 @@ def locate(cfg: DictConfig) -> float:
     path = cfg.checkpoint or newest_checkpoint(cfg.get("runs_root") or "outputs", PHASE)
     eye = load_eye(path)
     out = run_dir() / "locations.csv"
-    counts = locate_source(eye, str(cfg.source), out, whole_number(cfg, "batch_size", 1), cfg.get("image_topic"))
+    with Interrupt() as interrupt:
+        counts = locate_source(eye, required(cfg, "source"), out, whole_number(cfg, "batch_size", 1),
+                               cfg.get("image_topic"), interrupt=interrupt)  # fmt: skip
     print(f"locate: {counts['found']} of {counts['images']} images with an orange; wrote {out}")
+    if interrupt.requested:
+        interrupt.end(f"{interrupt.describe()} after {counts['images']} images; {out} holds them")
     return counts["found"] / max(counts["images"], 1)
 
 

@@ -42,7 +42,7 @@ from dockbot.config import flag, whole_number
 from dockbot.data.photos import DataConfig, load_photo_sets
 from dockbot.errors import DockbotError, TrainingDiverged
 from dockbot.phases.common import prepare_run_dir, usable_cores
-from dockbot.phases.loop import REQUEUE_SIGNAL, STOPPED_STATUSES
+from dockbot.signals import REQUEUE_SIGNAL, STOPPED_STATUSES
 
 PHASE = "all"
 PHASES: tuple[str, ...] = ("vision", "where", "rl")

@@ -18,6 +18,7 @@ import torch
 
 from dockbot.errors import DockbotError
 from dockbot.figures import top_view
+from dockbot.outputs import partial_path
 from dockbot.world.docking import WorldConfig
 
 PANEL_ZOOM = 10  # a 24x16 camera or where picture becomes 240x160 on screen
@@ -94,29 +95,86 @@ def episode_frames(world: WorldConfig, path: np.ndarray, seen_frames: Sequence[t
 
 def write_movie(path: str | Path, frames: Sequence[np.ndarray], fps: float) -> Path:
     """Write ``frames`` (BGR uint8, all of one shape) as an MP4 (mp4v); atomic: a partial file never stays."""
-    path = Path(path)
-    if not frames:
+    if not len(frames):
         raise DockbotError(f"movie {path}: no frames to write")
-    shape = frames[0].shape
-    if len(shape) != 3 or shape[2] != 3:
-        raise DockbotError(f"movie {path}: frames must be BGR images (H, W, 3), got shape {shape}")
-    for index, frame in enumerate(frames):
-        if frame.shape != shape or frame.dtype != np.uint8:
-            raise DockbotError(
-                f"movie {path}: frame {index} is {frame.dtype} {frame.shape}, the first is uint8 {shape}"
-            )
-    path.parent.mkdir(parents=True, exist_ok=True)
-    partial = path.with_name(f".{path.stem}.partial{path.suffix}")
-    writer = cv2.VideoWriter(str(partial), cv2.VideoWriter_fourcc(*FOURCC), float(fps), (shape[1], shape[0]))
-    try:
-        if not writer.isOpened():
-            raise DockbotError(f"movie {path}: OpenCV cannot write {FOURCC} MP4 files here")
+    with MovieWriter(path, fps) as movie:
         for frame in frames:
-            writer.write(np.ascontiguousarray(frame))
+            movie.add(frame)
+    return movie.path
+
+
+class MovieWriter:
+    """An MP4 (mp4v) written a frame at a time, so a long movie is never held in memory.
+
+    Use it as a context manager: the movie appears under its name when the block ends cleanly, once
+    OpenCV's file is read back with every frame (OpenCV reports no write error, so a full disk would
+    otherwise leave an unplayable movie); on an error, or when nothing was added, no file is left.
+    """
+
+    def __init__(self, path: str | Path, fps: float) -> None:
+        self.path, self.fps, self.frames = Path(path), float(fps), 0
+        self._partial = partial_path(self.path)
+        self._writer: cv2.VideoWriter | None = None
+        self._shape: tuple[int, ...] | None = None
+
+    def __enter__(self) -> MovieWriter:
+        return self
+
+    def __exit__(self, kind: type[BaseException] | None, *rest: object) -> None:
+        if kind is None and self.frames:
+            self.close()
+        else:
+            self.discard()
+
+    def add(self, frame: np.ndarray) -> None:
+        """Append one BGR uint8 frame ``(H, W, 3)`` of the first frame's shape (OpenCV drops any other silently)."""
+        if self._writer is None:
+            self._open(frame.shape)
+        if frame.shape != self._shape or frame.dtype != np.uint8:
+            raise DockbotError(f"movie {self.path}: frame {self.frames} is {frame.dtype} {frame.shape}, the first is "
+                               f"uint8 {self._shape}")  # fmt: skip
+        self._writer.write(np.ascontiguousarray(frame))
+        self.frames += 1
+
+    def close(self) -> Path:
+        """Finish the movie, check that it reads back whole, and publish it under its name."""
+        if self._writer is None:
+            raise DockbotError(f"movie {self.path}: no frames to write")
+        self._writer.release()
+        self._writer = None
+        readable = _frame_count(self._partial)
+        if readable != self.frames:
+            self._partial.unlink(missing_ok=True)
+            raise DockbotError(f"movie {self.path}: OpenCV's file holds {readable} of its {self.frames} frames (is "
+                               "the disk full?); nothing was written under that name")  # fmt: skip
+        os.replace(self._partial, self.path)
+        return self.path
+
+    def discard(self) -> None:
+        """Leave no file: an unfinished movie is removed."""
+        if self._writer is not None:
+            self._writer.release()
+            self._writer = None
+        self._partial.unlink(missing_ok=True)
+
+    def _open(self, shape: tuple[int, ...]) -> None:
+        if len(shape) != 3 or shape[2] != 3:
+            raise DockbotError(f"movie {self.path}: frames must be BGR images (H, W, 3), got shape {shape}")
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self._shape = shape
+        self._writer = cv2.VideoWriter(str(self._partial), cv2.VideoWriter_fourcc(*FOURCC), self.fps,
+                                       (shape[1], shape[0]))  # fmt: skip
+        if not self._writer.isOpened():
+            self._writer = None
+            raise DockbotError(f"movie {self.path}: OpenCV cannot write {FOURCC} MP4 files here")
+
+
+def _frame_count(path: Path) -> int:
+    """The frames an MP4 says it holds (0 where OpenCV cannot open it)."""
+    if not path.is_file() or path.stat().st_size == 0:
+        return 0
+    capture = cv2.VideoCapture(str(path))
+    try:
+        return int(capture.get(cv2.CAP_PROP_FRAME_COUNT)) if capture.isOpened() else 0
     finally:
-        writer.release()
-    if not partial.is_file() or partial.stat().st_size == 0:
-        partial.unlink(missing_ok=True)
-        raise DockbotError(f"movie {path}: OpenCV wrote no data")
-    os.replace(partial, path)
-    return path
+        capture.release()

@@ -6,9 +6,12 @@ and exit status 2, and returns the job's metric so a Hydra sweeper can optimise 
 
 from __future__ import annotations
 
+import contextlib
 import math
+import signal
 import sys
-from collections.abc import Callable
+import threading
+from collections.abc import Callable, Iterator
 from functools import wraps
 from pathlib import Path
 from typing import Any, TypeVar
@@ -23,23 +26,74 @@ from dockbot.compute import set_matmul_precision
 from dockbot.config import whole_number
 from dockbot.errors import DockbotError, TrainingDiverged
 from dockbot.phases.common import usable_cores
+from dockbot.signals import Interrupt
 
 T = TypeVar("T")
 DEFAULT_THREADS = 1  # torch threads of a run that names none and is not a parallel sweep job (set_threads)
 
 
 def clear_errors(task: Callable[[DictConfig], T]) -> Callable[[DictConfig], T]:
-    """Report a :class:`DockbotError` as ``error: <message>`` on stderr and exit 2, without a traceback."""
+    """Report a :class:`DockbotError` as ``error: <message>`` on stderr and exit 2, without a traceback.
+
+    Ctrl-C or SIGTERM where no loop is there to finish its step (loading, drawing a pool, the last
+    evaluation) ends the program the same way, with one line and 130 / 143: the loops themselves stop
+    between steps, batches or frames and save what they have first (:mod:`dockbot.signals`).
+    """
 
     @wraps(task)
     def wrapper(cfg: DictConfig) -> T:
-        try:
-            return task(cfg)
-        except DockbotError as error:
-            print(f"error: {error}", file=sys.stderr)
-            raise SystemExit(2) from None
+        with _sigterm_raises():
+            try:
+                return task(cfg)
+            except DockbotError as error:
+                print(f"error: {error}", file=sys.stderr)
+                raise SystemExit(2) from None
+            except (KeyboardInterrupt, Stopped) as stop:
+                interrupt = Interrupt.for_signal(stop.signal if isinstance(stop, Stopped) else signal.SIGINT)
+                interrupt.end(f"{interrupt.describe()}; {_what_is_kept(cfg)}")
 
     return wrapper
+
+
+class Stopped(BaseException):
+    """SIGTERM outside a loop that handles it: raised like KeyboardInterrupt is for Ctrl-C."""
+
+    def __init__(self, sig: signal.Signals) -> None:
+        super().__init__(sig.name)
+        self.signal = sig
+
+
+@contextlib.contextmanager
+def _sigterm_raises() -> Iterator[None]:
+    """SIGTERM raises :class:`Stopped` in the main thread, so it unwinds (closing files) as Ctrl-C does."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def stopped(signum: int, frame: Any) -> None:
+        raise Stopped(signal.Signals(signum))
+
+    previous = signal.signal(signal.SIGTERM, stopped)
+    try:
+        yield
+    finally:
+        if signal.getsignal(signal.SIGTERM) is stopped:  # not if the program ended on a signal: then it ignores
+            signal.signal(signal.SIGTERM, previous)
+
+
+def _what_is_kept(cfg: DictConfig) -> str:
+    """What a user stopping this command now keeps, and how to go on (the run's folder says)."""
+    if not HydraConfig.initialized():
+        return "nothing more was written"
+    from dockbot.main_job import is_job_folder
+
+    folder = run_dir()
+    if is_job_folder(folder):
+        return f"continue with: python train.py resume={folder}"
+    last = folder / "checkpoints" / LAST
+    if last.is_file():
+        return f"continue with: python train.py resume={last}"
+    return f"nothing more was written into {folder}"
 
 
 def run_dir() -> Path:

@@ -182,6 +182,15 @@ def _restore_global_rng():
 
 
 @pytest.fixture(autouse=True)
+def _restore_stop_signals():
+    """Nor the stop signals' handlers: a program that ends on one ignores any more (dockbot.signals)."""
+    handlers = {sig: signal.getsignal(sig) for sig in (signal.SIGINT, signal.SIGTERM)}
+    yield
+    for sig, handler in handlers.items():
+        signal.signal(sig, handler)
+
+
+@pytest.fixture(autouse=True)
 def _restore_torch_compute():
     """Nor torch's thread count and matrix-product precision, which the entry points set (a run's floats
     depend on both)."""

@@ -179,3 +179,50 @@ def test_module_fits_a_tilted_camera_and_writes_a_calibration_robots_load(where_
     bad = [*command[:5], f"truth={tmp_path / 'missing.csv'}", f"hydra.run.dir={tmp_path / 'x'}"]
     result = subprocess.run(bad, capture_output=True, text=True, cwd=ROOT, env=env, timeout=300)
     assert result.returncode == 2 and "Traceback" not in result.stderr and "does not exist" in result.stderr
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(
+    ("override", "said"),
+    [
+        ("field_width_m=wide", "error: field_width_m must be a number, got 'wide'"),
+        ("field_width_m=inf", "error: field_width_m must be a finite number, got inf"),
+        ("holdout_share=some", "error: holdout_share must be a number, got 'some'"),
+        ("degree=2.7", "error: degree must be a whole number of at least 0, got 2.7"),
+        ("truth=LATIN1", "is not UTF-8 text"),
+        (None, "error: truth must be given: add truth=... to the command line"),
+    ],
+)
+def test_bad_calibrate_options_are_one_line_and_exit_2(where_run, tmp_path, override, said):
+    folder, rows = tilted_frames(tmp_path / "frames", 3, seed=0)
+    truth = write_truth(tmp_path / "truth.csv", rows)
+    latin = tmp_path / "latin.csv"
+    latin.write_bytes("name,fwd_m,lat_m\nbl\xe9,1,0\n".encode("latin-1"))
+    extra = [] if override is None else [override.replace("LATIN1", str(latin))]
+    if override is not None and not override.startswith("truth="):
+        extra.append(f"truth={truth}")
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    command = [sys.executable, "-m", "dockbot.calibrate", f"checkpoint={where_run}", f"source={folder}", *extra,
+               f"hydra.run.dir={tmp_path / 'run'}"]  # fmt: skip
+    result = subprocess.run(command, capture_output=True, text=True, cwd=ROOT, env=env, timeout=300)
+    assert result.returncode == 2 and "Traceback" not in result.stderr, result.stderr
+    assert said in result.stderr and len(result.stderr.strip().splitlines()) == 1
+
+
+@pytest.mark.parametrize(
+    ("change", "said"),
+    [
+        ({"coefficients": [[0.0, 0.0]] * 6}, "does not lay the visual field out as a floor"),
+        ({"coefficients": [[1e30, 1e30]] * 6}, "beyond 240 px"),
+        ({"degree": 2.7}, "degree must be a whole number"),
+    ],
+)
+def test_a_calibration_that_is_no_floor_is_refused(tmp_path, change, said):
+    good = tmp_path / "good.json"
+    ReadoutCalibration(2, torch.tensor([[8.0, 0.0], [-8.0, 0.0], [0.0, -12.0], [0.0, 0.0], [0.0, 0.0], [0.0, 0.0]]),
+                       24, 16, 0.1).save(good)  # fmt: skip
+    assert ReadoutCalibration.load(good, 24, 16).degree == 2  # the ideal camera's map, written as degree 2
+    bad = tmp_path / "bad.json"
+    bad.write_text(json.dumps({**json.loads(good.read_text()), **change}))
+    with pytest.raises(DockbotError, match=said):
+        ReadoutCalibration.load(bad, 24, 16)

@@ -142,3 +142,37 @@ def test_module_entry_point_on_a_video(where_run, tmp_path):
     bad = [*command[:4], f"source={tmp_path / 'nothing'}", f"hydra.run.dir={tmp_path / 'x'}"]
     result = subprocess.run(bad, capture_output=True, text=True, cwd=ROOT, env=env, timeout=300)
     assert result.returncode == 2 and "Traceback" not in result.stderr and "source not found" in result.stderr
+
+
+def test_a_stop_signal_writes_the_images_seen_so_far(where_run, tmp_path, monkeypatch):
+    """Ctrl-C or SIGTERM on a long source: the batch being read is seen and written, and no more."""
+    import signal
+
+    from dockbot.signals import Interrupt
+
+    folder = write_images(tmp_path / "images", count=7)
+    eye = load_eye(where_run)
+    see, calls = type(eye).see, []
+
+    def seeing(self, images):
+        calls.append(len(images))
+        if len(calls) == 1:
+            signal.raise_signal(signal.SIGTERM)
+        return see(self, images)
+
+    monkeypatch.setattr(type(eye), "see", seeing)
+    with Interrupt() as interrupt:
+        counts = locate_source(eye, str(folder), tmp_path / "locations.csv", 3, interrupt=interrupt)
+    assert interrupt.signal == signal.SIGTERM and calls == [3] and counts["images"] == 3
+    assert len(read_rows(tmp_path / "locations.csv")) == 3
+
+
+@pytest.mark.slow
+def test_a_missing_source_is_one_clear_error(where_run, tmp_path):
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    command = [sys.executable, "-m", "dockbot.locate", f"checkpoint={where_run}", f"hydra.run.dir={tmp_path}"]
+    result = subprocess.run(command, capture_output=True, text=True, cwd=ROOT, env=env, timeout=300)
+    assert (
+        result.returncode == 2
+        and result.stderr.strip() == "error: source must be given: add source=... to the command line"
+    )

@@ -40,15 +40,21 @@ def test_a_resumed_loop_keeps_the_schedule_of_the_original(tmp_path):
     ("sig", "status", "said"),
     [(signal.SIGINT, 130, "interrupted at 2 steps"), (signal.SIGTERM, 143, "stopped by SIGTERM at 2 steps")],
 )
-def test_ctrl_c_and_sigterm_checkpoint_between_steps_exit_128_plus_the_signal_and_give_the_handlers_back(
+def test_ctrl_c_and_sigterm_checkpoint_between_steps_exit_128_plus_the_signal_and_ignore_a_second_one(
     tmp_path, capsys, sig, status, said
 ):
-    handlers = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
+    def twice(step):  # the second signal comes while the loop finishes its step: it changes nothing
+        if step == 2:
+            signal.raise_signal(sig)
+            signal.raise_signal(signal.SIGINT)
+
     with pytest.raises(SystemExit) as stopped:
-        saved, _, _ = run_loop(tmp_path, {"steps": 0}, 12, on_step=lambda step: step == 2 and signal.raise_signal(sig))
+        saved, _, _ = run_loop(tmp_path, {"steps": 0}, 12, on_step=twice)
     assert stopped.value.code == status
     assert f"{said}; continue with: python train.py resume=" in capsys.readouterr().err
-    assert all(signal.getsignal(s) is handler for s, handler in handlers.items())
+    # The program is ending: a third signal is ignored (the tests' fixture gives the handlers back).
+    assert all(signal.getsignal(s) is signal.SIG_IGN for s in (signal.SIGINT, signal.SIGTERM))
+    signal.raise_signal(signal.SIGINT)
 
 
 def test_an_error_in_a_step_closes_the_loop(tmp_path):

@@ -91,8 +91,6 @@ def test_divergence_is_a_clear_error(tmp_path):
 def test_ctrl_c_saves_a_checkpoint_that_resumes_exactly(tiny_run, tmp_path, monkeypatch):
     from dockbot.phases.rl_learner import ActorCriticLearner
 
-    handler = signal.getsignal(signal.SIGINT)  # default, or SIG_IGN when run in the background
-
     step, calls = ActorCriticLearner.step, []
 
     def step_then_interrupt(self, progress):
@@ -108,11 +106,13 @@ def test_ctrl_c_saves_a_checkpoint_that_resumes_exactly(tiny_run, tmp_path, monk
     monkeypatch.setattr(ActorCriticLearner, "step", step)
     saved = load_checkpoint(tmp_path / "a" / "checkpoints" / "last.pt", "rl")
     assert saved["state"]["counters"]["env_steps"] == 100 * 8
+    assert signal.getsignal(signal.SIGINT) is signal.SIG_IGN  # the stopped program ignores a second Ctrl-C
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     train_rl(compose_train(f"resume={tmp_path / 'a'}"), tmp_path / "b")
     resumed = load_checkpoint(tmp_path / "b" / "checkpoints" / "last.pt", "rl")["state"]["learner"]
     straight = load_checkpoint(tiny_run / "checkpoints" / "last.pt", "rl")["state"]["learner"]
     assert torch.equal(resumed["network"]["weight"], straight["network"]["weight"])
-    assert signal.getsignal(signal.SIGINT) is handler  # given back after the run
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # given back after the run
 
 
 def test_paper_preset_has_the_exact_shortcut_and_the_default_an_offset_one():

@@ -2,6 +2,7 @@
 
 import csv
 import json
+import re
 
 import cv2
 import numpy as np
@@ -128,3 +129,63 @@ def test_robot_ros2_without_rclpy_is_a_clear_error(tiny_run, where_run, tmp_path
     result = run_entry("deploy.py", "robot=ros2", f"checkpoint={tiny_run}", f"eye={where_run}",
                        f"hydra.run.dir={tmp_path / 'run'}")  # fmt: skip
     assert result.returncode == 2 and "needs ROS 2's rclpy" in result.stderr and "Traceback" not in result.stderr
+
+
+@pytest.mark.parametrize(("sig", "status"), [("SIGINT", 130), ("SIGTERM", 143)])
+def test_a_stop_signal_ends_the_frame_and_the_files_hold_every_frame_up_to_it(
+    tiny_run, where_run, tmp_path, monkeypatch, capsys, sig, status
+):
+    """As on a live camera, whose only end is Ctrl-C: the decisions, the movie and the summary are written."""
+    import signal
+
+    from dockbot.robots.controller import DockingController
+
+    source = write_video(tmp_path / "drive.mp4", frames=40)
+    decide, calls = DockingController.decide, []
+
+    def deciding(self, *args):
+        calls.append(1)
+        if len(calls) == 33:  # past the frames that set the movie's rate
+            signal.raise_signal(getattr(signal, sig))
+        return decide(self, *args)
+
+    monkeypatch.setattr(DockingController, "decide", deciding)
+    out = tmp_path / "run"
+    out.mkdir()
+    with pytest.raises(SystemExit) as stopped:
+        deploy_video(video_config(tiny_run, where_run, f"robot.source={source}"), out)
+    assert stopped.value.code == status and "after 33 frames" in capsys.readouterr().err
+    assert len(list(csv.DictReader((out / "decisions.csv").open()))) == 33
+    assert len(read_movie(out / "annotated.mp4")) == 33
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["frames"] == 33 and summary["interrupted"] == {"signal": sig, "frames": 33}
+    assert not list(out.glob(".*partial*"))
+
+
+def test_frames_are_written_as_they_come_not_held(tiny_run, where_run, tmp_path, monkeypatch):
+    """Memory flat in the frames: no more than the first frames (for the movie's rate) are ever held."""
+    from dockbot.robots import video
+
+    held = []
+    add = video._AnnotatedMovie.add
+    monkeypatch.setattr(video._AnnotatedMovie, "add",
+                        lambda self, *args: add(self, *args) or held.append(len(self._held)))  # fmt: skip
+    out = tmp_path / "run"
+    out.mkdir()
+    deploy_video(video_config(tiny_run, where_run, f"robot.source={write_video(tmp_path / 'd.mp4', frames=45)}"), out)
+    assert max(held) < video.RATE_FRAMES and len(read_movie(out / "annotated.mp4")) == 45
+
+
+@pytest.mark.parametrize(
+    ("override", "said"),
+    [
+        ("robot.fps=abc", "robot.fps must be a number, got 'abc'"),
+        ("robot.fps=-5", "robot.fps must be a finite number above 0, got -5"),
+        ("robot.angle=left", "robot.angle must be a number, got 'left'"),
+        ("robot.max_frames=many", "robot.max_frames must be a whole number, got 'many'"),
+    ],
+)
+def test_bad_video_options_are_one_clear_error(tiny_run, where_run, tmp_path, override, said):
+    source = write_video(tmp_path / "drive.mp4", frames=3)
+    with pytest.raises(DockbotError, match=re.escape(said)):
+        deploy_video(video_config(tiny_run, where_run, f"robot.source={source}", override), tmp_path)

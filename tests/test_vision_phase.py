@@ -168,19 +168,19 @@ def test_ctrl_c_saves_a_checkpoint_that_resumes_exactly(vision_run, tmp_path, mo
 
     from dockbot.networks.helmholtz import WakeSleep
 
-    handler = signal.getsignal(signal.SIGINT)  # default, or SIG_IGN when run in the background
-
     interrupt_at_call(monkeypatch, WakeSleep, "wake_sleep", 100)
     with pytest.raises(SystemExit) as stopped:
         train_vision(compose_vision(), tmp_path / "a")
     assert stopped.value.code == 130
     monkeypatch.undo()
     assert load_checkpoint(tmp_path / "a", "vision")["state"]["counters"]["steps"] == 100
+    assert signal.getsignal(signal.SIGINT) is signal.SIG_IGN  # the stopped program ignores a second Ctrl-C
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     train_vision(compose_vision(f"resume={tmp_path / 'a'}"), tmp_path / "b")
     resumed = load_checkpoint(tmp_path / "b", "vision")["state"]["network"]
     straight = load_checkpoint(vision_run, "vision")["state"]["network"]
     assert all(torch.equal(resumed[k], straight[k]) for k in straight)
-    assert signal.getsignal(signal.SIGINT) is handler  # given back after the run
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # given back after the run
 
 
 def test_an_eye_drives_its_what_area_in_one_product_equal_to_preprocessing_then_w_bu(vision_run):

@@ -1,4 +1,5 @@
 import math
+import re
 
 import pytest
 import torch
@@ -118,3 +119,43 @@ def test_restart_by_indices_equals_restart_by_mask():
     worlds[1].restart(mask.nonzero().squeeze(1))
     states = [world.state_dict() for world in worlds]
     assert states[0].keys() == states[1].keys() and all(torch.equal(states[0][k], states[1][k]) for k in states[0])
+
+
+@pytest.mark.parametrize("count", [1, 77, 1000, 5000])
+@pytest.mark.parametrize("phi_range", [(0.0, 0.0), (-60.0, 60.0)])
+def test_streamed_starts_are_the_fixed_starts_in_blocks(count, phi_range):
+    from dockbot.world.docking import stream_starts
+    from dockbot.world.starts import fixed_starts
+
+    world = WorldConfig(start_phi_min_deg=phi_range[0], start_phi_max_deg=phi_range[1])
+    for chunk in (5, 333, 1 << 16):
+        blocks = list(stream_starts(world, count, 12345, chunk))
+        assert max(len(block) for block in blocks) <= chunk
+        assert torch.equal(torch.cat(blocks), fixed_starts(world, count, 12345))
+
+
+@pytest.mark.parametrize(
+    ("values", "said"),
+    [
+        ({"field_width": 0}, "world.field_width must be above 0, got 0"),
+        ({"speed": -0.9}, "world.speed must be above 0, got -0.9"),
+        ({"dt": float("inf")}, "world.dt must be finite"),
+        ({"reward_hit": float("nan")}, "world.reward_hit must be finite"),
+        ({"dock_max_fwd": 16.0}, "the docking window"),
+        ({"dock_max_abs_lat": 12.0}, "the docking window"),
+    ],
+)
+def test_a_world_without_room_for_a_start_is_refused(values, said):
+    with pytest.raises(DockbotError, match=re.escape(said)):
+        WorldConfig.from_mapping(values)
+
+
+def test_a_world_whose_every_start_hits_gives_up_instead_of_drawing_forever():
+    from dockbot.world.docking import sample_starts, stream_starts
+
+    world = WorldConfig.from_mapping({"shoulder_half_width": 1000.0, "start_phi_min_deg": 28.0,
+                                      "start_phi_max_deg": 29.0})  # fmt: skip
+    with pytest.raises(DockbotError, match="this world has no start"):
+        sample_starts(world, 10, torch.Generator().manual_seed(0))
+    with pytest.raises(DockbotError, match="this world has no start"):
+        list(stream_starts(world, 10, 0))

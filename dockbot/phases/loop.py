@@ -13,10 +13,8 @@ owns everything around them, so resume, periodic checkpoints and Ctrl-C behave t
 
 from __future__ import annotations
 
-import signal
 import sys
 import tempfile
-import threading
 import time
 from collections.abc import Callable, Iterator
 from pathlib import Path
@@ -28,6 +26,7 @@ from tqdm import tqdm
 from dockbot.checkpoint import LAST, check_writable
 from dockbot.config import whole_number
 from dockbot.errors import DockbotError
+from dockbot.signals import Interrupt
 
 LINE_SECONDS = 10.0  # progress to a file or pipe: one line this often, not a bar redrawn many times a second
 
@@ -50,68 +49,6 @@ class Schedule:
             return False
         self._next[event] += self._every[event]
         return True
-
-
-STOP_SIGNALS: tuple[signal.Signals, ...] = (signal.SIGINT, signal.SIGTERM)  # Ctrl-C; kill, timeout, systemd, SLURM
-# submitit's: SLURM sends it ahead of a job's time limit or preemption, and submitit's handler requeues the job
-REQUEUE_SIGNAL = signal.SIGUSR2
-
-
-class Interrupt:
-    """Turns Ctrl-C (SIGINT) and SIGTERM into a flag that a training loop checks between steps.
-
-    So a checkpoint is never written from a half-done step, and a run stopped by ``kill``, ``timeout``,
-    systemd or a scheduler's preemption keeps what it learnt, as on Ctrl-C. Where a launcher handles
-    REQUEUE_SIGNAL (submitit under ``launcher=slurm``), that signal stops the loop the same way, and the
-    launcher's handler then requeues the job, which continues from the checkpoint (``resume=auto``).
-    Only the main thread can own signal handlers.
-    """
-
-    def __init__(self) -> None:
-        self.signal: signal.Signals | None = None
-        self._previous: dict[signal.Signals, Any] = {}
-        if threading.current_thread() is threading.main_thread():
-            self._previous = {sig: signal.signal(sig, self._request) for sig in STOP_SIGNALS}
-            if callable(signal.getsignal(REQUEUE_SIGNAL)):  # a launcher's handler, not the default or ignore
-                self._previous[REQUEUE_SIGNAL] = signal.signal(REQUEUE_SIGNAL, self._request)
-
-    @property
-    def requested(self) -> bool:
-        """Whether a stop signal arrived."""
-        return self.signal is not None
-
-    def _request(self, signum: int, frame: Any) -> None:
-        self.signal = signal.Signals(signum)
-
-    def stop(self, checkpoints: Path, progress: str, command: str | None = None) -> None:
-        """Report where the run stopped and how to continue it, then exit with 128 + the signal (130, 143).
-
-        ``command`` says how to continue (default: ``python train.py resume=<checkpoints>/last.pt``).
-        """
-        how = "interrupted" if self.signal == signal.SIGINT else f"stopped by {self.signal.name}"
-        if self.signal == REQUEUE_SIGNAL:  # the checkpoint is written: now the launcher requeues the job
-            launcher = self._previous[REQUEUE_SIGNAL]
-            print(f"\n{how} at {progress}; {checkpoints / LAST} is written and the launcher requeues the job, "
-                  "which continues from it (resume=auto)", file=sys.stderr)  # fmt: skip
-            self.restore()
-            launcher(int(self.signal), None)
-        command = command or f"python train.py resume={checkpoints / LAST}"
-        print(f"\n{how} at {progress}; continue with: {command}", file=sys.stderr)
-        raise SystemExit(stop_status(self.signal))
-
-    def restore(self) -> None:
-        """Give the stop signals back their previous meaning."""
-        for sig, previous in self._previous.items():
-            signal.signal(sig, previous)
-        self._previous = {}
-
-
-def stop_status(sig: signal.Signals) -> int:
-    """The exit status of a run stopped by ``sig``, as a shell reports a process killed by it (128 + its number)."""
-    return 128 + int(sig)
-
-
-STOPPED_STATUSES: frozenset[int] = frozenset(stop_status(sig) for sig in STOP_SIGNALS)  # 130, 143
 
 
 class LineProgress:

@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import json
 import sys
 import time
+from collections.abc import Iterator
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
@@ -16,9 +18,10 @@ from omegaconf import DictConfig
 from dockbot.config import flag, positive_number, whole_number
 from dockbot.data.photos import DataConfig, PhotoSplit, load_photo_sets
 from dockbot.errors import DockbotError
-from dockbot.evaluation import EPISODE_OUTCOMES, Episodes, run_episodes
+from dockbot.evaluation import EPISODE_OUTCOMES, Episodes, EpisodeTally, run_episodes
 from dockbot.figures import save_top_view
 from dockbot.movies import FrameRecorder, episode_frames, write_movie
+from dockbot.outputs import published_text, write_json
 from dockbot.perception import PerceptEncoder
 from dockbot.robots.common import load_matching_eye, load_motor_units
 from dockbot.runtime.calibration import CALIBRATION_FILE, ReadoutCalibration, dock_margin_setting, fit_calibration
@@ -26,9 +29,10 @@ from dockbot.runtime.eye import Eye
 from dockbot.runtime.pilot import ChainedNetwork, Perception, oracle_perception
 from dockbot.runtime.policy import RLModel, greedy_policy, sampled_policy
 from dockbot.runtime.tracking import TargetTracker
+from dockbot.signals import Interrupt
 from dockbot.world.camera import Camera, CameraConfig
-from dockbot.world.docking import WorldConfig, check_dock_margin
-from dockbot.world.starts import fixed_starts, read_starts
+from dockbot.world.docking import WorldConfig, check_dock_margin, stream_starts
+from dockbot.world.starts import read_starts
 
 BATCH_EPISODES = 100  # conf/deploy.yaml's batch_episodes, for the configs of runs made before it existed
 EPISODE_COLUMNS = ["episode", "x", "y", "phi", "outcome", "steps", "final_x", "final_y", "final_phi"]
@@ -39,14 +43,15 @@ class EpisodeWriter:
     """``episodes.csv`` (one row an episode) and, with ``paths``, ``paths.csv`` (one row a pose), batch by batch.
 
     Each batch's rows are written when it ends, so no more than one batch is ever held. Use it as a
-    context manager: the files are closed on every exit path.
+    context manager: the files appear under their names when it ends cleanly, both with the same
+    episodes, and on an error neither is left torn (:mod:`dockbot.outputs`).
     """
 
     def __init__(self, run_dir: Path, paths: bool) -> None:
-        self._files = [(run_dir / "episodes.csv").open("w", newline="")]
-        if paths:
-            self._files.append((run_dir / "paths.csv").open("w", newline=""))
-        self._writers = [csv.writer(handle) for handle in self._files]
+        names = [run_dir / "episodes.csv", *([run_dir / "paths.csv"] if paths else [])]
+        self._files = contextlib.ExitStack()
+        handles = [self._files.enter_context(published_text(name, newline="")) for name in names]
+        self._writers = [csv.writer(handle) for handle in handles]
         for out, header in zip(self._writers, (EPISODE_COLUMNS, PATH_COLUMNS), strict=False):
             out.writerow(header)
         self.written = 0  # episodes so far: the first episode number of the next batch
@@ -54,9 +59,8 @@ class EpisodeWriter:
     def __enter__(self) -> EpisodeWriter:
         return self
 
-    def __exit__(self, *exc: object) -> None:
-        for handle in self._files:
-            handle.close()
+    def __exit__(self, *exc: Any) -> None:
+        self._files.__exit__(*exc)
 
     def write(self, episodes: Episodes) -> None:
         """The rows of the next batch of episodes (its ``path`` is needed with ``paths``)."""
@@ -75,18 +79,37 @@ class EpisodeWriter:
         self.written += episodes.outcome.numel()
 
 
+class StartQueue:
+    """Start poses handed out ``n`` at a time from blocks of any size (a seeded stream, or a file's rows)."""
+
+    def __init__(self, blocks: Iterator[torch.Tensor]) -> None:
+        self._blocks, self._held = blocks, torch.empty(0, 3)
+
+    def take(self, count: int) -> torch.Tensor:
+        """The next ``count`` starts ``(count, 3)`` (fewer only when the blocks run out)."""
+        parts, have = [self._held], self._held.shape[0]
+        while have < count:
+            block = next(self._blocks, None)
+            if block is None:
+                break
+            parts.append(block)
+            have += block.shape[0]
+        held = torch.cat(parts)
+        self._held = held[count:]
+        return held[:count]
+
+
 def _round(pose: torch.Tensor) -> list[float]:
     return [round(float(v), 6) for v in pose]
 
 
-def batch_bounds(count: int, batch: int, first: int = 0) -> list[tuple[int, int]]:
+def batch_bounds(count: int, batch: int, first: int = 0) -> Iterator[tuple[int, int]]:
     """``(begin, end)`` of each batch of ``count`` episodes: ``batch`` at a time, the first at least ``first``."""
-    bounds, begin = [], 0
+    begin = 0
     while begin < count:
         end = min(count, begin + (max(batch, first) if begin == 0 else batch))
-        bounds.append((begin, end))
+        yield begin, end
         begin = end
-    return bounds
 
 
 def deploy_sim(cfg: DictConfig, run_dir: Path) -> dict[str, Any]:
@@ -98,26 +121,31 @@ def deploy_sim(cfg: DictConfig, run_dir: Path) -> dict[str, Any]:
     model, path = load_motor_units(cfg)
     seed, top_views = whole_number(cfg, "seed", 0), whole_number(cfg, "top_views", 0)
     if cfg.starts:
-        starts = read_starts(cfg.starts, model.world)
+        given = read_starts(cfg.starts, model.world)
+        count, starts = given.shape[0], StartQueue(iter([given]))
     else:
-        starts = fixed_starts(model.world, whole_number(cfg, "episodes", 1), seed)
+        count = whole_number(cfg, "episodes", 1)
+        starts = StartQueue(stream_starts(model.world, count, seed))  # drawn a batch at a time: flat memory
     batch = whole_number(cfg, "batch_episodes", 1) if "batch_episodes" in cfg else BATCH_EPISODES
     policy = greedy_policy(model.network) if flag(cfg, "greedy") else sampled_policy(model.network)
     generator = torch.Generator().manual_seed(seed)
-    recorder = _recorder(cfg, starts.shape[0])
+    recorder = _recorder(cfg, count)
     fps = positive_number(cfg, "video_fps", 4.0) if recorder is not None else None  # checked before any episode
     sensing = _sensing(cfg, model, recorder is not None)
     if sensing.network is not None and sensing.network.calibration is not None:  # for a robot's robot.calibration
         sensing.network.calibration.save(run_dir / CALIBRATION_FILE)
     paths = flag(cfg, "paths") if "paths" in cfg else True
-    done: list[Episodes] = []
+    tally = EpisodeTally()
     tracked_steps, seconds = 0, 0.0
-    with EpisodeWriter(run_dir, paths) as writer:
-        for begin, end in batch_bounds(starts.shape[0], batch, recorder.count if recorder else 0):
+    # Ctrl-C or SIGTERM: the batch running ends, and every file holds the episodes done so far.
+    with Interrupt() as interrupt, EpisodeWriter(run_dir, paths) as writer:
+        for begin, end in batch_bounds(count, batch, recorder.count if recorder else 0):
+            if interrupt.requested:
+                break
             batch_recorder = recorder if begin == 0 else None
             perception = sensing.batch(end - begin, batch_recorder)
             began = time.perf_counter()
-            episodes = run_episodes(model.world, model.encoder, policy, starts[begin:end], generator,
+            episodes = run_episodes(model.world, model.encoder, policy, starts.take(end - begin), generator,
                                     paths or begin < top_views or batch_recorder is not None, perception.perceive,
                                     sensing.keep_blind_steps,
                                     perception.tracker.moved if perception.tracker else None,
@@ -130,14 +158,19 @@ def deploy_sim(cfg: DictConfig, run_dir: Path) -> dict[str, Any]:
             if batch_recorder is not None:
                 write_movies(run_dir / "movies", model.world, episodes, perception.final_frames, recorder, fps, seed)
             tracked_steps += perception.tracker.tracked_steps if perception.tracker else 0
-            done.append(replace(episodes, path=None))
-    summary = {**Episodes.cat(done).summary(), "perception": cfg.get("perception", "oracle")}
+            tally.add(episodes)
+    summary = {**tally.summary(), "perception": cfg.get("perception", "oracle")}
     if sensing.track_steps:
         summary["tracked_steps"] = tracked_steps
+    if interrupt.requested:
+        summary["interrupted"] = {"signal": interrupt.signal.name, "episodes": tally.episodes, "of": count}
     record = {**summary, "checkpoint": str(path), "episodes_seconds": round(seconds, 2), **sensing.record}
-    (run_dir / "summary.json").write_text(json.dumps(record, indent=2) + "\n")
+    write_json(run_dir / "summary.json", record)
     print(f"checkpoint: {path}")
     print(json.dumps(summary))
+    if interrupt.requested:
+        interrupt.end(f"{interrupt.describe()} after {tally.episodes} of {count} episodes; the files in {run_dir} "
+                      "hold them")  # fmt: skip
     return summary
 
 

@@ -10,6 +10,7 @@ where activity, an arrow for the action). Nothing moves.
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import json
 import math
@@ -22,15 +23,19 @@ import cv2
 import numpy as np
 from omegaconf import DictConfig
 
+from dockbot.config import finite_number, positive_number, whole_number
 from dockbot.data.bags import is_bag, read_bag
 from dockbot.data.tables import read_number_table
 from dockbot.errors import DockbotError
-from dockbot.movies import PANEL_ZOOM, where_panel, write_movie
+from dockbot.movies import PANEL_ZOOM, MovieWriter, where_panel
+from dockbot.outputs import published_text, write_json
 from dockbot.robots.common import load_controller
 from dockbot.robots.controller import Decision
+from dockbot.signals import Interrupt
 
 COLUMNS = ("frame", "time_s", "phi", "found", "col", "row", "fwd", "lat", "action", "probability", "docked",
            "linear", "angular")  # fmt: skip
+RATE_FRAMES = 30  # the first frames, whose times set the annotated movie's frame rate
 ARROWS = {"forward": (0, -1), "backward": (0, 1), "left": (-1, 0), "right": (1, 0)}  # as seen in the image
 
 
@@ -74,11 +79,13 @@ def annotated_frame(rgb: np.ndarray, decision: Decision) -> np.ndarray:
 def video_frames(robot: DictConfig) -> Iterator[tuple[float, np.ndarray, float]]:
     """``(time s, RGB frame, φ)`` of every frame of ``robot.source``: a bag, or what OpenCV opens (module docstring)."""
     times, angles = read_angle_log(robot.angle_log) if robot.get("angle_log") else (None, None)
+    angle = finite_number(robot, "angle", 0.0, "robot.angle")
+    fps = None if robot.get("fps") is None else positive_number(robot, "fps", 0.0, "robot.fps")
 
     def heading(time_s: float, recorded: float | None) -> float:
         if times is not None:
             return float(np.interp(time_s, times, angles))
-        return float(robot.angle) if recorded is None else recorded
+        return angle if recorded is None else recorded
 
     if is_bag(robot.source):
         for frame in read_bag(robot.source, robot.get("image_topic"), robot.get("odom_topic")):
@@ -86,7 +93,7 @@ def video_frames(robot: DictConfig) -> Iterator[tuple[float, np.ndarray, float]]
         return
     capture = open_source(robot.source)
     try:
-        fps = float(robot.fps or capture.get(cv2.CAP_PROP_FPS) or 0)
+        fps = fps or float(capture.get(cv2.CAP_PROP_FPS) or 0)
         if times is not None and not fps > 0:
             raise DockbotError(f"video source {robot.source} does not say its frame rate; set robot.fps for the "
                                "angle log")  # fmt: skip
@@ -103,39 +110,82 @@ def video_frames(robot: DictConfig) -> Iterator[tuple[float, np.ndarray, float]]
 
 
 def deploy_video(cfg: DictConfig, run_dir: Path) -> dict[str, Any]:
-    """Run the chained network on every frame of ``robot.source``; write decisions.csv, annotated.mp4, summary."""
+    """Run the chained network on every frame of ``robot.source``; write decisions.csv, annotated.mp4, summary.
+
+    Both files are written as the frames come (the movie's frame rate from the first frames' times), so
+    memory stays flat in the number of frames, and a live camera can run until Ctrl-C or SIGTERM: the
+    frame being seen is finished, and the files and the summary hold every frame up to it.
+    """
     robot = cfg.robot
     controller, rl_path, eye_path = load_controller(cfg)
-    limit = robot.get("max_frames")
-    rows, frames = [], []
+    limit = None if robot.get("max_frames") is None else whole_number(robot, "max_frames", 1, "robot.max_frames")
+    frames, found, docked, actions = 0, 0, 0, Counter()
     source = video_frames(robot)
-    try:
-        for time_s, rgb, phi in source:
-            if limit is not None and len(rows) >= int(limit):
-                break
-            decision = controller.decide(rgb, phi)
-            rows.append({"frame": len(rows), "time_s": round(time_s, 4), "phi": round(phi, 5), **decision.record()})
-            if robot.get("video", True):
-                frames.append(annotated_frame(rgb, decision))
-    finally:
-        source.close()
-    if not rows:
-        raise DockbotError(f"no camera frames from video source {robot.source}")
-    with (run_dir / "decisions.csv").open("w", newline="") as handle:
+    with (
+        Interrupt() as interrupt,
+        contextlib.closing(source),
+        published_text(run_dir / "decisions.csv", newline="") as handle,
+        _AnnotatedMovie(run_dir / "annotated.mp4", enabled=bool(robot.get("video", True))) as movie,
+    ):
         writer = csv.DictWriter(handle, fieldnames=COLUMNS, extrasaction="ignore")
         writer.writeheader()
-        writer.writerows(rows)
-    if frames:
-        write_movie(run_dir / "annotated.mp4", frames, _frame_rate([row["time_s"] for row in rows]))
-    actions = Counter(row["action"] for row in rows)
-    summary = {"frames": len(rows), "seen": round(sum(row["found"] for row in rows) / len(rows), 4),
-               "docked_frames": sum(row["docked"] for row in rows),
+        for time_s, rgb, phi in source:
+            decision = controller.decide(rgb, phi)
+            writer.writerow({"frame": frames, "time_s": round(time_s, 4), "phi": round(phi, 5), **decision.record()})
+            movie.add(time_s, rgb, decision)
+            frames, found, docked = frames + 1, found + decision.found, docked + decision.docked
+            actions[decision.action] += 1
+            if interrupt.requested or (limit is not None and frames >= limit):
+                break
+        if not frames:
+            raise DockbotError(f"no camera frames from video source {robot.source}")
+    summary = {"frames": frames, "seen": round(found / frames, 4), "docked_frames": docked,
                "actions": dict(sorted(actions.items()))}  # fmt: skip
     record = {**summary, "checkpoint": str(rl_path), "eye": str(eye_path), "source": str(robot.source),
               "dock_margin": controller.dock_margin}  # fmt: skip
-    (run_dir / "summary.json").write_text(json.dumps(record, indent=2) + "\n")
+    if interrupt.requested:
+        record["interrupted"] = {"signal": interrupt.signal.name, "frames": frames}
+    write_json(run_dir / "summary.json", record)
     print(json.dumps(summary))
+    if interrupt.requested:
+        interrupt.end(f"{interrupt.describe()} after {frames} frames; the files in {run_dir} hold them")
     return summary
+
+
+class _AnnotatedMovie:
+    """``annotated.mp4`` written as the frames come; its frame rate from the first :data:`RATE_FRAMES` frames' times."""
+
+    def __init__(self, path: Path, enabled: bool) -> None:
+        self.path, self.enabled = path, enabled
+        self._held: list[tuple[float, np.ndarray]] = []  # the first frames, until the frame rate is known
+        self._movie: MovieWriter | None = None
+
+    def __enter__(self) -> _AnnotatedMovie:
+        return self
+
+    def __exit__(self, kind: type[BaseException] | None, *rest: object) -> None:
+        if kind is None and self._held:
+            self._start()
+        if self._movie is not None:
+            self._movie.__exit__(kind, *rest)
+
+    def add(self, time_s: float, rgb: np.ndarray, decision: Decision) -> None:
+        """The annotated frame of this decision."""
+        if not self.enabled:
+            return
+        frame = annotated_frame(rgb, decision)
+        if self._movie is not None:
+            self._movie.add(frame)
+            return
+        self._held.append((time_s, frame))
+        if len(self._held) == RATE_FRAMES:
+            self._start()
+
+    def _start(self) -> None:
+        self._movie = MovieWriter(self.path, _frame_rate([time_s for time_s, _ in self._held]))
+        for _, frame in self._held:
+            self._movie.add(frame)
+        self._held = []
 
 
 def _frame_rate(times: list[float]) -> float:

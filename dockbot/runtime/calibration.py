@@ -22,6 +22,7 @@ from typing import Any
 import torch
 
 from dockbot.errors import DockbotError
+from dockbot.outputs import write_json
 from dockbot.runtime.eye import Eye
 from dockbot.world.camera import Camera
 from dockbot.world.docking import Outcome, WorldConfig, classify, target_in_view
@@ -72,7 +73,10 @@ class ReadoutCalibration:
         path = Path(path).expanduser()
         try:
             fields = json.loads(path.read_text())
-            degree, coefficients = int(fields["degree"]), torch.tensor(fields["coefficients"], dtype=torch.float32)
+            degree, coefficients = fields["degree"], torch.tensor(fields["coefficients"], dtype=torch.float32)
+            if isinstance(degree, bool) or int(degree) != degree:
+                raise ValueError(f"degree must be a whole number, got {degree!r}")
+            degree = int(degree)
             size = (int(fields["width"]), int(fields["height"]))
             margin = fields.get("dock_margin")  # absent in calibrations written before it was measured
             margin = None if margin is None else float(margin)
@@ -90,7 +94,29 @@ class ReadoutCalibration:
                                f"read a {width}x{height} one")  # fmt: skip
         if margin is not None and not (math.isfinite(margin) and margin >= 0):
             raise DockbotError(f"{path}: dock_margin must be a number of at least 0, got {margin}")
-        return cls(degree, coefficients, width, height, margin)
+        calibration = cls(degree, coefficients, width, height, margin)
+        calibration.check_floor_like(path)
+        return calibration
+
+    def check_floor_like(self, path: str | Path) -> None:
+        """A :class:`DockbotError` unless the map lays the visual field out as a floor before the robot.
+
+        As any camera looking ahead sees it: farther ahead up the image, further left to the image's left,
+        and within ten visual fields of the robot. A map of zeros (every reading at the gripper, so every
+        decision a stop) or of huge numbers is refused here, not found out by a robot that never docks.
+        """
+        rows, cols = torch.meshgrid(torch.linspace(0.5, self.height - 0.5, 5), torch.linspace(0.5, self.width - 0.5, 5),
+                                    indexing="ij")  # fmt: skip
+        fwd, lat = (v.reshape(5, 5) for v in self.view(cols.flatten(), rows.flatten()))
+        bound = 10 * max(self.width, self.height)
+        if not (bool(torch.isfinite(fwd).all() & torch.isfinite(lat).all())
+                and float(fwd.abs().max()) <= bound and float(lat.abs().max()) <= bound):  # fmt: skip
+            raise DockbotError(f"{path}: the calibration maps the visual field beyond {bound} px of the robot; "
+                               "fit it again (python -m dockbot.calibrate)")  # fmt: skip
+        if not (float(fwd[0].mean()) > float(fwd[-1].mean()) and float(lat[:, 0].mean()) > float(lat[:, -1].mean())):
+            raise DockbotError(f"{path}: the calibration does not lay the visual field out as a floor ahead (the "
+                               "image's top must read farther, its left further left); fit it again "
+                               "(python -m dockbot.calibrate)")  # fmt: skip
 
     def view(self, col: torch.Tensor, row: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """The floor positions ``(fwd, lat)`` of readings at image positions (col, row)."""
@@ -163,14 +189,6 @@ def just_outside(world: WorldConfig, fwd: torch.Tensor, lat: torch.Tensor) -> to
     """Targets outside the docking window by up to one forward step beyond its far edge or one bound beside it."""
     outside = (fwd >= world.dock_max_fwd) | (lat.abs() >= world.dock_max_abs_lat)
     return outside & (fwd < world.dock_max_fwd + world.speed * world.dt) & (lat.abs() < 2 * world.dock_max_abs_lat)
-
-
-def write_json(path: str | Path, data: Any) -> None:
-    """Write ``data`` as indented JSON to ``path``, whole or not at all (a temporary file, then a rename)."""
-    path = Path(path)
-    temporary = path.with_name(path.name + ".tmp")
-    temporary.write_text(json.dumps(data, indent=2) + "\n")
-    temporary.replace(path)
 
 
 def ideal_readout(col: torch.Tensor, row: torch.Tensor, width: int, height: int) -> tuple[torch.Tensor, torch.Tensor]:

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import functools
 import math
+from collections.abc import Iterator
 from dataclasses import dataclass
 from enum import IntEnum
 from typing import Any
@@ -63,6 +64,16 @@ class WorldConfig:
     def from_mapping(cls, values: Any) -> WorldConfig:
         """Build from a dict or OmegaConf node; an unknown key or a wrong type is a :class:`DockbotError`."""
         config = build_section(cls, values, "world")
+        positive = ("field_width", "field_height", "speed", "turn_rate", "dt", "dock_max_abs_phi_deg", "dock_max_fwd",
+                    "dock_max_abs_lat")  # fmt: skip
+        for key in positive:
+            value = getattr(config, key)
+            if not value > 0:  # finite: build_section checked
+                raise DockbotError(f"world.{key} must be above 0, got {value}")
+        if config.dock_max_fwd >= config.field_height or config.dock_max_abs_lat >= config.half_width:
+            raise DockbotError(f"the docking window (world.dock_max_fwd {config.dock_max_fwd}, dock_max_abs_lat "
+                               f"{config.dock_max_abs_lat}) must lie inside the visual field ({config.field_height} "
+                               f"rows, half width {config.half_width}): else no start could be outside it")  # fmt: skip
         if config.start_phi_min_deg > config.start_phi_max_deg:
             raise DockbotError("world.start_phi_min_deg must not exceed world.start_phi_max_deg")
         if config.max_steps < 1:
@@ -151,6 +162,9 @@ def _reward_table(cfg: WorldConfig, device: torch.device) -> torch.Tensor:
     return torch.tensor([0.0, cfg.reward_docked, cfg.reward_hit, cfg.reward_lost, 0.0, 0.0], device=device)
 
 
+MAX_FRUITLESS_DRAWS = 1_000_000  # candidate poses without a valid one before a world is called startless
+
+
 def sample_starts(
     cfg: WorldConfig, count: int, generator: torch.Generator, device: torch.device | str = "cpu"
 ) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
@@ -159,31 +173,100 @@ def sample_starts(
     Headings are whole turn steps (k * turn_rate * dt) in ``[start_phi_min_deg, start_phi_max_deg]``:
     headings only change by turn steps and docking needs |phi| < 0.5 deg, so any other start heading
     could never dock. x and y are drawn from the box that bounds the visual field at any heading, so
-    every valid pose has the same density whatever the heading range.
+    every valid pose has the same density whatever the heading range. A world in which
+    :data:`MAX_FRUITLESS_DRAWS` candidates give no valid start is one :class:`DockbotError`.
     """
-    reach = math.hypot(cfg.field_height, cfg.half_width)
-    step = cfg.turn_rate * cfg.dt
-    k_lo = math.ceil(math.radians(cfg.start_phi_min_deg) / step - 1e-9)
-    k_hi = math.floor(math.radians(cfg.start_phi_max_deg) / step + 1e-9)
-    if k_lo > k_hi:
-        raise DockbotError(
-            f"world.start_phi_min_deg..start_phi_max_deg ({cfg.start_phi_min_deg}..{cfg.start_phi_max_deg}) "
-            f"holds no whole turn step ({math.degrees(step):.3f} deg), so no start could ever dock"
-        )
-    xs, ys, phis, have = [], [], [], 0
+    region = _StartRegion.of(cfg)
+    xs, ys, phis, have, drawn = [], [], [], 0, 0
     while have < count:
         batch = max(2 * (count - have), 64)
         u = torch.rand(3, batch, generator=generator, device=device)
-        turns = (k_lo + (u[0] * (k_hi - k_lo + 1)).floor()).clamp(max=k_hi)
-        phi = turns * step
-        if k_lo == k_hi == 0:  # the paper's starts: the field is the box itself
-            x, y = cfg.field_height * u[1], cfg.half_width * (2 * u[2] - 1)
-        else:
-            x, y = reach * u[1], reach * (2 * u[2] - 1)
-        ok = classify(cfg, x, y, phi) == Outcome.RUNNING
+        x, y, phi, ok = region.candidates(u[0], u[1], u[2])
         xs.append(x[ok]), ys.append(y[ok]), phis.append(phi[ok])
-        have += int(ok.sum())
+        have, drawn = have + int(ok.sum()), drawn + batch
+        region.check(have, drawn)
     return torch.cat(xs)[:count], torch.cat(ys)[:count], torch.cat(phis)[:count]
+
+
+def stream_starts(cfg: WorldConfig, count: int, seed: int, chunk: int = 1 << 16) -> Iterator[torch.Tensor]:
+    """The starts of :func:`sample_starts` with a generator seeded ``seed``, as ``(n, 3)`` blocks of x, y, phi.
+
+    The same poses in the same order, drawn ``chunk`` candidates at a time, so memory stays flat in
+    ``count``: each round's three uniform streams (x, y, heading of :func:`sample_starts`' ``(3, batch)``
+    draw) are read by three generators set to where each begins.
+    """
+    region = _StartRegion.of(cfg)
+    generator = torch.Generator().manual_seed(seed)
+    have, drawn = 0, 0
+    while have < count:
+        batch = max(2 * (count - have), 64)
+        streams = [_skipped(generator, row * batch) for row in range(3)]
+        for begin in range(0, batch, chunk):
+            size = min(chunk, batch - begin)
+            x, y, phi, ok = region.candidates(*(torch.rand(size, generator=stream) for stream in streams))
+            block = torch.stack([x[ok], y[ok], phi[ok]], dim=1)[: count - have]
+            have, drawn = have + block.shape[0], drawn + size
+            if block.shape[0]:
+                yield block
+            if have >= count:
+                return
+        region.check(have, drawn)
+        generator = streams[2]  # after the round's last stream, as sample_starts' generator is
+
+
+def _skipped(generator: torch.Generator, numbers: int, chunk: int = 1 << 20) -> torch.Generator:
+    """A copy of ``generator`` that has drawn ``numbers`` uniform numbers more."""
+    copy = torch.Generator()
+    copy.set_state(generator.get_state())
+    for begin in range(0, numbers, chunk):
+        torch.rand(min(chunk, numbers - begin), generator=copy)
+    return copy
+
+
+@dataclass(frozen=True)
+class _StartRegion:
+    """Where :func:`sample_starts` draws candidates: whole turn steps ``k_lo..k_hi`` and a square of ``reach``."""
+
+    cfg: WorldConfig
+    k_lo: int
+    k_hi: int
+    step: float
+    reach: float
+
+    @classmethod
+    def of(cls, cfg: WorldConfig) -> _StartRegion:
+        step = cfg.turn_rate * cfg.dt
+        k_lo = math.ceil(math.radians(cfg.start_phi_min_deg) / step - 1e-9)
+        k_hi = math.floor(math.radians(cfg.start_phi_max_deg) / step + 1e-9)
+        if k_lo > k_hi:
+            raise DockbotError(
+                f"world.start_phi_min_deg..start_phi_max_deg ({cfg.start_phi_min_deg}..{cfg.start_phi_max_deg}) "
+                f"holds no whole turn step ({math.degrees(step):.3f} deg), so no start could ever dock"
+            )
+        return cls(cfg, k_lo, k_hi, step, math.hypot(cfg.field_height, cfg.half_width))
+
+    def candidates(self, u_turn: torch.Tensor, u_x: torch.Tensor,
+                   u_y: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor]:  # fmt: skip
+        """Candidate poses from uniform numbers, and which of them are valid starts."""
+        cfg = self.cfg
+        turns = (self.k_lo + (u_turn * (self.k_hi - self.k_lo + 1)).floor()).clamp(max=self.k_hi)
+        phi = turns * self.step
+        if self.k_lo == self.k_hi == 0:  # the paper's starts: the field is the box itself
+            x, y = cfg.field_height * u_x, cfg.half_width * (2 * u_y - 1)
+        else:
+            x, y = self.reach * u_x, self.reach * (2 * u_y - 1)
+        return x, y, phi, classify(cfg, x, y, phi) == Outcome.RUNNING
+
+    def check(self, have: int, drawn: int) -> None:
+        """Give up on a world without valid starts, instead of drawing forever."""
+        if have == 0 and drawn >= MAX_FRUITLESS_DRAWS:
+            cfg = self.cfg
+            raise DockbotError(
+                f"this world has no start: none of {drawn} random poses has the target in view without docking "
+                f"or hitting the table (world.field_width {cfg.field_width}, field_height {cfg.field_height}, "
+                f"shoulder_half_width {cfg.shoulder_half_width}, start_phi_min_deg..max_deg "
+                f"{cfg.start_phi_min_deg}..{cfg.start_phi_max_deg})"
+            )
 
 
 class DockingWorld:
