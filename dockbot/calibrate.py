@@ -34,6 +34,7 @@ from dockbot.config import finite_number, positive_number, required, whole_numbe
 from dockbot.errors import DockbotError
 from dockbot.locate import locate_source
 from dockbot.outputs import write_json
+from dockbot.overrides import check_overrides
 from dockbot.robots.messages import FrameCrop
 from dockbot.runtime.calibration import (
     CALIBRATION_FILE,
@@ -257,5 +258,11 @@ def main(cfg: DictConfig) -> None:
     calibrate(cfg)
 
 
-if __name__ == "__main__":
+def command_line() -> None:
+    """``dockbot-calibrate``, ``python -m dockbot.calibrate``: check the command line's overrides, then :func:`main`."""
+    check_overrides("calibrate", sys.argv[1:])
     main()
+
+
+if __name__ == "__main__":
+    command_line()

@@ -7,6 +7,7 @@ one :class:`DockbotError` naming the file.
 
 from __future__ import annotations
 
+import io
 import os
 import sys
 import tempfile
@@ -65,8 +66,12 @@ def _write_atomically(path: Path, payload: dict[str, Any]) -> Path:
     os.umask(umask)
     try:
         os.chmod(tmp_name, 0o666 & ~umask)  # mkstemp makes 0600; a checkpoint is an ordinary file
+        # Serialised in memory first: torch's writer reports a full disk as "unexpected pos", a plain write
+        # as "No space left on device". Checkpoints are a few MB.
+        buffer = io.BytesIO()
+        torch.save(payload, buffer)
         with os.fdopen(handle, "wb") as tmp:
-            torch.save(payload, tmp)
+            tmp.write(buffer.getbuffer())
             tmp.flush()
             os.fsync(tmp.fileno())
         os.replace(tmp_name, path)
@@ -106,12 +111,25 @@ def load_checkpoint(path: str | Path, phase: str | None) -> dict[str, Any]:
     missing = {"config", "state"} - set(payload)
     if missing:
         raise DockbotError(f"checkpoint {path} lacks {sorted(missing)}")
+    for part in ("config", "state"):
+        if not isinstance(payload[part], dict):
+            raise DockbotError(f"checkpoint {path}: its {part} is a {type(payload[part]).__name__}, not a mapping; "
+                               "it is not a dockbot checkpoint")  # fmt: skip
+
     broken = next(_non_finite(payload["state"], "state"), None)
     if broken:
         raise DockbotError(f"checkpoint {path} holds weights that are not finite (nan or inf) in {broken}; it was "
                            "saved from a run that diverged and can be neither deployed nor resumed")  # fmt: skip
     payload["path"] = str(path)
     return payload
+
+
+def require_sections(payload: dict[str, Any], *names: str) -> None:
+    """A :class:`DockbotError` unless the checkpoint's config has the sections its networks are rebuilt from."""
+    absent = [name for name in names if not hasattr(payload["config"].get(name), "keys")]
+    if absent:
+        raise DockbotError(f"checkpoint {payload['path']}: its config lacks the section(s) {absent} that a "
+                           f"{payload.get('phase')} run is rebuilt from")  # fmt: skip
 
 
 def _non_finite(value: Any, name: str) -> Iterator[str]:

@@ -18,8 +18,7 @@ import hydra
 from omegaconf import DictConfig
 
 from dockbot import tasks
-
-MULTIRUN_FLAGS = frozenset({"-m", "--multirun"})
+from dockbot.overrides import MULTIRUN_FLAGS, check_overrides
 
 
 def _option(argv: list[str], key: str) -> str | None:
@@ -84,11 +83,13 @@ def _deploy(cfg: DictConfig) -> float:
 def train() -> None:
     """``dockbot-train phase=vision|where|rl|all [key=value ...]``: compose, run :func:`dockbot.tasks.train`."""
     sys.argv = [sys.argv[0], *resume_in_place(sys.argv[1:])]
+    check_overrides("train", sys.argv[1:])
     check_run_folder(sys.argv[1:], "outputs")
     _train()
 
 
 def deploy() -> None:
     """``dockbot-deploy robot=sim|video|ros2 [key=value ...]``: compose, run :func:`dockbot.tasks.deploy`."""
+    check_overrides("deploy", sys.argv[1:])
     check_run_folder(sys.argv[1:], "outputs")
     _deploy()

@@ -9,6 +9,7 @@ default) from the image's top-left corner (a pixel's centre at +0.5); they are e
 from __future__ import annotations
 
 import csv
+import sys
 from contextlib import closing
 from pathlib import Path
 from typing import Any
@@ -21,6 +22,7 @@ from dockbot.checkpoint import newest_checkpoint
 from dockbot.config import required, whole_number
 from dockbot.data.frames import frames
 from dockbot.outputs import published_text
+from dockbot.overrides import check_overrides
 from dockbot.robots.messages import FrameCrop
 from dockbot.runtime.eye import PHASE, Eye, load_eye
 from dockbot.signals import Interrupt
@@ -76,11 +78,12 @@ def locate_source(eye: Eye, source: str, csv_path: Path, batch_size: int = 256, 
 def locate(cfg: DictConfig) -> float:
     """The task behind ``python -m dockbot.locate``; returns the share of images with an orange found."""
     set_compute(cfg)
+    source = required(cfg, "source")
     path = cfg.checkpoint or newest_checkpoint(cfg.get("runs_root") or "outputs", PHASE)
     eye = load_eye(path)
     out = run_dir() / "locations.csv"
     with Interrupt() as interrupt:
-        counts = locate_source(eye, required(cfg, "source"), out, whole_number(cfg, "batch_size", 1),
+        counts = locate_source(eye, source, out, whole_number(cfg, "batch_size", 1),
                                cfg.get("image_topic"), interrupt=interrupt)  # fmt: skip
     print(f"locate: {counts['found']} of {counts['images']} images with an orange; wrote {out}")
     if interrupt.requested:
@@ -94,5 +97,11 @@ def main(cfg: DictConfig) -> float:
     return locate(cfg)
 
 
-if __name__ == "__main__":
+def command_line() -> None:
+    """``dockbot-locate`` and ``python -m dockbot.locate``: check the command line's overrides, then :func:`main`."""
+    check_overrides("locate", sys.argv[1:])
     main()
+
+
+if __name__ == "__main__":
+    command_line()

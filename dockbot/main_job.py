@@ -41,12 +41,14 @@ from dockbot.compute import matmul_precision, set_matmul_precision
 from dockbot.config import flag, whole_number
 from dockbot.data.photos import DataConfig, load_photo_sets
 from dockbot.errors import DockbotError, TrainingDiverged
+from dockbot.outputs import write_json
 from dockbot.phases.common import prepare_run_dir, usable_cores
 from dockbot.signals import REQUEUE_SIGNAL, STOPPED_STATUSES
 
 PHASE = "all"
 PHASES: tuple[str, ...] = ("vision", "where", "rl")
 SUMMARY = "summary.json"
+TIMINGS = "seconds.json"  # each phase's seconds as it ends, so that a resumed job keeps them
 DIVERGED_EXIT = 3  # the exit status of a phase process whose training diverged
 # The paper's figures as the phases write them, relative to the job folder.
 FIGURES: dict[str, str] = {
@@ -62,7 +64,10 @@ def is_job_folder(path: str | Path) -> bool:
     config = Path(path) / "resolved_config.yaml"
     if not config.is_file():
         return False
-    return OmegaConf.load(config).get("phase", {}).get("name") == PHASE
+    try:
+        return OmegaConf.load(config).get("phase", {}).get("name") == PHASE
+    except Exception:  # unreadable: taken for a job's, so that continuing it says the config is corrupt
+        return True
 
 
 def phase_config(cfg: DictConfig, name: str, **overrides: Any) -> DictConfig:
@@ -77,16 +82,23 @@ def phase_config(cfg: DictConfig, name: str, **overrides: Any) -> DictConfig:
 
 def train_all(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
     """Run the phases and the closed loop into ``run_dir`` (or continue the job ``cfg.resume``); the summary."""
-    run_dir = Path(run_dir)
-    if cfg.get("resume"):
+    run_dir, resuming = Path(run_dir), bool(cfg.get("resume"))
+    if resuming:
         run_dir = Path(cfg.resume)
-        cfg = OmegaConf.load(run_dir / "resolved_config.yaml")
+        cfg = _read_config(run_dir / "resolved_config.yaml")
         print(f"continuing the main job in {run_dir} with its config (other overrides are ignored)")
     else:
         prepare_run_dir(cfg, run_dir, checkpoints=False)  # each phase has its own
-    seconds: dict[str, float] = {}
+    # Each phase's seconds are kept as it ends, so a resumed job reports the times its phases really took.
+    seconds: dict[str, float] = _read_json(run_dir / TIMINGS, {}) if resuming else {}
+    earlier = float(seconds.pop("elapsed", 0.0))  # the wall time of the job's earlier starts
     results: dict[str, Any] = {}
     started = time.perf_counter()
+
+    def record(name: str, value: float) -> None:
+        seconds[name] = value
+        write_json(run_dir / TIMINGS, {**seconds, "elapsed": round(earlier + time.perf_counter() - started, 1)})
+
     threads = torch.get_num_threads()  # the job's (dockbot.tasks.set_threads); the phase beside takes as many
     spare = flag(cfg.phase, "rl_beside") and usable_cores() >= 2 * threads
     beside: list[_Beside] = []  # the rl phase's process, once started
@@ -98,25 +110,56 @@ def train_all(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
         for name in PHASES:
             phase_started = time.perf_counter()
             if name == "rl" and beside:
-                results[name], seconds[name] = beside[0].finish()
+                results[name], took = beside[0].finish()
+                record(name, took)
+                continue
+            if (run_dir / name / "eval.json").is_file():
+                results[name] = _read_json(run_dir / name / "eval.json")
+                print(f"main job: phase {name} already done in {run_dir / name}")
+                seconds.setdefault(name, 0.0)  # a job folder from before the timings were kept
                 continue
             # Vision had the cores to itself; rl shares them with the associator's training, once where's
             # scenes are drawn and its hierarchy has learnt. A where phase already done starts nothing, and rl
             # then trains here.
             results[name] = _run_phase(cfg, run_dir, name, start_rl if name == "where" and spare else None)
-            seconds[name] = round(time.perf_counter() - phase_started, 1)
+            record(name, round(time.perf_counter() - phase_started, 1))
     finally:
         for process in beside:
             process.stop()
     loop_started = time.perf_counter()
     loop = _closed_loop(cfg, run_dir)
-    seconds["loop"] = round(time.perf_counter() - loop_started, 1)
-    seconds["total"] = round(time.perf_counter() - started, 1)
+    record("loop", round(time.perf_counter() - loop_started, 1))
+    seconds["total"] = round(earlier + time.perf_counter() - started, 1)
     summary = _summary(run_dir, results, loop, seconds)
-    (run_dir / SUMMARY).write_text(json.dumps(summary, indent=2) + "\n")
+    write_json(run_dir / SUMMARY, summary)
     shown = ("oracle_success", "vision_success", "vision_success_worst", "seconds")
     print(f"main job: {json.dumps({k: summary[k] for k in shown})}")
     return summary
+
+
+def _read_json(path: Path, default: Any = None) -> Any:
+    """A JSON file of the job folder; a missing one is ``default`` (when given), a corrupt one a clear error."""
+    try:
+        return json.loads(path.read_text())
+    except FileNotFoundError:
+        if default is not None:
+            return default
+        raise DockbotError(f"the job folder lacks {path}") from None
+    except (OSError, ValueError) as error:
+        raise DockbotError(f"{path} is corrupt ({error}); delete it to run that part of the job again") from None
+
+
+def _read_config(path: Path) -> DictConfig:
+    """The resolved config of a job folder being continued; a missing or corrupt one is a clear error."""
+    try:
+        cfg = OmegaConf.load(path)
+    except FileNotFoundError:
+        raise DockbotError(f"{path.parent} holds no resolved_config.yaml: it is not a main job's folder") from None
+    except Exception as error:  # yaml's and OmegaConf's many kinds all mean unreadable
+        raise DockbotError(f"{path} is corrupt ({type(error).__name__}); it cannot be continued") from None
+    if not isinstance(cfg, DictConfig) or cfg.get("phase", {}).get("name") != PHASE:
+        raise DockbotError(f"{path} is not a main job's config; it cannot be continued")
+    return cfg
 
 
 def _run_phase(
@@ -131,10 +174,6 @@ def _run_phase(
     from dockbot.phases.where import train_where
 
     folder = run_dir / name
-    done = folder / "eval.json"
-    if done.is_file():
-        print(f"main job: phase {name} already done in {folder}")
-        return json.loads(done.read_text())
     last = folder / "checkpoints" / LAST
     overrides: dict[str, Any] = {}
     if name == "where":

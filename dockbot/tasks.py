@@ -7,6 +7,7 @@ and exit status 2, and returns the job's metric so a Hydra sweeper can optimise 
 from __future__ import annotations
 
 import contextlib
+import fcntl
 import math
 import signal
 import sys
@@ -44,7 +45,8 @@ def clear_errors(task: Callable[[DictConfig], T]) -> Callable[[DictConfig], T]:
     def wrapper(cfg: DictConfig) -> T:
         with _sigterm_raises():
             try:
-                return task(cfg)
+                with _own_run_folder(cfg):
+                    return task(cfg)
             except DockbotError as error:
                 print(f"error: {error}", file=sys.stderr)
                 raise SystemExit(2) from None
@@ -53,6 +55,44 @@ def clear_errors(task: Callable[[DictConfig], T]) -> Callable[[DictConfig], T]:
                 interrupt.end(f"{interrupt.describe()}; {_what_is_kept(cfg)}")
 
     return wrapper
+
+
+RUN_LOCK = ".dockbot-run.lock"  # in a run folder: a run is or was there (held locked while it runs)
+
+
+@contextlib.contextmanager
+def _own_run_folder(cfg: DictConfig) -> Iterator[None]:
+    """Hold the Hydra run folder for this run alone: one run at a time, and none into another run's outputs.
+
+    A second run into a folder that another run is using, or that holds one's outputs, would mix them
+    (one's config beside the other's checkpoints); only a run that continues it (``resume=``) may go in.
+    The lock is the operating system's (``flock``), so a killed run leaves none held. A run that ended
+    before writing anything leaves the folder free again.
+    """
+    if not HydraConfig.initialized():
+        yield
+        return
+    folder = run_dir()
+    lock = folder / RUN_LOCK
+    if lock.exists() and not cfg.get("resume"):
+        raise DockbotError(f"{folder} already holds a run; give this one its own folder (hydra.run.dir=...), or "
+                           "continue that one with resume=...")  # fmt: skip
+    folder.mkdir(parents=True, exist_ok=True)
+    handle = lock.open("a")
+    try:
+        fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except OSError:
+        handle.close()
+        raise DockbotError(
+            f"another run is using {folder} now; give this one its own folder (hydra.run.dir=...)"
+        ) from None
+    try:
+        yield
+    finally:
+        outputs = [p for p in folder.iterdir() if p.name not in (".hydra", RUN_LOCK) and p.suffix != ".log"]
+        if not outputs:
+            lock.unlink(missing_ok=True)
+        handle.close()
 
 
 class Stopped(BaseException):
@@ -195,6 +235,10 @@ def resume_own_folder(cfg: DictConfig) -> None:
     else:
         last = folder / "checkpoints" / LAST
         found = last if last.is_file() else None
+        phase = load_checkpoint(found, None)["phase"] if found else cfg.phase.name
+        if phase != cfg.phase.name:
+            raise DockbotError(f"resume=auto: {found} is a phase {phase} checkpoint, and this run is phase "
+                               f"{cfg.phase.name}; give this run its own folder (hydra.run.dir=...)")  # fmt: skip
     with open_dict(cfg):
         cfg.resume = None if found is None else str(found)
     print(f"resume=auto: continuing {found}" if found else f"resume=auto: nothing to continue in {folder}, "

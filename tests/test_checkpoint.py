@@ -125,3 +125,15 @@ def test_the_newest_run_search_says_which_runs_it_skipped(tmp_path, capsys):
     assert newest_checkpoint(tmp_path, "rl") == good
     err = capsys.readouterr().err
     assert f"warning: skipped {broken}" in err and "vision" not in err  # another phase's run is no warning
+
+
+def test_a_checkpoint_whose_config_is_no_mapping_or_lacks_its_sections_is_one_clear_error(tmp_path):
+    from dockbot.checkpoint import FORMAT, VERSION
+    from dockbot.runtime.policy import load_rl_model
+
+    torch.save({"format": FORMAT, "version": VERSION, "phase": "rl", "config": "abc", "state": {}}, tmp_path / "s.pt")
+    with pytest.raises(DockbotError, match="its config is a str, not a mapping"):
+        load_checkpoint(tmp_path / "s.pt", "rl")
+    save_checkpoint(tmp_path / "no_rl.pt", "rl", {"world": {}}, {})
+    with pytest.raises(DockbotError, match=r"its config lacks the section\(s\) \['rl'\]"):
+        load_rl_model(tmp_path / "no_rl.pt")

@@ -97,8 +97,11 @@ def test_an_interrupted_job_continues_in_place(tmp_path, monkeypatch, capsys, si
     monkeypatch.undo()
     assert (tmp_path / "vision" / "eval.json").is_file() and not (tmp_path / "where" / "eval.json").exists()
     assert load_checkpoint(tmp_path / "where", "where")["state"]["counters"]["steps"] == 60 + 50  # the hierarchy's
+    kept = json.loads((tmp_path / "seconds.json").read_text())
     summary = train_all(compose_train("seed=5", f"resume={tmp_path}", tiny=ALL_TINY), tmp_path / "ignored")
     assert summary["phases"]["where"]["steps"] == 60 + 200 and (tmp_path / "summary.json").is_file()
+    assert summary["seconds"]["vision"] == kept["vision"] > 0  # the time vision took, not that of skipping it
+    assert summary["seconds"]["total"] > kept["elapsed"]
     assert not (tmp_path / "ignored").exists()  # the job went on in its own folder, with its own config
 
 
@@ -120,3 +123,17 @@ def test_a_phase_that_fails_beside_the_others_fails_the_job(tmp_path, monkeypatc
         train_all(diverging, tmp_path)
     assert (tmp_path / "where" / "eval.json").is_file()  # the phases beside it went on
     assert not (tmp_path / "rl" / "eval.json").exists() and not (tmp_path / "summary.json").exists()
+
+
+@pytest.mark.parametrize(("name", "text", "said"), [
+    ("resolved_config.yaml", "phase: [unclosed", "resolved_config.yaml is corrupt"),
+    ("vision/eval.json", "{not json", "eval.json is corrupt"),
+])  # fmt: skip
+def test_continuing_a_job_whose_files_are_corrupt_is_one_clear_error(tmp_path, name, text, said):
+    from dockbot.errors import DockbotError
+
+    (tmp_path / "vision").mkdir()
+    (tmp_path / "resolved_config.yaml").write_text("phase:\n  name: all\n  rl_beside: false\n")
+    (tmp_path / name).write_text(text)
+    with pytest.raises(DockbotError, match=said):
+        train_all(OmegaConf.create({"resume": str(tmp_path)}), tmp_path)

@@ -104,3 +104,10 @@ def test_a_missing_topic_type_is_a_clear_error(name, message):
 
     with pytest.raises(DockbotError, match=message):
         message_type(name)
+
+
+def test_a_crop_that_leaves_nothing_of_a_small_frame_is_one_clear_error():
+    crop = FrameCrop.from_mapping({"top": 0.4, "bottom": 0.4})
+    assert crop.apply(np.zeros((10, 10, 3), np.uint8)).shape == (2, 10, 3)
+    with pytest.raises(DockbotError, match="leaves nothing of a 2x2 frame"):
+        crop.apply(np.zeros((2, 2, 3), np.uint8))

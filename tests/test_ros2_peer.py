@@ -135,3 +135,30 @@ def test_sigterm_stops_the_robot(ros_python, forward_motor, where_run, tmp_path)
     result = json.loads(result_file.read_text())
     assert result["outcome"] == "running"  # stopped before the table
     assert result["moves"] >= 1 and result["last_command"] == [0.0, 0.0]  # it moved, and was stopped
+
+
+def test_the_fake_base_ends_cleanly_on_a_signal_at_any_moment_of_its_run(ros_python, tmp_path):
+    """Ctrl-C or SIGTERM at random moments (seeded) while it spins: exit 130 / 143, its result, no traceback."""
+    env = {**os.environ, "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST", "ROS_DOMAIN_ID": str(random.randint(1, 100)),
+           "ROS_LOG_DIR": str(tmp_path / "ros_log"), "PYTHONPATH": str(ROOT)}  # fmt: skip
+    moments = random.Random(0)
+    for run in range(8):
+        result_file = tmp_path / f"base_{run}.json"
+        base = subprocess.Popen([str(ros_python), "-m", "dockbot.robots.fake_base", "--start", "14,3,0", "--out",
+                                 str(result_file), "--plain", "--duration", "30"], cwd=ROOT, env=env,
+                                stderr=subprocess.PIPE, text=True)  # fmt: skip
+        try:
+            assert base.stderr.readline().strip() == "fake base: ready"
+            time.sleep(moments.uniform(0.0, 0.4))  # while it spins, publishes or runs a callback
+            sent = [moments.choice([signal.SIGINT, signal.SIGTERM])]
+            base.send_signal(sent[0])
+            if moments.random() < 0.5:  # and sometimes a second one while it ends
+                time.sleep(moments.uniform(0.0, 0.02))
+                sent.append(signal.SIGINT)
+                base.send_signal(sent[1])
+            said = base.communicate(timeout=30)[1]
+        finally:
+            base.kill()
+        # Two signals pending at once are handled in the order of their numbers, so either may be the first.
+        assert base.returncode in {128 + int(sig) for sig in sent}, said
+        assert "Traceback" not in said and json.loads(result_file.read_text())["outcome"] == "running"

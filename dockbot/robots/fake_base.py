@@ -34,6 +34,7 @@ import torch
 
 from dockbot.data.bags import BagRecorder
 from dockbot.robots.ros2 import import_rclpy, message_type
+from dockbot.signals import STOP_SIGNALS, Interrupt
 from dockbot.world.camera import Camera, CameraConfig
 from dockbot.world.docking import OUTCOME_NAMES, Outcome, WorldConfig, classify
 
@@ -85,7 +86,12 @@ def main(argv: list[str] | None = None) -> None:
     world = WorldConfig()
     camera = Camera(CameraConfig.from_mapping(PLAIN if args.plain else {}), world)
     x, y, phi = (float(v) for v in args.start.split(","))
-    rclpy.init()
+    from rclpy.signals import SignalHandlerOptions
+
+    # Ctrl-C and SIGTERM are this program's to handle: rclpy's own handlers would shut its context down in
+    # the middle of spin_once, and the base would end with a traceback instead of its result.
+    interrupt = Interrupt()
+    rclpy.init(signal_handler_options=SignalHandlerOptions.NO)
     node = rclpy.create_node("dockbot_fake_base")
     sensor_qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1, reliability=ReliabilityPolicy.BEST_EFFORT)
     command_qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10, reliability=ReliabilityPolicy.RELIABLE)
@@ -200,9 +206,9 @@ def main(argv: list[str] | None = None) -> None:
     node.create_timer(1.0 / args.sensor_hz, publish)
     if args.mode == "hold":
         node.create_timer(1.0 / args.physics_hz, physics)
-    interrupted = False
+    print("fake base: ready", file=sys.stderr, flush=True)  # from here a signal ends it with its result
     try:
-        while time.monotonic() - start < args.duration:
+        while time.monotonic() - start < args.duration and not interrupt.requested:
             rclpy.spin_once(node, timeout_sec=0.01)
             ended = state["ended_at"]
             if ended is not None and (state["gripper"] or time.monotonic() - ended > args.grace):
@@ -210,10 +216,9 @@ def main(argv: list[str] | None = None) -> None:
             begins = silence_start()
             if state["zero_after_silence"] is not None and time.monotonic() > begins + 1.0:
                 break
-    except KeyboardInterrupt:  # Ctrl-C (or SIGINT from a test) ends the run as --duration would, quietly
-        interrupted = True
     finally:
-        signal.signal(signal.SIGINT, signal.SIG_IGN)  # a second Ctrl-C must not lose the result
+        for sig in STOP_SIGNALS:  # from here a second signal must not lose the result
+            signal.signal(sig, signal.SIG_IGN)
         # The command rate from the gaps between commands; a stop sent several times at once is one command.
         gaps = np.diff(state["command_times"])
         times = gaps[gaps > 0.005] if (gaps > 0.005).sum() >= 2 else np.array([math.nan])
@@ -231,9 +236,8 @@ def main(argv: list[str] | None = None) -> None:
             recorder.close()
         node.destroy_node()
         rclpy.try_shutdown()
-    if interrupted:
-        print(f"fake base: interrupted; wrote {args.out}", file=sys.stderr)
-        raise SystemExit(130)
+    if interrupt.requested:  # Ctrl-C (or a test's signal) ends the run as --duration would, quietly
+        interrupt.end(f"fake base: {interrupt.describe()}; wrote {args.out}")
 
 
 if __name__ == "__main__":

@@ -110,4 +110,6 @@ class FrameCrop:
         height, width = rgb.shape[:2]
         top, bottom = round(self.top * height), height - round(self.bottom * height)
         left, right = round(self.left * width), width - round(self.right * width)
+        if bottom <= top or right <= left:
+            raise DockbotError(f"the crop {self} leaves nothing of a {width}x{height} frame")
         return rgb[top:bottom, left:right]

@@ -115,7 +115,8 @@ class Eye:
     def resize(self, rgb: np.ndarray) -> torch.Tensor:
         """An RGB uint8 or float image ``(H, W, 3)`` of any size as the eye's input ``(3, rows, cols)``."""
         _, rows, cols = self.input_shape
-        if rgb.ndim != 3 or rgb.shape[2] != 3 or not (rgb.dtype == np.uint8 or np.issubdtype(rgb.dtype, np.floating)):
+        if (rgb.ndim != 3 or rgb.shape[2] != 3 or not rgb.shape[0] or not rgb.shape[1]
+                or not (rgb.dtype == np.uint8 or np.issubdtype(rgb.dtype, np.floating))):  # fmt: skip
             raise DockbotError(f"the eye takes RGB images (H, W, 3) of uint8 or floats in [0, 1], got {rgb.dtype} "
                                f"{rgb.shape}")  # fmt: skip
         image = rgb.astype(np.float32) / 255.0 if rgb.dtype == np.uint8 else rgb.astype(np.float32)

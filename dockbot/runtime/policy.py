@@ -12,7 +12,7 @@ from typing import Any
 
 from omegaconf import DictConfig, OmegaConf
 
-from dockbot.checkpoint import load_checkpoint
+from dockbot.checkpoint import load_checkpoint, require_sections
 from dockbot.config import build_section
 from dockbot.errors import DockbotError
 from dockbot.evaluation import Policy
@@ -117,6 +117,7 @@ def build_configs(cfg: DictConfig | dict) -> tuple[WorldConfig, PerceptConfig, L
 def load_rl_model(path: str | Path) -> RLModel:
     """Rebuild the trained networks from an rl checkpoint and its config alone."""
     payload = load_checkpoint(path, PHASE)
+    require_sections(payload, "world", "rl")
     world, percept, learner, _ = build_configs(payload["config"])
     encoder = PerceptEncoder(world, percept)
     network = ActorCritic(encoder.size, inverse_temperature=learner.inverse_temperature)
