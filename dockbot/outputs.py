@@ -62,30 +62,28 @@ def published_text(path: str | Path, newline: str | None = None) -> Iterator[Tex
     ``newline=""`` for the ``csv`` module. The data is flushed to the disk before the rename, so a full
     disk is found here, not after the file looks whole.
     """
-    with published(path) as partial:
-        try:
-            with open(partial, "w", newline=newline, encoding="utf-8") as handle:
-                yield handle
-                handle.flush()
-                os.fsync(handle.fileno())
-        except OSError as error:
-            if error.errno in WRITE_ERRORS:
-                raise write_failure(path, error) from None
-            raise
+    with published(path) as partial, _flushed(path, partial, "w", newline=newline, encoding="utf-8") as handle:
+        yield handle
 
 
 def write_bytes(path: str | Path, data: bytes) -> None:
     """Write ``data`` to ``path``, whole or not at all (flushed to the disk before the rename)."""
-    with published(path) as partial:
-        try:
-            with open(partial, "wb") as handle:
-                handle.write(data)
-                handle.flush()
-                os.fsync(handle.fileno())
-        except OSError as error:
-            if error.errno in WRITE_ERRORS:
-                raise write_failure(path, error) from None
-            raise
+    with published(path) as partial, _flushed(path, partial, "wb") as handle:
+        handle.write(data)
+
+
+@contextlib.contextmanager
+def _flushed(path: Path, partial: Path, mode: str, **options: Any) -> Iterator[Any]:
+    """``partial`` open in ``mode``, flushed and synced to the disk when the block ends; write errors name ``path``."""
+    try:
+        with open(partial, mode, **options) as handle:
+            yield handle
+            handle.flush()
+            os.fsync(handle.fileno())
+    except OSError as error:
+        if error.errno in WRITE_ERRORS:
+            raise write_failure(path, error) from None
+        raise
 
 
 def write_text(path: str | Path, text: str) -> None:

@@ -133,6 +133,8 @@ def _what_is_kept(cfg: DictConfig) -> str:
     last = folder / "checkpoints" / LAST
     if last.is_file():
         return f"continue with: python train.py resume={last}"
+    if "phase" in cfg:  # a training run stopped before its first checkpoint
+        return f"nothing was trained yet; to start again in {folder}, add resume=auto to the same command"
     return f"nothing more was written into {folder}"
 
 

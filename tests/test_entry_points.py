@@ -2,10 +2,12 @@
 
 import csv
 import json
+import signal
 
 import pytest
 import torch
 from conftest import TINY, run_entry
+from omegaconf import OmegaConf
 
 from dockbot.checkpoint import save_checkpoint
 
@@ -98,3 +100,21 @@ def test_bad_starts_file(tiny_run, tmp_path, content, needle):
     starts.write_text(content)
     result = run_entry("deploy.py", f"checkpoint={tiny_run}", f"starts={starts}", f"hydra.run.dir={tmp_path / 'd'}")
     assert_clear_error(result, needle, "starts.csv")
+
+
+@pytest.mark.parametrize(("sig", "status", "said"), [(signal.SIGINT, 130, "interrupted"),
+                                                     (signal.SIGTERM, 143, "stopped by SIGTERM")])  # fmt: skip
+def test_a_stop_signal_outside_any_loop_is_one_line(capsys, sig, status, said):
+    """Ctrl-C or SIGTERM while a program loads or draws, where no loop is there to finish a step."""
+    from dockbot.tasks import clear_errors
+
+    @clear_errors
+    def task(cfg):
+        signal.raise_signal(sig)  # SIGINT: KeyboardInterrupt; SIGTERM: Stopped, both raised here
+        raise AssertionError("not reached")
+
+    with pytest.raises(SystemExit) as stopped:
+        task(OmegaConf.create({}))
+    assert stopped.value.code == status
+    assert capsys.readouterr().err.strip() == f"{said}; nothing more was written"
+    assert signal.getsignal(signal.SIGINT) is signal.SIG_IGN  # the program is ending: a second one is ignored
