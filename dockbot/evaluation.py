@@ -81,7 +81,7 @@ class EpisodeTally:
         """The JSON-ready summary: episodes, success rate, mean steps of docked episodes, outcome counts."""
         docked = self.outcomes["docked"]
         # float32 quotients, as torch's means of the episodes' tensors (exact sums below 2**24) give them
-        success = float(torch.tensor(float(docked)) / max(self.episodes, 1)) if self.episodes else math.nan
+        success = float(torch.tensor(float(docked)) / self.episodes) if self.episodes else math.nan
         mean_steps = float(torch.tensor(float(self.docked_steps)) / docked) if docked else None
         return {
             "episodes": self.episodes,

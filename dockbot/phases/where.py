@@ -188,7 +188,7 @@ def train_where(
 
     def start_associator() -> None:
         if deep and training.pool_scenes is not None:
-            pool[0] = fixed_what["pool"] = _what_in_chunks(eye, pool[0])  # the next batches are what activity
+            pool[0] = _what_in_chunks(eye, pool[0])  # the next batches are what activity
         torch.set_num_threads(threads)
         if before_associator is not None:
             before_associator()
@@ -328,7 +328,7 @@ def _hierarchy_threads(phase: DictConfig, threads: int) -> int:
     """``phase.hierarchy_threads`` (unset: ``threads``, the run's), at most the usable cores."""
     if phase.get("hierarchy_threads") is None:
         return threads
-    return min(whole_number(phase, "hierarchy_threads", 1), usable_cores())
+    return min(whole_number(phase, "hierarchy_threads", 1, "phase.hierarchy_threads"), usable_cores())
 
 
 @contextlib.contextmanager

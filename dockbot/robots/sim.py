@@ -87,6 +87,9 @@ class StartQueue:
 
     def take(self, count: int) -> torch.Tensor:
         """The next ``count`` starts ``(count, 3)`` (fewer only when the blocks run out)."""
+        if self._held.shape[0] >= count:  # most batches: a slice of the block held, no copy
+            taken, self._held = self._held[:count], self._held[count:]
+            return taken
         parts, have = [self._held], self._held.shape[0]
         while have < count:
             block = next(self._blocks, None)
