@@ -9,15 +9,16 @@ from conftest import compose_where, interrupt_at_call
 
 from dockbot.checkpoint import load_checkpoint, save_checkpoint
 from dockbot.errors import DockbotError
-from dockbot.networks.hierarchy import INPUT_CENTRE, ConvHierarchy, kernel_weight_change, readout_weight_change
+from dockbot.networks.hierarchy import INPUT_CENTRE, ConvHierarchy, kernel_weight_change
 from dockbot.phases.where import targets, train_where
 from dockbot.runtime.eye import load_eye
 
 DEEP = ["where.network.what_input=deep"]
 
 
-def tiny(rule: str = "local", feedback: str = "readout", channels=(3, 4)) -> ConvHierarchy:
-    return ConvHierarchy(channels, rule=rule, feedback=feedback, generator=torch.Generator().manual_seed(1))
+def tiny(rule: str = "local", feedback: str = "readout", channels=(3, 4), readout_kernel: int = 1) -> ConvHierarchy:
+    return ConvHierarchy(channels, rule=rule, feedback=feedback, readout_kernel=readout_kernel,
+                         generator=torch.Generator().manual_seed(1))  # fmt: skip
 
 
 def batch(seed: int = 0, size: int = 6):
@@ -27,9 +28,10 @@ def batch(seed: int = 0, size: int = 6):
     return images, target
 
 
-def test_explicit_changes_are_the_gradients_of_a_layers_own_read_out_error():
+@pytest.mark.parametrize("readout_kernel", [1, 3])
+def test_explicit_changes_are_the_gradients_of_a_layers_own_read_out_error(readout_kernel):
     """The kernel and read-out changes equal autograd's gradients of 0.5 mean (y_l - p)^2 with the input fixed."""
-    net = tiny()
+    net = tiny(readout_kernel=readout_kernel)
     with torch.no_grad():  # a read-out that is not zero, so the layer's own error reaches its kernel
         net.readouts[0].normal_(generator=torch.Generator().manual_seed(2))
     images, target = batch()
@@ -38,12 +40,13 @@ def test_explicit_changes_are_the_gradients_of_a_layers_own_read_out_error():
     readout = net.readouts[0].detach().clone().requires_grad_(True)
     drive = torch.nn.functional.conv2d(inputs, weight, net.biases[0], padding=1)
     activity = drive.clamp_min(0.0)
-    error = torch.nn.functional.conv2d(activity, readout[:, :, None, None], net.readout_biases[0]) - target[:, None]
+    output = torch.nn.functional.conv2d(activity, readout, net.readout_biases[0], padding=readout_kernel // 2)
+    error = output - target[:, None]
     (0.5 * error.pow(2).mean()).backward()
     with torch.no_grad():
-        signal = torch.einsum("co,bohw->bchw", net.readouts[0].T, error) * (drive > 0)
+        signal = net.readout_feedback(0, error) * (drive > 0)
         assert torch.allclose(kernel_weight_change(inputs, signal, weight.shape), weight.grad, atol=1e-6)
-        assert torch.allclose(readout_weight_change(activity, error), readout.grad, atol=1e-7)
+        assert torch.allclose(kernel_weight_change(activity, error, readout.shape), readout.grad, atol=1e-7)
 
 
 def changes_of_the_first_layer(rule: str, feedback: str = "readout") -> list[torch.Tensor]:
@@ -115,8 +118,25 @@ def test_every_rule_learns_to_mark_the_orange(rule):
 def test_bad_rules_and_shapes_are_refused():
     with pytest.raises(ValueError, match="rule must be one of"):
         ConvHierarchy(rule="hebb")
-    with pytest.raises(ValueError, match="kernel odd"):
-        ConvHierarchy(kernel=2)
+    for kernels in ({"kernel": 2}, {"readout_kernel": 2}):
+        with pytest.raises(ValueError, match="kernels odd"):
+            ConvHierarchy(**kernels)
+
+
+def test_a_state_with_1x1_read_outs_as_matrices_loads_as_kernels():
+    """Checkpoints of earlier versions hold each 1x1 read-out as (1, C), and their rate moments so too."""
+    trained = tiny()
+    trained.learn(*batch(), 1e-2)
+    state = {k: v[:, :, 0, 0] if k.startswith("readouts.") else v for k, v in trained.state_dict().items()}
+    extra = trained.extra_state()
+    extra["moments"]["r0"] = [m[:, :, 0, 0] for m in extra["moments"]["r0"]]
+    net = tiny()
+    net.load_state_dict(state)
+    net.load_extra_state(extra)
+    assert torch.equal(net.readouts[0], trained.readouts[0])
+    net.learn(*batch(1), 1e-2)
+    trained.learn(*batch(1), 1e-2)
+    assert torch.equal(net.readouts[0], trained.readouts[0])
 
 
 @pytest.fixture(scope="module")
@@ -169,7 +189,8 @@ def test_deep_checkpoint_without_its_hierarchy_is_a_clear_error(deep_run, tmp_pa
 
 def test_bad_hierarchy_options_are_clear_errors(pixel_vision_run, tmp_path):
     for override, message in (("where.hierarchy.rule=hebb", "where.hierarchy.rule must be one of"),
-                              ("where.hierarchy.kernel=4", "kernel odd"),
+                              ("where.hierarchy.kernel=4", "kernel and readout_kernel odd"),
+                              ("where.hierarchy.readout_kernel=2", "kernel and readout_kernel odd"),
                               ("where.hierarchy.channels=[]", "non-empty list")):  # fmt: skip
         with pytest.raises(DockbotError, match=message):
             train_where(compose_where(pixel_vision_run, *DEEP, override), tmp_path / override.split("=")[0])

@@ -4,23 +4,26 @@ Layer l maps the activity h_{l-1} (the image, centred, for l = 1) to h_l = relu(
 + b_l: a 3x3 convolution with weights shared across the 24x16 field. With ``position``, the first layer
 also reads two fixed maps of each place's row and column, so the layers can tell the border from the
 middle (an orange cut off by the lower edge, as at docking, has its centre below what the layer sees).
-Each layer has a 1x1 read-out y_l = R_l h_l + c_l, a map over the where area; the top layer's read-out is
-what the associator reads.
+Each layer has a read-out y_l = R_l * h_l + c_l (a 1x1 convolution, or with ``readout_kernel`` a wider
+one that sees the layer's units around each place), a map over the where area; the top layer's read-out
+is what the associator reads.
 
 Every weight change is computed explicitly under ``torch.no_grad()`` from signals at the layer it changes,
 against the Gaussian target p^L of the where phase (a map e = y - p^L, the association error of a
 read-out):
 
 - ``local`` (layer-local errors, Nøkland & Eidnes 2019): each layer's own read-out error e_l reaches the
-  layer through its own read-out weights (``feedback="readout"``: d_l = R_l^T e_l) or through fixed
+  layer through its own read-out weights (``feedback="readout"``: d_l = R_l^T * e_l, the read-out's
+  transposed convolution: each unit hears the errors of the places it is read at) or through fixed
   random 1x1 weights (``feedback="random"``). Nothing passes down between layers.
 - ``dfa`` (direct feedback alignment, Nøkland 2016): the top read-out's error map reaches every layer
   through a fixed random 1x1 map of its own, d_l = B_l e, at the same place of the field.
 
 Then, with delta_l = d_l * [a_l > 0] (the layer's own units), dW_l = -rate delta_l (x) h_{l-1}: each
 kernel weight changes by the product of its post unit's signal and its pre unit's activity, summed over
-the places that share it, and dR_l = -rate e_l h_l^T. The rates are per synapse, normalised by running
-moments of that synapse's own changes (Adam's rule, which reads nothing but the synapse's history).
+the places that share it, and dR_l = -rate e_l (x) h_l (the read-out's own delta rule). The rates are per
+synapse, normalised by running moments of that synapse's own changes (Adam's rule, which reads nothing but
+the synapse's history).
 
 ``backprop`` is not local and never the default: the same network trained by backpropagation of the top
 read-out's error (autograd), the reference that shows what locality costs.
@@ -49,12 +52,6 @@ def kernel_weight_change(inputs: torch.Tensor, signal: torch.Tensor, kernel_shap
     padding = kernel_shape[-1] // 2
     change = torch.nn.grad.conv2d_weight(inputs, kernel_shape, signal, padding=padding)
     return change / (signal.shape[0] * signal.shape[2] * signal.shape[3])
-
-
-def readout_weight_change(activity: torch.Tensor, error: torch.Tensor) -> torch.Tensor:
-    """The delta rule of a 1x1 read-out: mean over batch and places of error (x) activity, ``(1, C)``."""
-    places = error.shape[0] * error.shape[2] * error.shape[3]
-    return torch.einsum("bhw,bchw->c", error[:, 0], activity)[None] / places
 
 
 class SynapseRates:
@@ -101,22 +98,24 @@ class ConvHierarchy(nn.Module):
         kernel: odd side of each layer's kernel.
         rule: ``local``, ``dfa`` or ``backprop`` (the non-local reference).
         feedback: with ``local``, ``readout`` (a layer's own read-out weights) or ``random`` (fixed).
+        readout_kernel: odd side of each layer's read-out (1: a 1x1 read-out of the layer's units at a place).
         in_channels: the image's channels.
         position: the first layer also reads each place's row and column (module docstring).
         generator: seeds the initial and the fixed feedback weights.
     """
 
     def __init__(self, channels: tuple[int, ...] = (16, 16, 16), kernel: int = 3, rule: str = "local",
-                 feedback: str = "readout", in_channels: int = 3, position: bool = False,
-                 generator: torch.Generator | None = None) -> None:  # fmt: skip
+                 feedback: str = "readout", readout_kernel: int = 1, in_channels: int = 3,
+                 position: bool = False, generator: torch.Generator | None = None) -> None:  # fmt: skip
         super().__init__()
         if rule not in RULES:
             raise ValueError(f"rule must be one of {RULES}, got {rule!r}")
         if feedback not in FEEDBACKS:
             raise ValueError(f"feedback must be one of {FEEDBACKS}, got {feedback!r}")
-        if not channels or min(channels) < 1 or kernel < 1 or kernel % 2 == 0:
-            raise ValueError(f"channels must be positive and kernel odd, got {channels} and {kernel}")
+        if not channels or min(channels) < 1 or min(kernel, readout_kernel) < 1 or kernel * readout_kernel % 2 == 0:
+            raise ValueError(f"channels must be positive and kernels odd, got {channels}, {kernel}, {readout_kernel}")
         self.channels, self.kernel, self.rule, self.feedback = tuple(channels), kernel, rule, feedback
+        self.readout_kernel = readout_kernel
         self.position = position
         generator = generator or torch.Generator().manual_seed(0)
         sizes = (in_channels + (2 if position else 0), *self.channels)
@@ -129,12 +128,14 @@ class ConvHierarchy(nn.Module):
             weight = torch.randn(fan_out, fan_in, kernel, kernel, generator=generator) * scale
             self.weights.append(nn.Parameter(weight, requires_grad=False))
             self.biases.append(nn.Parameter(torch.zeros(fan_out), requires_grad=False))
-            self.readouts.append(nn.Parameter(torch.zeros(1, fan_out), requires_grad=False))
+            readout = torch.zeros(1, fan_out, readout_kernel, readout_kernel)
+            self.readouts.append(nn.Parameter(readout, requires_grad=False))
             self.readout_biases.append(nn.Parameter(torch.zeros(1), requires_grad=False))
             # The fixed random feedback (dfa, local with random feedback), unit norm per layer.
             feedback_weights = torch.randn(fan_out, 1, generator=generator) / math.sqrt(fan_out)
             self.register_buffer(f"feedback_{index}", feedback_weights)
         self.rates = SynapseRates()
+        self._register_load_state_dict_pre_hook(_readouts_as_kernels)
 
     @property
     def depth(self) -> int:
@@ -165,8 +166,14 @@ class ConvHierarchy(nn.Module):
         return states
 
     def readout(self, layer: int, activity: torch.Tensor) -> torch.Tensor:
-        """y_l = R_l h_l + c_l of layer ``layer``, ``(B, 1, rows, cols)``."""
-        return F.conv2d(activity, self.readouts[layer][:, :, None, None], self.readout_biases[layer])
+        """y_l = R_l * h_l + c_l of layer ``layer``, ``(B, 1, rows, cols)``."""
+        return F.conv2d(activity, self.readouts[layer], self.readout_biases[layer], padding=self.readout_kernel // 2)
+
+    def readout_feedback(self, layer: int, error: torch.Tensor) -> torch.Tensor:
+        """R_l^T * e: the read-out's error map sent back through its own weights to the layer's units."""
+        readout = self.readouts[layer]
+        shape = (error.shape[0], readout.shape[1], *error.shape[2:])
+        return torch.nn.grad.conv2d_input(shape, readout, error, padding=self.readout_kernel // 2)
 
     @torch.no_grad()
     def forward(self, images: torch.Tensor) -> torch.Tensor:
@@ -190,14 +197,16 @@ class ConvHierarchy(nn.Module):
             if self.rule == "dfa" and layer < self.depth - 1:
                 signal = torch.einsum("co,bohw->bchw", getattr(self, f"feedback_{layer}"), top_error)
             else:  # local (and dfa's top layer, whose read-out is its own)
-                feedback = self.readouts[layer].T if self.feedback == "readout" else getattr(self, f"feedback_{layer}")
-                signal = torch.einsum("co,bohw->bchw", feedback, own_error)
+                if self.feedback == "readout":
+                    signal = self.readout_feedback(layer, own_error)
+                else:
+                    signal = torch.einsum("co,bohw->bchw", getattr(self, f"feedback_{layer}"), own_error)
             signal = signal * (drive > 0)
             weight = self.weights[layer]
             self.rates.step(f"w{layer}", weight, kernel_weight_change(below, signal, weight.shape), rate)
             self.rates.step(f"b{layer}", self.biases[layer], signal.mean((0, 2, 3)), rate)
             if self.rule == "local" or layer == self.depth - 1:  # dfa reads out the top layer only
-                readout_change = readout_weight_change(activity, own_error)
+                readout_change = kernel_weight_change(activity, own_error, self.readouts[layer].shape)
                 self.rates.step(f"r{layer}", self.readouts[layer], readout_change, rate)
                 self.rates.step(f"c{layer}", self.readout_biases[layer], own_error.mean().reshape(1), rate)
         return HierarchyStats(float(top_error.pow(2).mean()))
@@ -212,7 +221,7 @@ class ConvHierarchy(nn.Module):
             activity = self.inputs(images)
             for weight, bias in zip(leaves[: self.depth], leaves[self.depth : 2 * self.depth], strict=True):
                 activity = F.conv2d(activity, weight, bias, padding=self.kernel // 2).clamp_min(0.0)
-            output = F.conv2d(activity, leaves[-2][:, :, None, None], leaves[-1])
+            output = F.conv2d(activity, leaves[-2], leaves[-1], padding=self.readout_kernel // 2)
             loss = 0.5 * (output - target[:, None]).pow(2).mean()
             grads = torch.autograd.grad(loss, leaves)
         for name, parameter, grad in zip(names, parameters, grads, strict=True):
@@ -224,5 +233,16 @@ class ConvHierarchy(nn.Module):
         return self.rates.state_dict()
 
     def load_extra_state(self, state: dict) -> None:
-        """Restore :meth:`extra_state`."""
+        """Restore :meth:`extra_state` (a 1x1 read-out's moments of an older checkpoint shaped as its kernel)."""
         self.rates.load_state_dict(state)
+        for layer, readout in enumerate(self.readouts):
+            moments = self.rates.moments.get(f"r{layer}")
+            if moments is not None:
+                self.rates.moments[f"r{layer}"] = tuple(m.reshape(readout.shape) for m in moments)
+
+
+def _readouts_as_kernels(state: dict, prefix: str, *args: object) -> None:
+    """Older checkpoints hold a 1x1 read-out as ``(1, C)``: load it as the kernel ``(1, C, 1, 1)``."""
+    for key, value in state.items():
+        if key.startswith(f"{prefix}readouts.") and value.dim() == 2:
+            state[key] = value[:, :, None, None]

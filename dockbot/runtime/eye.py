@@ -175,6 +175,7 @@ class HierarchyConfig:
     feedback: str = "readout"  # local rule: a layer's error through its own read-out weights | random (fixed)
     channels: tuple[int, ...] = (16, 16, 16, 16)  # units per place of each layer
     kernel: int = 3
+    readout_kernel: int = 1  # side of each layer's read-out: 1 reads a place's units, 3 also its neighbours'
     position: bool = True  # the first layer also reads each place's row and column
     steps: int = 3000  # training steps (batches of where.training.batch_size), before the associator's
     rate: float = 0.002  # per-synapse normalised rate (see dockbot.networks.hierarchy)
@@ -188,9 +189,17 @@ class HierarchyConfig:
             raise DockbotError(f"where.hierarchy.rule must be one of {list(RULES)}, got {hierarchy.rule!r}")
         if hierarchy.feedback not in FEEDBACKS:
             raise DockbotError(f"where.hierarchy.feedback must be one of {list(FEEDBACKS)}, got {hierarchy.feedback!r}")
-        if not hierarchy.channels or min(hierarchy.channels) < 1 or hierarchy.kernel < 1 or hierarchy.kernel % 2 == 0:
-            raise DockbotError("where.hierarchy.channels must be a non-empty list of positive counts and kernel odd, "
-                               f"got {list(hierarchy.channels)} and {hierarchy.kernel}")  # fmt: skip
+        kernel, readout_kernel = hierarchy.kernel, hierarchy.readout_kernel
+        if (
+            not hierarchy.channels
+            or min(hierarchy.channels) < 1
+            or min(kernel, readout_kernel) < 1
+            or (kernel * readout_kernel % 2 == 0)
+        ):
+            raise DockbotError(
+                "where.hierarchy.channels must be a non-empty list of positive counts, kernel and "
+                f"readout_kernel odd, got {list(hierarchy.channels)}, {kernel} and {readout_kernel}"
+            )
         if hierarchy.steps < 1 or hierarchy.rate <= 0:
             raise DockbotError("where.hierarchy.steps must be >= 1 and rate > 0")
         if not 0 < hierarchy.final_rate_share <= 1:
@@ -199,8 +208,8 @@ class HierarchyConfig:
 
     def build(self, generator: torch.Generator | None = None) -> ConvHierarchy:
         """An untrained hierarchy with this shape and rule."""
-        return ConvHierarchy(self.channels, self.kernel, self.rule, self.feedback, position=self.position,
-                             generator=generator)  # fmt: skip
+        return ConvHierarchy(self.channels, self.kernel, self.rule, self.feedback, self.readout_kernel,
+                             position=self.position, generator=generator)  # fmt: skip
 
     def rate_at(self, step: int) -> float:
         """The rate at ``step`` (cosine annealing from ``rate``)."""
