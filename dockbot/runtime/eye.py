@@ -175,7 +175,7 @@ class HierarchyConfig:
     feedback: str = "readout"  # local rule: a layer's error through its own read-out weights | random (fixed)
     channels: tuple[int, ...] = (16, 16, 16, 16)  # units per place of each layer
     kernel: int = 3
-    readout_kernel: int = 1  # side of each layer's read-out: 1 reads a place's units, 3 also its neighbours'
+    readout_kernel: int = 1  # side of each layer's read-out (absent in older checkpoints: their 1x1; the preset sets 3)
     position: bool = True  # the first layer also reads each place's row and column
     steps: int = 3000  # training steps (batches of where.training.batch_size), before the associator's
     rate: float = 0.002  # per-synapse normalised rate (see dockbot.networks.hierarchy)

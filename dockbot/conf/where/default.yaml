@@ -32,7 +32,7 @@ hierarchy:                   # what_input deep: convolutional what layers, each 
   feedback: readout          # local: a layer's error reaches it through its own read-out weights | random (fixed)
   channels: [16, 16, 16, 16] # units per place of each 3x3 layer; the length is the depth
   kernel: 3
-  readout_kernel: 1          # side of each layer's read-out: 1 reads a place's own units, 3 also its neighbours'
+  readout_kernel: 3          # side of each layer's read-out: 3 also reads the neighbours' units (1: a place's own)
   position: true             # the first layer also reads each place's row and column (the border is not the middle)
   steps: 3000                # training steps of the hierarchy, before the associator's (where.training.steps)
   rate: 0.002                # per-synapse normalised rate, annealed on a cosine
