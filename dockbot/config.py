@@ -8,37 +8,50 @@ from __future__ import annotations
 import math
 import types
 import typing
-from collections.abc import Sequence
-from dataclasses import fields
+from collections.abc import Mapping, Sequence
+from dataclasses import MISSING, fields
 from typing import Any, ClassVar, TypeVar
 
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import OmegaConf
 
 from dockbot.errors import DockbotError
 
 T = TypeVar("T")
 
 
-def build_section(cls: type[T], values: Any, section: str) -> T:
-    """``cls(**values)`` after checking every key is a field and every value has the field's type."""
+def build_section(cls: type[T], values: Any, section: str, **built: Any) -> T:
+    """``cls(**values, **built)`` after checking every key is a field and every value has the field's type.
+
+    ``built`` are fields already built (nested sections, each typed by its own class): their keys in
+    ``values`` are ignored. A field without a default that ``values`` lacks is one clear error.
+    """
     try:
-        data = dict(values)
+        data = {key: value for key, value in dict(values).items() if key not in built}
     except (TypeError, ValueError):
-        raise DockbotError(f"{section} must be a mapping of keys to values, got {values!r}") from None
+        raise DockbotError(f"{section or 'the config'} must be a mapping of keys to values, got {values!r}") from None
     known = {f.name for f in fields(cls)}
     unknown = sorted(set(data) - known)
     if unknown:
-        raise DockbotError(f"unknown {section} key(s) {unknown}; known keys: {sorted(known)}")
+        raise DockbotError(f"unknown {section or 'top-level'} key(s) {unknown}; known keys: {sorted(known)}")
+    required = {f.name for f in fields(cls) if f.default is MISSING and f.default_factory is MISSING}
+    missing = sorted(required - set(data) - set(built))
+    if missing:
+        raise DockbotError(f"{section or 'the config'} lacks the key(s) {missing}")
     hints = typing.get_type_hints(cls)
     for key, value in data.items():
         if _is_sequence(value):  # an OmegaConf ListConfig, a list or a tuple: as the field holds sequences
             value = list(value) if list in _allowed(hints[key]) else tuple(value)
         if not _has_type(value, hints[key]):
-            raise DockbotError(f"{section}.{key} must be of type {_type_name(hints[key])}, got {value!r}")
+            raise DockbotError(f"{_key(section, key)} must be of type {_type_name(hints[key])}, got {value!r}")
         if any(isinstance(v, float) and not math.isfinite(v) for v in (value if isinstance(value, tuple) else [value])):
-            raise DockbotError(f"{section}.{key} must be finite, got {value!r}")  # no option means nan or inf
+            raise DockbotError(f"{_key(section, key)} must be finite, got {value!r}")  # no option means nan or inf
         data[key] = value
-    return cls(**data)
+    return cls(**data, **built)
+
+
+def _key(section: str, key: str) -> str:
+    """A key as the command line names it: ``section.key``, or ``key`` at the top level (``section`` empty)."""
+    return f"{section}.{key}" if section else key
 
 
 def _is_sequence(value: Any) -> bool:
@@ -136,9 +149,9 @@ class ConfigGroup:
     GROUP: ClassVar[str]
 
     @classmethod
-    def from_config(cls, cfg: DictConfig | dict) -> Any:
+    def from_config(cls, cfg: Mapping[str, Any]) -> Any:
         """Build from a resolved config; a section that is not a field is one clear error naming the known ones."""
-        cfg = OmegaConf.create(cfg) if isinstance(cfg, dict) else cfg
+        cfg = cfg if OmegaConf.is_config(cfg) else OmegaConf.create(dict(cfg))
         hints = typing.get_type_hints(cls)
         sections = [f.name for f in fields(cls)]  # type: ignore[arg-type]
         known = {"name", *sections}

@@ -43,6 +43,7 @@ from dockbot.data.photos import DataConfig, load_photo_sets
 from dockbot.errors import DockbotError, TrainingDiverged
 from dockbot.outputs import write_json
 from dockbot.phases.common import prepare_run_dir, usable_cores
+from dockbot.robots.options import deploy_defaults
 from dockbot.signals import REQUEUE_SIGNAL, STOPPED_STATUSES
 
 PHASE = "all"
@@ -264,14 +265,17 @@ def _closed_loop(cfg: DictConfig, run_dir: Path) -> dict[str, dict[str, Any]]:
     scenes += [(float(c), distractors) for c in (loop.get("distractor_contrasts") or []) if distractors > 0]
     job_keys = ("episodes", "seed", "videos", "texture_contrasts", "parallel", "distractors", "distractor_contrasts")
     settings = {key: loop[key] for key in loop if key not in job_keys}
+    defaults = deploy_defaults()
     runs: list[tuple[str, dict, str]] = []
     for name in split.test.names:
         for contrast, count in scenes:
             scene = f"{Path(name).stem}_contrast{contrast:g}" + (f"_distractors{count}" if count else "")
             photo = str(split.paths[name])
-            camera = {**OmegaConf.to_container(loop.camera, resolve=True), "table_photo": photo,
-                      "floor_photo": photo, "texture_contrast": contrast, "distractors": count}  # fmt: skip
+            camera = {**defaults["camera"], **OmegaConf.to_container(loop.camera, resolve=True),
+                      "table_photo": photo, "floor_photo": photo, "texture_contrast": contrast,
+                      "distractors": count}  # fmt: skip
             deploy_cfg = OmegaConf.create({
+                **defaults,
                 **settings,
                 "checkpoint": str(run_dir / "rl" / "checkpoints" / LAST),
                 "eye": str(run_dir / "where" / "checkpoints" / LAST),
@@ -307,10 +311,11 @@ def _closed_loop(cfg: DictConfig, run_dir: Path) -> dict[str, dict[str, Any]]:
 
 def _deploy_scene(run: tuple[dict, str]) -> dict[str, Any]:
     """One closed-loop evaluation: ``deploy.py`` in the simulator with this config, into this folder."""
+    from dockbot.robots.options import DeployOptions
     from dockbot.robots.sim import deploy_sim
 
     config, folder = run
-    return deploy_sim(OmegaConf.create(config), Path(folder))
+    return deploy_sim(DeployOptions.from_config(config), Path(folder))
 
 
 def _start_loop_worker(threads: int, precision: str, parent: int) -> None:

@@ -291,19 +291,20 @@ def deploy(cfg: DictConfig) -> float:
     the outcome's status (:data:`dockbot.robots.ros2.EXIT_STATUS`).
     """
     set_compute(cfg)
-    if cfg.robot.name == "sim":
+    from dockbot.robots.options import DeployOptions
+
+    options = DeployOptions.from_config(cfg)
+    if options.robot.name == "sim":
         from dockbot.robots.sim import deploy_sim
 
-        return float(deploy_sim(cfg, run_dir())["success_rate"])
-    if cfg.robot.name == "video":
+        return float(deploy_sim(options, run_dir())["success_rate"])
+    if options.robot.name == "video":
         from dockbot.robots.video import deploy_video
 
-        return float(deploy_video(cfg, run_dir())["seen"])
-    if cfg.robot.name == "ros2":
-        from dockbot.robots.ros2 import EXIT_STATUS, deploy_ros2
+        return float(deploy_video(options, run_dir())["seen"])
+    from dockbot.robots.ros2 import EXIT_STATUS, deploy_ros2
 
-        outcome = deploy_ros2(cfg, run_dir())["outcome"]
-        if EXIT_STATUS[outcome]:  # not docked: a supervising script must be able to tell
-            raise SystemExit(EXIT_STATUS[outcome])
-        return 1.0
-    raise DockbotError(f"robot {cfg.robot.name!r} is not available; choose robot=sim, robot=video or robot=ros2")
+    outcome = deploy_ros2(options, run_dir())["outcome"]
+    if EXIT_STATUS[outcome]:  # not docked: a supervising script must be able to tell
+        raise SystemExit(EXIT_STATUS[outcome])
+    return 1.0

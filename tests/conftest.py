@@ -14,6 +14,7 @@ from hydra import compose, initialize_config_dir
 from omegaconf import DictConfig
 
 from dockbot.conf import CONFIG_DIR
+from dockbot.robots.options import DeployOptions
 
 ROOT = Path(__file__).resolve().parents[1]
 TINY = [
@@ -87,10 +88,10 @@ def compose_train(*overrides: str, tiny: tuple[str, ...] | list[str] = TINY) -> 
         return compose(config_name="train", overrides=[*tiny, *overrides])
 
 
-def compose_deploy(*overrides: str) -> DictConfig:
-    """The deploy config as ``python deploy.py`` would compose it, with ``overrides``."""
+def compose_deploy(*overrides: str) -> DeployOptions:
+    """The deploy options as ``python deploy.py`` would type them from its config, with ``overrides``."""
     with initialize_config_dir(config_dir=str(CONFIG_DIR), version_base="1.3"):
-        return compose(config_name="deploy", overrides=list(overrides))
+        return DeployOptions.from_config(compose(config_name="deploy", overrides=list(overrides)))
 
 
 def compose_vision(*overrides: str) -> DictConfig:

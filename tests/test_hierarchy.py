@@ -187,6 +187,18 @@ def test_deep_checkpoint_without_its_hierarchy_is_a_clear_error(deep_run, tmp_pa
         load_eye(tmp_path / "broken.pt")
 
 
+def test_a_checkpoint_from_before_read_out_kernels_loads_with_1x1_read_outs(deep_run, tmp_path):
+    payload = load_checkpoint(deep_run, "where")
+    payload["config"]["where"]["hierarchy"].pop("readout_kernel")
+    state = payload["state"]["hierarchy"]
+    for key in [k for k in state if k.startswith("readouts.")]:
+        state[key] = state[key][:, :, 1, 1]  # as such a checkpoint holds a 1x1 read-out: (1, C)
+    save_checkpoint(tmp_path / "old.pt", "where", payload["config"], payload["state"])
+    eye = load_eye(tmp_path / "old.pt")
+    assert eye.hierarchy.readout_kernel == 1 and eye.hierarchy.readouts[0].shape[-2:] == (1, 1)
+    assert torch.equal(eye.hierarchy.readouts[-1][:, :, 0, 0], state[f"readouts.{eye.hierarchy.depth - 1}"])
+
+
 def test_bad_hierarchy_options_are_clear_errors(pixel_vision_run, tmp_path):
     for override, message in (("where.hierarchy.rule=hebb", "where.hierarchy.rule must be one of"),
                               ("where.hierarchy.kernel=4", "kernel and readout_kernel odd"),

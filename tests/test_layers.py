@@ -68,3 +68,54 @@ def test_no_import_cycle():
     for module in sorted(GRAPH):
         if module not in state:
             visit(module, [])
+
+
+def functions_taking_a_dict_config() -> set[str]:
+    """``module.function`` (methods as ``module.Class.method``) of every def with a ``DictConfig`` parameter."""
+    found = set()
+    for path in PACKAGE.rglob("*.py"):
+        tree = ast.parse(path.read_text())
+        for node in ast.walk(tree):
+            for child in ast.iter_child_nodes(node):
+                if not isinstance(child, ast.FunctionDef):
+                    continue
+                arguments = [*child.args.posonlyargs, *child.args.args, *child.args.kwonlyargs]
+                if any(a.annotation is not None and "DictConfig" in ast.unparse(a.annotation) for a in arguments):
+                    owner = f".{node.name}" if isinstance(node, ast.ClassDef) else ""
+                    found.add(f"{module_name(path)}{owner}.{child.name}")
+    return found
+
+
+# The doors: the Hydra tasks, which type their config once (and a Hydra callback, whose API hands it one).
+DOORS = {
+    "dockbot.cli._train",
+    "dockbot.cli._deploy",
+    "dockbot.locate.locate",
+    "dockbot.locate.main",
+    "dockbot.calibrate.calibrate",
+    "dockbot.calibrate.main",
+    "dockbot.sweeps.SaveMultirunConfig.on_multirun_start",
+}
+# Not typed yet: the training side still hands the composed config to its phases.
+STILL_UNTYPED = {
+    "dockbot.main_job.phase_config",
+    "dockbot.main_job.train_all",
+    "dockbot.main_job._read_config",
+    "dockbot.main_job._start_beside",
+    "dockbot.main_job._closed_loop",
+    "dockbot.main_job._run_phase",
+    "dockbot.phases.common.resume_config",
+    "dockbot.phases.common.prepare_run_dir",
+    "dockbot.phases.rl.train_rl",
+    "dockbot.phases.vision.train_vision",
+    "dockbot.phases.where.resolve_vision",
+    "dockbot.phases.where.train_where",
+    "dockbot.phases.where._hierarchy_threads",
+}
+
+
+def test_below_the_doors_no_function_takes_a_dict_config():
+    """deploy.py's robots, the runtime and the world take typed options (dockbot.robots.options), never the config."""
+    found = {name for name in functions_taking_a_dict_config() if not name.startswith("dockbot.tasks.")}
+    assert found - DOORS - STILL_UNTYPED == set()
+    assert not {name for name in found if under(name, "dockbot.robots", "dockbot.world", "dockbot.runtime.pilot")}

@@ -89,10 +89,9 @@ def test_deploy_writes_one_movie_per_episode(tiny_run, where_run, tmp_path, perc
         assert frames[0].shape == frames[-1].shape and frames[0].shape[0] == 320
 
 
-@pytest.mark.parametrize(("fps", "message"), [("abc", "video_fps must be a number, got 'abc'"),
+@pytest.mark.parametrize(("fps", "message"), [("abc", "video_fps must be of type float, got 'abc'"),
                                               ("0", "video_fps must be a finite number above 0, got 0")])  # fmt: skip
 def test_a_bad_video_fps_is_refused_before_any_episode(tiny_run, tmp_path, fps, message):
-    cfg = compose_deploy(f"checkpoint={tiny_run}", "episodes=3", "video=true", f"video_fps={fps}")
-    with pytest.raises(DockbotError, match=message):
-        deploy_sim(cfg, tmp_path)
+    with pytest.raises(DockbotError, match=message):  # when the options are typed, before anything runs
+        deploy_sim(compose_deploy(f"checkpoint={tiny_run}", "episodes=3", "video=true", f"video_fps={fps}"), tmp_path)
     assert not (tmp_path / "episodes.csv").exists()

@@ -155,7 +155,7 @@ def test_deploy_with_the_eye_in_the_loop(where_run, tiny_run, tmp_path):
                     f"hydra.run.dir={tmp_path / 'x'}")  # fmt: skip
     assert bad.returncode == 2 and "of phase 'rl', expected phase 'where'" in bad.stderr
     bad = run_entry("deploy.py", f"checkpoint={tiny_run}", "perception=telepathy", f"hydra.run.dir={tmp_path / 'y'}")
-    assert bad.returncode == 2 and "perception must be oracle or vision" in bad.stderr
+    assert bad.returncode == 2 and "perception must be one of ['oracle', 'vision']" in bad.stderr
 
 
 def test_deploy_judges_docking_as_the_robot_would_with_the_calibration_s_margin(where_run, tiny_run, tmp_path):
@@ -174,7 +174,7 @@ def test_deploy_judges_docking_as_the_robot_would_with_the_calibration_s_margin(
     assert saved.dock_margin == record["dock_margin"]  # the robot's robot.dock_margin=auto reads it from here
     fixed = sim.deploy_sim(compose_deploy(*tiny, "docked_by=perception", "dock_margin=0.3"), tmp_path / "b")
     assert json.loads((tmp_path / "b" / "summary.json").read_text())["dock_margin"] == 0.3 and fixed["episodes"] == 10
-    for override, message in (("docked_by=eye", "docked_by must be world or perception"),
+    for override, message in (("docked_by=eye", "docked_by must be one of"),
                               ("dock_margin=2.0", "dock_margin must be at least 0 and below"),
                               ("dock_margin=wide", "dock_margin must be auto or a number")):  # fmt: skip
         with pytest.raises(DockbotError, match=message):

@@ -80,7 +80,7 @@ def test_a_calibration_file_maps_the_eye_reading(tiny_run, where_run, tmp_path):
 @pytest.mark.parametrize(
     ("overrides", "message"),
     [
-        (["robot.source=null"], "needs robot.source"),
+        (["robot.source=null"], "robot.source must be given"),
         (["robot.source=/no/such/video.mp4"], "is not a camera index, an existing file or a stream URL"),
         (["robot.source=97"], "video source 97 does not open"),
     ],
@@ -179,10 +179,10 @@ def test_frames_are_written_as_they_come_not_held(tiny_run, where_run, tmp_path,
 @pytest.mark.parametrize(
     ("override", "said"),
     [
-        ("robot.fps=abc", "robot.fps must be a number, got 'abc'"),
+        ("robot.fps=abc", "robot.fps must be of type float or null, got 'abc'"),
         ("robot.fps=-5", "robot.fps must be a finite number above 0, got -5"),
-        ("robot.angle=left", "robot.angle must be a number, got 'left'"),
-        ("robot.max_frames=many", "robot.max_frames must be a whole number, got 'many'"),
+        ("robot.angle=left", "robot.angle must be of type float, got 'left'"),
+        ("robot.max_frames=many", "robot.max_frames must be of type int or null, got 'many'"),
     ],
 )
 def test_bad_video_options_are_one_clear_error(tiny_run, where_run, tmp_path, override, said):

@@ -28,7 +28,6 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from omegaconf import DictConfig
 from torch.utils.tensorboard import SummaryWriter
 
 from dockbot.errors import DockbotError
@@ -41,6 +40,7 @@ from dockbot.robots.messages import (
     yaw_from_quaternion,
 )
 from dockbot.robots.moves import MoveCycle, Odometry
+from dockbot.robots.options import DeployOptions, Ros2Robot
 
 COLUMNS = ("time_s", "phi", "found", "col", "row", "fwd", "lat", "action", "probability", "docked", "linear",
            "angular", "stopped_because")  # fmt: skip
@@ -73,14 +73,12 @@ def message_type(name: str) -> type:
 class RosDriver:
     """The node's logic: sensor callbacks, one decision per command period, the stop on every path."""
 
-    def __init__(self, node: Any, robot: DictConfig, controller: DockingController, run_dir: Path) -> None:
+    def __init__(self, node: Any, robot: Ros2Robot, controller: DockingController, run_dir: Path) -> None:
         """Create the subscriptions and publishers on ``node`` as ``robot`` configures them."""
         from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
         self.node, self.robot, self.controller = node, robot, controller
-        self.period = 1.0 / float(robot.rate_hz)
-        if not (math.isfinite(self.period) and self.period > 0):
-            raise DockbotError(f"robot.rate_hz must be a positive number, got {robot.rate_hz}")
+        self.period = 1.0 / robot.rate_hz
         sensor_qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1, reliability=ReliabilityPolicy.BEST_EFFORT)
         command_qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10, reliability=ReliabilityPolicy.RELIABLE)
         self.camera_type = message_type(robot.camera_type)
@@ -90,15 +88,14 @@ class RosDriver:
         node.create_subscription(self.camera_type, robot.camera_topic, self._on_camera, sensor_qos)
         node.create_subscription(odometry, robot.odom_topic, self._on_odometry, sensor_qos)
         self.commands = node.create_publisher(self.command_type, robot.command_topic, command_qos)
-        self.gripper_type = message_type(robot.gripper_type) if robot.get("gripper_topic") else None
+        self.gripper_type = message_type(robot.gripper_type) if robot.gripper_topic else None
         self.gripper = (node.create_publisher(self.gripper_type, robot.gripper_topic, command_qos)
                         if self.gripper_type else None)  # fmt: skip
         self.start = time.monotonic()
-        self.watchdog = Watchdog(("camera", "odometry"), float(robot.sensor_timeout_s), float(robot.max_run_s),
-                                 self.start)  # fmt: skip
+        self.watchdog = Watchdog(("camera", "odometry"), robot.sensor_timeout_s, robot.max_run_s, self.start)
         self.heading = HeadingTracker()
         self.cycle = MoveCycle(controller, self.period)
-        self.use_stamps = bool(robot.get("use_stamps", True))
+        self.use_stamps = robot.use_stamps
         self.frame: np.ndarray | None = None
         self.frame_time = -math.inf  # when the newest frame was taken (ROS clock)
         self.odometry = Odometry()
@@ -111,7 +108,9 @@ class RosDriver:
         self.rows.writeheader()
         self.events = (run_dir / "events.log").open("w")
         self.writer = SummaryWriter(str(run_dir / "tensorboard"))
-        self.event("started", topics={k: robot[k] for k in ("camera_topic", "odom_topic", "command_topic")})
+        topics = {"camera_topic": robot.camera_topic, "odom_topic": robot.odom_topic,
+                  "command_topic": robot.command_topic}  # fmt: skip
+        self.event("started", topics=topics)
 
     def clock(self) -> float:
         """Now on the ROS clock (seconds): the clock of message stamps, and of the move cycle."""
@@ -216,7 +215,7 @@ class RosDriver:
     def _gripper_message(self) -> Any:
         message = self.gripper_type()
         if hasattr(message, "data"):
-            message.data = type(message.data)(self.robot.get("gripper_value", True))
+            message.data = type(message.data)(self.robot.gripper_value)
         return message
 
     def close(self) -> None:
@@ -226,13 +225,15 @@ class RosDriver:
         self.events.close()
 
 
-def deploy_ros2(cfg: DictConfig, run_dir: Path) -> dict[str, Any]:
+def deploy_ros2(options: DeployOptions, run_dir: Path) -> dict[str, Any]:
     """Drive the robot until docked, the run time is over, Ctrl-C/SIGTERM or an error; it stops on every path."""
     rclpy = import_rclpy()
     from rclpy.signals import SignalHandlerOptions
 
-    robot = cfg.robot
-    controller, rl_path, eye_path = load_controller(cfg)
+    robot = options.robot
+    if not isinstance(robot, Ros2Robot):
+        raise DockbotError(f"deploy_ros2 needs robot=ros2, got robot={robot.name}")
+    controller, rl_path, eye_path = load_controller(options)
     requested: list[str] = []
     previous = {s: signal.signal(s, lambda n, _f: requested.append(signal.Signals(n).name))
                 for s in (signal.SIGINT, signal.SIGTERM)}  # fmt: skip
@@ -240,7 +241,7 @@ def deploy_ros2(cfg: DictConfig, run_dir: Path) -> dict[str, Any]:
     node = driver = None
     error: str | None = None
     try:
-        node = rclpy.create_node(str(robot.node_name))
+        node = rclpy.create_node(robot.node_name)
         driver = RosDriver(node, robot, controller, run_dir)
         while driver.outcome is None and not requested:
             rclpy.spin_once(node, timeout_sec=min(0.02, driver.period / 4))

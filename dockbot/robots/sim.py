@@ -13,9 +13,7 @@ from pathlib import Path
 from typing import Any
 
 import torch
-from omegaconf import DictConfig
 
-from dockbot.config import flag, positive_number, whole_number
 from dockbot.data.photos import DataConfig, PhotoSplit, load_photo_sets
 from dockbot.errors import DockbotError
 from dockbot.evaluation import EPISODE_OUTCOMES, Episodes, EpisodeTally, run_episodes
@@ -24,6 +22,7 @@ from dockbot.movies import FrameRecorder, episode_frames, write_movie
 from dockbot.outputs import published_text, write_json
 from dockbot.perception import PerceptEncoder
 from dockbot.robots.common import load_matching_eye, load_motor_units
+from dockbot.robots.options import DeployOptions
 from dockbot.runtime.calibration import CALIBRATION_FILE, ReadoutCalibration, dock_margin_setting, fit_calibration
 from dockbot.runtime.eye import Eye
 from dockbot.runtime.pilot import ChainedNetwork, Perception, oracle_perception
@@ -34,7 +33,6 @@ from dockbot.world.camera import Camera, CameraConfig
 from dockbot.world.docking import WorldConfig, check_dock_margin, stream_starts
 from dockbot.world.starts import read_starts
 
-BATCH_EPISODES = 100  # conf/deploy.yaml's batch_episodes, for the configs of runs made before it existed
 EPISODE_COLUMNS = ["episode", "x", "y", "phi", "outcome", "steps", "final_x", "final_y", "final_phi"]
 PATH_COLUMNS = ["episode", "step", "x", "y", "phi"]
 
@@ -115,34 +113,31 @@ def batch_bounds(count: int, batch: int, first: int = 0) -> Iterator[tuple[int, 
         begin = end
 
 
-def deploy_sim(cfg: DictConfig, run_dir: Path) -> dict[str, Any]:
+def deploy_sim(options: DeployOptions, run_dir: Path) -> dict[str, Any]:
     """Load the checkpoint, run the episodes, write CSVs and top views; print the summary JSON last.
 
     The episodes run ``batch_episodes`` at a time (the movies' robots all in the first batch), and each
     batch's rows are written as it ends, so memory stays flat in the number of starts.
     """
-    model, path = load_motor_units(cfg)
-    seed, top_views = whole_number(cfg, "seed", 0), whole_number(cfg, "top_views", 0)
-    if cfg.starts:
-        given = read_starts(cfg.starts, model.world)
+    model, path = load_motor_units(options)
+    seed, top_views, paths = options.seed, options.top_views, options.paths
+    if options.starts:
+        given = read_starts(options.starts, model.world)
         count, starts = given.shape[0], StartQueue(iter([given]))
     else:
-        count = whole_number(cfg, "episodes", 1)
+        count = options.episodes
         starts = StartQueue(stream_starts(model.world, count, seed))  # drawn a batch at a time: flat memory
-    batch = whole_number(cfg, "batch_episodes", 1) if "batch_episodes" in cfg else BATCH_EPISODES
-    policy = greedy_policy(model.network) if flag(cfg, "greedy") else sampled_policy(model.network)
+    policy = greedy_policy(model.network) if options.greedy else sampled_policy(model.network)
     generator = torch.Generator().manual_seed(seed)
-    recorder = _recorder(cfg, count)
-    fps = positive_number(cfg, "video_fps", 4.0) if recorder is not None else None  # checked before any episode
-    sensing = _sensing(cfg, model, recorder is not None)
+    recorder = _recorder(options, count)
+    sensing = _sensing(options, model, recorder is not None)
     if sensing.network is not None and sensing.network.calibration is not None:  # for a robot's robot.calibration
         sensing.network.calibration.save(run_dir / CALIBRATION_FILE)
-    paths = flag(cfg, "paths") if "paths" in cfg else True
     tally = EpisodeTally()
     tracked_steps, seconds = 0, 0.0
     # Ctrl-C or SIGTERM: the batch running ends, and every file holds the episodes done so far.
     with Interrupt() as interrupt, EpisodeWriter(run_dir, paths) as writer:
-        for begin, end in batch_bounds(count, batch, recorder.count if recorder else 0):
+        for begin, end in batch_bounds(count, options.batch_episodes, recorder.count if recorder else 0):
             if interrupt.requested:
                 break
             batch_recorder = recorder if begin == 0 else None
@@ -159,10 +154,11 @@ def deploy_sim(cfg: DictConfig, run_dir: Path) -> dict[str, Any]:
                 poses = episodes.path[: episodes.steps[i - begin] + 1, i - begin].numpy()
                 save_top_view(run_dir / f"top_view_{i}.png", model.world, poses)
             if batch_recorder is not None:
-                write_movies(run_dir / "movies", model.world, episodes, perception.final_frames, recorder, fps, seed)
+                write_movies(run_dir / "movies", model.world, episodes, perception.final_frames, recorder,
+                             options.video_fps, seed)  # fmt: skip
             tracked_steps += perception.tracker.tracked_steps if perception.tracker else 0
             tally.add(episodes)
-    summary = {**tally.summary(), "perception": cfg.get("perception", "oracle")}
+    summary = {**tally.summary(), "perception": options.perception}
     if sensing.track_steps:
         summary["tracked_steps"] = tracked_steps
     if interrupt.requested:
@@ -177,11 +173,11 @@ def deploy_sim(cfg: DictConfig, run_dir: Path) -> dict[str, Any]:
     return summary
 
 
-def _recorder(cfg: DictConfig, episodes: int) -> FrameRecorder | None:
+def _recorder(options: DeployOptions, episodes: int) -> FrameRecorder | None:
     """With ``video=true``: a recorder of the first ``video_episodes`` episodes (null: all of them)."""
-    if not flag(cfg, "video"):
+    if not options.video:
         return None
-    count = episodes if cfg.get("video_episodes") is None else whole_number(cfg, "video_episodes", 1)
+    count = episodes if options.video_episodes is None else options.video_episodes
     return FrameRecorder(min(count, episodes))
 
 
@@ -248,7 +244,7 @@ class SimSensing:
         return BatchPerception(self.network.perception(self.camera, recorder, tracker), tracker, untracked)
 
 
-def _sensing(cfg: DictConfig, model: RLModel, recorded: bool) -> SimSensing:
+def _sensing(options: DeployOptions, model: RLModel, recorded: bool) -> SimSensing:
     """``perception=oracle``: the shortcut (f from the pose; rendered if ``recorded``); ``vision``: camera and chain.
 
     With ``vision`` and ``track_steps > 0`` a tracker of each batch's robots keeps a lost orange for that many
@@ -257,30 +253,24 @@ def _sensing(cfg: DictConfig, model: RLModel, recorded: bool) -> SimSensing:
     ``docked_by=perception`` (vision only): the robot says when it has docked, as a real robot's driver does,
     with the perceived target ``dock_margin`` px inside the window; ``world``: the world says so.
     """
-    mode, docked_by = cfg.get("perception", "oracle"), cfg.get("docked_by", "world")
-    if docked_by not in ("world", "perception"):
-        raise DockbotError(f"docked_by must be world or perception, got {docked_by!r}")
-    if mode == "oracle":
+    docked_by, config, where = options.docked_by, options.camera, options.where_code
+    if options.perception == "oracle":
         if docked_by == "perception":
             raise DockbotError("docked_by=perception needs perception=vision (the shortcut perceives no position)")
-        camera = Camera(CameraConfig.from_mapping(cfg.camera), model.world) if recorded else None
-        return SimSensing(model.encoder, camera)
-    if mode != "vision":
-        raise DockbotError(f"perception must be oracle or vision, got {mode!r}")
-    eye, where, eye_path = load_matching_eye(cfg, model)
-    config = CameraConfig.from_mapping(cfg.camera)
+        return SimSensing(model.encoder, Camera(config, model.world) if recorded else None)
+    eye, eye_path = load_matching_eye(options, model)
     split = _eye_photos(eye)
     if split is not None:
         _warn_seen_scene(config, split)
     camera = Camera(config, model.world)
-    calibration, report = _calibration(cfg, eye, _calibration_camera(cfg, config, split, camera), where)
+    calibration_camera = _calibration_camera(options.calibration_scene, config, split, camera)
+    calibration, report = _calibration(options, eye, calibration_camera)
     network = ChainedNetwork(eye, model.encoder, model.network, where, calibration)
     margin = None
     if docked_by == "perception":
-        margin = dock_margin_setting(cfg.get("dock_margin", 0.0), calibration, model.world)
+        margin = dock_margin_setting(options.dock_margin, calibration, model.world)
         check_dock_margin(margin, model.world)
-    keep, track = whole_number(cfg, "keep_blind_steps", 0), whole_number(cfg, "track_steps", 0)
-    search = whole_number(cfg, "search_steps", 0) if "search_steps" in cfg else 0
+    keep, track, search = options.keep_blind_steps, options.track_steps, options.search_steps
     if track and where != "decoded":
         raise DockbotError("track_steps > 0 needs where_code=decoded (a position to move with the robot); "
                            "set track_steps=0 for where_code=relaxed")  # fmt: skip
@@ -312,34 +302,28 @@ def _warn_seen_scene(config: CameraConfig, split: PhotoSplit) -> None:
                   f"unseen scene (its test photos: {split.test.names})", file=sys.stderr)  # fmt: skip
 
 
-def _calibration_camera(cfg: DictConfig, config: CameraConfig, split: PhotoSplit | None, camera: Camera) -> Camera:
+def _calibration_camera(scene: str, config: CameraConfig, split: PhotoSplit | None, camera: Camera) -> Camera:
     """The camera the read-out is calibrated with (``calibration_scene``).
 
     ``validation`` textures it with the eye's validation photo, so nothing is fitted in the test scene;
     ``camera`` (or no readable photos) is the deployed camera itself.
     """
-    scene = cfg.get("calibration_scene", "validation")
-    if scene not in ("validation", "camera"):
-        raise DockbotError(f"calibration_scene must be validation or camera, got {scene!r}")
     if scene == "camera" or split is None:
         return camera
     photo = str(split.paths[split.validation.names[0]])
     return Camera(replace(config, table_photo=photo, floor_photo=photo), camera.world)
 
 
-def _calibration(
-    cfg: DictConfig, eye: Eye, camera: Camera, where: str
-) -> tuple[ReadoutCalibration | None, dict | None]:
+def _calibration(options: DeployOptions, eye: Eye, camera: Camera) -> tuple[ReadoutCalibration | None, dict | None]:
     """``calibration_frames > 0`` (decoded code): fit the eye's read-out on that many frames of this camera."""
-    frames = whole_number(cfg, "calibration_frames", 0)
+    frames = options.calibration_frames
     if frames == 0:
         return None, None
-    if where != "decoded":  # the relaxed code hands over the activity itself: there is no reading to map
+    if options.where_code != "decoded":  # the relaxed code hands over the activity itself: there is no reading to map
         return None, {"skipped": "where_code=relaxed hands the motor units the eye's activity, not a position"}
-    generator = torch.Generator().manual_seed(whole_number(cfg, "calibration_seed", 0))
+    generator = torch.Generator().manual_seed(options.calibration_seed)
     try:
-        degree = whole_number(cfg, "calibration_degree", 0)
-        calibration, report = fit_calibration(eye, camera, frames, degree, generator)
+        calibration, report = fit_calibration(eye, camera, frames, options.calibration_degree, generator)
     except DockbotError as error:  # an eye too poor to calibrate still runs, and the summary says why it is raw
         print(f"warning: no calibration, the ideal camera is assumed: {error}", file=sys.stderr)
         return None, {"skipped": str(error)}

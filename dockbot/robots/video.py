@@ -21,9 +21,7 @@ from typing import Any
 
 import cv2
 import numpy as np
-from omegaconf import DictConfig
 
-from dockbot.config import finite_number, positive_number, whole_number
 from dockbot.data.bags import is_bag, read_bag
 from dockbot.data.tables import read_number_table
 from dockbot.errors import DockbotError
@@ -31,6 +29,7 @@ from dockbot.movies import PANEL_ZOOM, MovieWriter, where_panel
 from dockbot.outputs import published_text, write_json
 from dockbot.robots.common import load_controller
 from dockbot.robots.controller import Decision
+from dockbot.robots.options import DeployOptions, VideoRobot
 from dockbot.signals import Interrupt
 
 COLUMNS = ("frame", "time_s", "phi", "found", "col", "row", "fwd", "lat", "action", "probability", "docked",
@@ -76,11 +75,10 @@ def annotated_frame(rgb: np.ndarray, decision: Decision) -> np.ndarray:
     return np.concatenate([frame, where_panel(activity, decision.found)], axis=1)
 
 
-def video_frames(robot: DictConfig) -> Iterator[tuple[float, np.ndarray, float]]:
+def video_frames(robot: VideoRobot) -> Iterator[tuple[float, np.ndarray, float]]:
     """``(time s, RGB frame, φ)`` of every frame of ``robot.source``: a bag, or what OpenCV opens (module docstring)."""
-    times, angles = read_angle_log(robot.angle_log) if robot.get("angle_log") else (None, None)
-    angle = finite_number(robot, "angle", 0.0, "robot.angle")
-    fps = None if robot.get("fps") is None else positive_number(robot, "fps", 0.0, "robot.fps")
+    times, angles = read_angle_log(robot.angle_log) if robot.angle_log else (None, None)
+    angle, fps = robot.angle, robot.fps
 
     def heading(time_s: float, recorded: float | None) -> float:
         if times is not None:
@@ -88,7 +86,7 @@ def video_frames(robot: DictConfig) -> Iterator[tuple[float, np.ndarray, float]]
         return angle if recorded is None else recorded
 
     if is_bag(robot.source):
-        for frame in read_bag(robot.source, robot.get("image_topic"), robot.get("odom_topic")):
+        for frame in read_bag(robot.source, robot.image_topic, robot.odom_topic):
             yield frame.time_s, frame.rgb, heading(frame.time_s, frame.phi)
         return
     capture = open_source(robot.source)
@@ -109,23 +107,25 @@ def video_frames(robot: DictConfig) -> Iterator[tuple[float, np.ndarray, float]]
         capture.release()
 
 
-def deploy_video(cfg: DictConfig, run_dir: Path) -> dict[str, Any]:
+def deploy_video(options: DeployOptions, run_dir: Path) -> dict[str, Any]:
     """Run the chained network on every frame of ``robot.source``; write decisions.csv, annotated.mp4, summary.
 
     Both files are written as the frames come (the movie's frame rate from the first frames' times), so
     memory stays flat in the number of frames, and a live camera can run until Ctrl-C or SIGTERM: the
     frame being seen is finished, and the files and the summary hold every frame up to it.
     """
-    robot = cfg.robot
-    controller, rl_path, eye_path = load_controller(cfg)
-    limit = None if robot.get("max_frames") is None else whole_number(robot, "max_frames", 1, "robot.max_frames")
+    robot = options.robot
+    if not isinstance(robot, VideoRobot):
+        raise DockbotError(f"deploy_video needs robot=video, got robot={robot.name}")
+    controller, rl_path, eye_path = load_controller(options)
+    limit = robot.max_frames
     frames, found, docked, actions = 0, 0, 0, Counter()
     source = video_frames(robot)
     with (
         Interrupt() as interrupt,
         contextlib.closing(source),
         published_text(run_dir / "decisions.csv", newline="") as handle,
-        _AnnotatedMovie(run_dir / "annotated.mp4", enabled=bool(robot.get("video", True))) as movie,
+        _AnnotatedMovie(run_dir / "annotated.mp4", enabled=robot.video) as movie,
     ):
         writer = csv.DictWriter(handle, fieldnames=COLUMNS, extrasaction="ignore")
         writer.writeheader()

@@ -175,7 +175,7 @@ class HierarchyConfig:
     feedback: str = "readout"  # local rule: a layer's error through its own read-out weights | random (fixed)
     channels: tuple[int, ...] = (16, 16, 16, 16)  # units per place of each layer
     kernel: int = 3
-    readout_kernel: int = 1  # side of each layer's read-out (absent in older checkpoints: their 1x1; the preset sets 3)
+    readout_kernel: int = 3  # side of each layer's read-out: 3 also reads the neighbours' units (1: a place's own)
     position: bool = True  # the first layer also reads each place's row and column
     steps: int = 3000  # training steps (batches of where.training.batch_size), before the associator's
     rate: float = 0.002  # per-synapse normalised rate (see dockbot.networks.hierarchy)
@@ -183,7 +183,12 @@ class HierarchyConfig:
 
     @classmethod
     def from_mapping(cls, values: Any) -> HierarchyConfig:
-        """Build from ``where.hierarchy``, checking the values."""
+        """Build from ``where.hierarchy``, checking the values.
+
+        A section without ``readout_kernel`` was written before read-outs were kernels: its read-outs are 1x1.
+        """
+        if values and "readout_kernel" not in values:
+            values = {**values, "readout_kernel": 1}
         hierarchy = build_section(cls, values, "where.hierarchy")
         if hierarchy.rule not in RULES:
             raise DockbotError(f"where.hierarchy.rule must be one of {list(RULES)}, got {hierarchy.rule!r}")

@@ -6,11 +6,12 @@ The rl config group's schema lives here too (the learner, the budget), shared by
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import OmegaConf
 
 from dockbot.checkpoint import load_checkpoint, require_sections
 from dockbot.config import build_section
@@ -103,9 +104,9 @@ class RLModel:
     config: dict
 
 
-def build_configs(cfg: DictConfig | dict) -> tuple[WorldConfig, PerceptConfig, LearnerConfig, Budget]:
+def build_configs(cfg: Mapping[str, Any]) -> tuple[WorldConfig, PerceptConfig, LearnerConfig, Budget]:
     """The typed configs of a resolved rl config (``world``, ``rl.percept``, ``rl.learner``, ``rl.budget``)."""
-    cfg = OmegaConf.create(cfg) if isinstance(cfg, dict) else cfg
+    cfg = cfg if OmegaConf.is_config(cfg) else OmegaConf.create(dict(cfg))
     return (
         WorldConfig.from_mapping(cfg.world),
         PerceptConfig.from_mapping(cfg.rl.percept),
