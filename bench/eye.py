@@ -135,11 +135,12 @@ def closed_loop(where_run: Path, rl: str, test_photo: Path, episodes: int, folde
     Everything else is ``deploy.py``'s defaults (``conf/deploy.yaml``): greedy, calibrated in the scene of the
     fold's validation photo, the lost orange tracked for ``track_steps`` decisions.
     """
+    from dockbot.robots.options import DeployOptions
     from dockbot.robots.sim import deploy_sim
 
-    def deploy(*overrides: str) -> DictConfig:
-        return compose_config("deploy", f"checkpoint={rl}", f"eye={where_run}", f"episodes={episodes}", "top_views=0",
-                              *overrides)  # fmt: skip
+    def deploy(*overrides: str) -> DeployOptions:
+        return DeployOptions.from_config(compose_config("deploy", f"checkpoint={rl}", f"eye={where_run}",
+                                                        f"episodes={episodes}", "top_views=0", *overrides))  # fmt: skip
 
     oracle = deploy_sim(deploy("perception=oracle"), _mkdir(folder / "oracle"))
     rows = []
