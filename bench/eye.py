@@ -79,6 +79,7 @@ def parse_eyes(specs: list[str]) -> dict[str, list[str]]:
 def train_fold(folder: Path, data: list[str], overrides: list[str], eyes: dict[str, list[str]],
                reuse: bool) -> dict[str, Path]:  # fmt: skip
     """Train phase vision of one fold into ``folder`` and a where run per eye (or reuse them); the where runs."""
+    from dockbot.phases.options import TrainOptions
     from dockbot.phases.vision import train_vision
     from dockbot.phases.where import train_where
 
@@ -86,14 +87,15 @@ def train_fold(folder: Path, data: list[str], overrides: list[str], eyes: dict[s
         return reuse and (run / "eval.json").is_file()
 
     if not done(folder / "vision"):
-        train_vision(compose_config("train", "phase=vision", *data, *overrides), folder / "vision")
+        train_vision(TrainOptions.from_config(compose_config("train", "phase=vision", *data, *overrides)),
+                     folder / "vision")  # fmt: skip
     vision = f"vision_checkpoint={folder / 'vision' / 'checkpoints' / LAST}"
     runs = {}
     for name, eye_overrides in eyes.items():
         runs[name] = folder / ("where" if name == "local" else f"where_{name}")
         if not done(runs[name]):
             cfg = compose_config("train", "phase=where", *data, vision, *overrides, *eye_overrides)
-            train_where(cfg, runs[name])
+            train_where(TrainOptions.from_config(cfg), runs[name])
     return runs
 
 

@@ -25,6 +25,7 @@ from hydra import compose, initialize_config_dir
 
 from dockbot.conf import CONFIG_DIR
 from dockbot.data.photos import load_photo_sets
+from dockbot.phases.options import TrainOptions
 from dockbot.phases.vision import eval_crops, evaluate_vision, train_vision
 from dockbot.receptive_fields import active_share, field_shares, kurtosis
 from dockbot.runtime.vision import VisionConfigs, load_vision_model
@@ -57,7 +58,7 @@ def main() -> None:
         with initialize_config_dir(config_dir=str(CONFIG_DIR), version_base="1.3"):
             cfg = compose(config_name="train", overrides=["phase=vision", *args.override])
         run_dir = Path(tempfile.mkdtemp(prefix="bench_vision_"))
-        train_vision(cfg, run_dir)
+        train_vision(TrainOptions.from_config(cfg), run_dir)
         args.run = str(run_dir)
     model = load_vision_model(args.run)
     configs = VisionConfigs.from_config(model.config)

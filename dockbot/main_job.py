@@ -29,6 +29,7 @@ import signal
 import sys
 import time
 from collections.abc import Callable
+from dataclasses import asdict, replace
 from pathlib import Path
 from typing import Any
 
@@ -38,12 +39,12 @@ from omegaconf import DictConfig, OmegaConf
 from dockbot.checkpoint import LAST
 from dockbot.children import end_with_parent
 from dockbot.compute import matmul_precision, set_matmul_precision
-from dockbot.config import flag, whole_number
 from dockbot.data.photos import DataConfig, load_photo_sets
 from dockbot.errors import DockbotError, TrainingDiverged
 from dockbot.outputs import write_json
 from dockbot.phases.common import prepare_run_dir, usable_cores
-from dockbot.robots.options import deploy_defaults
+from dockbot.phases.options import JobPhase, TrainOptions
+from dockbot.robots.options import DeployOptions
 from dockbot.signals import REQUEUE_SIGNAL, STOPPED_STATUSES
 
 PHASE = "all"
@@ -71,25 +72,16 @@ def is_job_folder(path: str | Path) -> bool:
         return True
 
 
-def phase_config(cfg: DictConfig, name: str, **overrides: Any) -> DictConfig:
-    """The config of one phase of the job: the job's config with ``phase`` set to that phase's settings."""
-    if name not in cfg.phase:
-        raise DockbotError(f"phase=all has no settings for phase {name!r} (conf/phase/all.yaml)")
-    sub = OmegaConf.to_container(cfg, resolve=True)
-    sub["phase"] = sub["phase"][name]
-    sub.update(resume=None, **overrides)
-    return OmegaConf.create(sub)
-
-
-def train_all(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
-    """Run the phases and the closed loop into ``run_dir`` (or continue the job ``cfg.resume``); the summary."""
-    run_dir, resuming = Path(run_dir), bool(cfg.get("resume"))
+def train_all(options: TrainOptions, run_dir: str | Path) -> dict[str, Any]:
+    """Run the phases and the closed loop into ``run_dir`` (or continue the job ``options.resume``); the summary."""
+    run_dir, resuming = Path(run_dir), bool(options.resume)
     if resuming:
-        run_dir = Path(cfg.resume)
-        cfg = _read_config(run_dir / "resolved_config.yaml")
+        run_dir = Path(options.resume)
+        options = _read_config(run_dir / "resolved_config.yaml")
         print(f"continuing the main job in {run_dir} with its config (other overrides are ignored)")
     else:
-        prepare_run_dir(cfg, run_dir, checkpoints=False)  # each phase has its own
+        prepare_run_dir(options, run_dir, checkpoints=False)  # each phase has its own
+    job = options.settings(JobPhase)
     # Each phase's seconds are kept as it ends, so a resumed job reports the times its phases really took.
     seconds: dict[str, float] = _read_json(run_dir / TIMINGS, {}) if resuming else {}
     earlier = float(seconds.pop("elapsed", 0.0))  # the wall time of the job's earlier starts
@@ -101,11 +93,11 @@ def train_all(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
         write_json(run_dir / TIMINGS, {**seconds, "elapsed": round(earlier + time.perf_counter() - started, 1)})
 
     threads = torch.get_num_threads()  # the job's (dockbot.tasks.set_threads); the phase beside takes as many
-    spare = flag(cfg.phase, "rl_beside") and usable_cores() >= 2 * threads
+    spare = job.rl_beside and usable_cores() >= 2 * threads
     beside: list[_Beside] = []  # the rl phase's process, once started
 
     def start_rl() -> None:
-        beside.append(_start_beside(cfg, run_dir, "rl", threads))
+        beside.append(_start_beside(options, run_dir, "rl", threads))
 
     try:
         for name in PHASES:
@@ -122,13 +114,13 @@ def train_all(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
             # Vision had the cores to itself; rl shares them with the associator's training, once where's
             # scenes are drawn and its hierarchy has learnt. A where phase already done starts nothing, and rl
             # then trains here.
-            results[name] = _run_phase(cfg, run_dir, name, start_rl if name == "where" and spare else None)
+            results[name] = _run_phase(options, run_dir, name, start_rl if name == "where" and spare else None)
             record(name, round(time.perf_counter() - phase_started, 1))
     finally:
         for process in beside:
             process.stop()
     loop_started = time.perf_counter()
-    loop = _closed_loop(cfg, run_dir)
+    loop = _closed_loop(options, run_dir)
     record("loop", round(time.perf_counter() - loop_started, 1))
     seconds["total"] = round(earlier + time.perf_counter() - started, 1)
     summary = _summary(run_dir, results, loop, seconds)
@@ -150,8 +142,8 @@ def _read_json(path: Path, default: Any = None) -> Any:
         raise DockbotError(f"{path} is corrupt ({error}); delete it to run that part of the job again") from None
 
 
-def _read_config(path: Path) -> DictConfig:
-    """The resolved config of a job folder being continued; a missing or corrupt one is a clear error."""
+def _read_config(path: Path) -> TrainOptions:
+    """The options of a job folder being continued (its resolved config); a missing or corrupt one is a clear error."""
     try:
         cfg = OmegaConf.load(path)
     except FileNotFoundError:
@@ -160,11 +152,11 @@ def _read_config(path: Path) -> DictConfig:
         raise DockbotError(f"{path} is corrupt ({type(error).__name__}); it cannot be continued") from None
     if not isinstance(cfg, DictConfig) or cfg.get("phase", {}).get("name") != PHASE:
         raise DockbotError(f"{path} is not a main job's config; it cannot be continued")
-    return cfg
+    return TrainOptions.from_config({**OmegaConf.to_container(cfg, resolve=True), "resume": None})
 
 
 def _run_phase(
-    cfg: DictConfig, run_dir: Path, name: str, before_associator: Callable[[], None] | None = None
+    options: TrainOptions, run_dir: Path, name: str, before_associator: Callable[[], None] | None = None
 ) -> dict[str, Any]:
     """One phase into ``run_dir/name``: skipped when already done, resumed when interrupted, else trained.
 
@@ -176,13 +168,11 @@ def _run_phase(
 
     folder = run_dir / name
     last = folder / "checkpoints" / LAST
-    overrides: dict[str, Any] = {}
+    changes: dict[str, Any] = {"resume": str(last) if last.is_file() else None}
     if name == "where":
-        overrides["vision_checkpoint"] = str(run_dir / "vision" / "checkpoints" / LAST)
-    sub = phase_config(cfg, name, **overrides)
-    sub.phase.resume_command = f"python train.py resume={run_dir}"  # what Ctrl-C says: continue all of the job
-    if last.is_file():
-        sub.resume = str(last)
+        changes["vision_checkpoint"] = str(run_dir / "vision" / "checkpoints" / LAST)
+    phase = {**options.config["phase"][name], "resume_command": f"python train.py resume={run_dir}"}
+    sub = options.with_config(**changes, phase=phase)  # Ctrl-C's message: continue all of the job
     print(f"main job: phase {name} into {folder}")
     if name == "where":
         return train_where(sub, folder, before_associator)
@@ -218,11 +208,11 @@ class _Beside:
             self.process.join()
 
 
-def _start_beside(cfg: DictConfig, run_dir: Path, name: str, threads: int) -> _Beside:
+def _start_beside(options: TrainOptions, run_dir: Path, name: str, threads: int) -> _Beside:
     """Start phase ``name`` of the job in its own process, on ``threads`` torch threads."""
     context = multiprocessing.get_context("spawn")  # a fresh interpreter: no state shared with this one
     timing = context.Value("d", 0.0, lock=False)  # written once by the child, read after it ended
-    config = OmegaConf.to_container(cfg, resolve=True)
+    config = options.config
     process = context.Process(target=_phase_process, args=(config, str(run_dir), name, threads, timing, os.getpid()),
                               name=f"dockbot-{name}")  # fmt: skip
     process.start()
@@ -241,59 +231,46 @@ def _phase_process(config: dict, run_dir: str, name: str, threads: int, timing: 
     set_matmul_precision(config.get("matmul_precision") or "auto")  # the job's, as resolved there
     began = time.perf_counter()
     try:
-        _run_phase(OmegaConf.create(config), Path(run_dir), name)
+        _run_phase(TrainOptions.from_config(config), Path(run_dir), name)
     except DockbotError as error:
         print(f"error: {error}", file=sys.stderr)
         raise SystemExit(DIVERGED_EXIT if isinstance(error, TrainingDiverged) else 2) from None
     timing.value = round(time.perf_counter() - began, 1)
 
 
-def _closed_loop(cfg: DictConfig, run_dir: Path) -> dict[str, dict[str, Any]]:
+def _closed_loop(options: TrainOptions, run_dir: Path) -> dict[str, dict[str, Any]]:
     """The trained eye and motor units on the rl evaluation's starts in each unseen scene (``loop/<scene>/``).
 
     With ``phase.loop.parallel`` the scenes run in processes of their own, as many at a time as the cores
     hold at the job's threads each; each scene's figures are the same either way.
     """
-    loop = cfg.phase.loop
-    videos = whole_number(loop, "videos", 0)
-    split = load_photo_sets(DataConfig.from_mapping(cfg.vision.data))
-    contrasts = [float(c) for c in loop.texture_contrasts]
-    if not contrasts:
-        raise DockbotError("phase.loop.texture_contrasts names no contrast; the loop needs at least one scene")
-    distractors = whole_number(loop, "distractors", 0)
-    scenes = [(contrast, 0) for contrast in contrasts]
-    scenes += [(float(c), distractors) for c in (loop.get("distractor_contrasts") or []) if distractors > 0]
-    job_keys = ("episodes", "seed", "videos", "texture_contrasts", "parallel", "distractors", "distractor_contrasts")
-    settings = {key: loop[key] for key in loop if key not in job_keys}
-    defaults = deploy_defaults()
-    runs: list[tuple[str, dict, str]] = []
+    loop = options.settings(JobPhase).loop
+    split = load_photo_sets(DataConfig.from_mapping(options.config["vision"]["data"]))
+    scenes = [(contrast, 0) for contrast in loop.texture_contrasts]
+    scenes += [(contrast, loop.distractors) for contrast in loop.distractor_contrasts if loop.distractors > 0]
+    runs: list[tuple[str, DeployOptions, str]] = []
     for name in split.test.names:
         for contrast, count in scenes:
             scene = f"{Path(name).stem}_contrast{contrast:g}" + (f"_distractors{count}" if count else "")
             photo = str(split.paths[name])
-            camera = {**defaults["camera"], **OmegaConf.to_container(loop.camera, resolve=True),
-                      "table_photo": photo, "floor_photo": photo, "texture_contrast": contrast,
-                      "distractors": count}  # fmt: skip
-            deploy_cfg = OmegaConf.create({
-                **defaults,
-                **settings,
-                "checkpoint": str(run_dir / "rl" / "checkpoints" / LAST),
-                "eye": str(run_dir / "where" / "checkpoints" / LAST),
-                "perception": "vision",
-                "episodes": whole_number(loop, "episodes", 1),
-                "seed": whole_number(loop, "seed", 0),
-                "starts": None,
-                "greedy": True,
-                "video": videos > 0 and not runs,  # movies of the first scene only
-                "video_episodes": videos,
-                "camera": camera,
-            })  # fmt: skip
+            camera = replace(loop.scene.camera, table_photo=photo, floor_photo=photo, texture_contrast=contrast,
+                             distractors=count)  # fmt: skip
+            deploy = replace(
+                loop.scene,
+                checkpoint=str(run_dir / "rl" / "checkpoints" / LAST),
+                eye=str(run_dir / "where" / "checkpoints" / LAST),
+                episodes=loop.episodes,
+                seed=loop.seed,
+                video=loop.videos > 0 and not runs,  # movies of the first scene only
+                video_episodes=loop.videos or None,
+                camera=camera,
+            )
             folder = run_dir / "loop" / scene
             folder.mkdir(parents=True, exist_ok=True)
-            OmegaConf.save(deploy_cfg, folder / "resolved_config.yaml")
-            runs.append((scene, OmegaConf.to_container(deploy_cfg), str(folder)))
+            OmegaConf.save(OmegaConf.create(asdict(deploy)), folder / "resolved_config.yaml")
+            runs.append((scene, deploy, str(folder)))
     threads = torch.get_num_threads()
-    processes = min(len(runs), usable_cores() // threads) if flag(loop, "parallel") else 1
+    processes = min(len(runs), usable_cores() // threads) if loop.parallel else 1
     print(f"main job: the closed loop in the unseen scenes {[scene for scene, _, _ in runs]}"
           + (f", {processes} at a time" if processes > 1 else ""))  # fmt: skip
     if processes <= 1:
@@ -302,20 +279,19 @@ def _closed_loop(cfg: DictConfig, run_dir: Path) -> dict[str, dict[str, Any]]:
     initargs = (threads, matmul_precision(), os.getpid())
     # The scenes with distractors first: drawing them makes those scenes the slowest, and started last one
     # would run alone while the other cores wait.
-    ordered = sorted(runs, key=lambda run: -run[1]["camera"]["distractors"])
+    ordered = sorted(runs, key=lambda run: -run[1].camera.distractors)
     with context.Pool(processes, initializer=_start_loop_worker, initargs=initargs) as pool:
         summaries = pool.map(_deploy_scene, [(config, folder) for _, config, folder in ordered], chunksize=1)
     done = {scene: summary for (scene, _, _), summary in zip(ordered, summaries, strict=True)}
     return {scene: done[scene] for scene, _, _ in runs}
 
 
-def _deploy_scene(run: tuple[dict, str]) -> dict[str, Any]:
-    """One closed-loop evaluation: ``deploy.py`` in the simulator with this config, into this folder."""
-    from dockbot.robots.options import DeployOptions
+def _deploy_scene(run: tuple[DeployOptions, str]) -> dict[str, Any]:
+    """One closed-loop evaluation: ``deploy.py`` in the simulator with these options, into this folder."""
     from dockbot.robots.sim import deploy_sim
 
-    config, folder = run
-    return deploy_sim(DeployOptions.from_config(config), Path(folder))
+    options, folder = run
+    return deploy_sim(options, Path(folder))
 
 
 def _start_loop_worker(threads: int, precision: str, parent: int) -> None:

@@ -253,25 +253,27 @@ def in_sweep() -> bool:
 
 
 def _train_phase(cfg: DictConfig, phase: str) -> float:
+    """Type the config (:class:`dockbot.phases.options.TrainOptions`) and train ``phase`` with it."""
+    from dockbot.phases.options import TrainOptions
+
+    options = TrainOptions.from_config(cfg)
     if phase == "all":
         from dockbot.main_job import train_all
 
-        return float(train_all(cfg, run_dir())["vision_success"])
+        return float(train_all(options, run_dir())["vision_success"])
     if phase == "rl":
         from dockbot.phases.rl import train_rl
 
-        summary: dict[str, Any] = train_rl(cfg, run_dir())
+        summary: dict[str, Any] = train_rl(options, run_dir())
         return float(summary["success_rate"])
     if phase == "vision":
         from dockbot.phases.vision import train_vision
 
-        return float(train_vision(cfg, run_dir())["reconstruction_error"])
-    if phase == "where":
-        from dockbot.phases.where import train_where
+        return float(train_vision(options, run_dir())["reconstruction_error"])
+    from dockbot.phases.where import train_where
 
-        median = train_where(cfg, run_dir())["median_px_last"]
-        return math.nan if median is None else float(median)  # None: the eye found no orange at all
-    raise DockbotError(f"phase {phase!r} is not available; choose phase=all, vision, where or rl")
+    median = train_where(options, run_dir())["median_px_last"]
+    return math.nan if median is None else float(median)  # None: the eye found no orange at all
 
 
 def _phase_to_run(cfg: DictConfig) -> str:

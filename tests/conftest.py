@@ -14,6 +14,7 @@ from hydra import compose, initialize_config_dir
 from omegaconf import DictConfig
 
 from dockbot.conf import CONFIG_DIR
+from dockbot.phases.options import TrainOptions
 from dockbot.robots.options import DeployOptions
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -94,9 +95,14 @@ def compose_deploy(*overrides: str) -> DeployOptions:
         return DeployOptions.from_config(compose(config_name="deploy", overrides=list(overrides)))
 
 
-def compose_vision(*overrides: str) -> DictConfig:
-    """The train config of a tiny phase vision run, with ``overrides``."""
-    return compose_train(*overrides, tiny=VISION_TINY)
+def train_options(*overrides: str, tiny: tuple[str, ...] | list[str] = TINY) -> TrainOptions:
+    """The train options as ``python train.py`` would type them from its config (:func:`compose_train`)."""
+    return TrainOptions.from_config(compose_train(*overrides, tiny=tiny))
+
+
+def compose_vision(*overrides: str) -> TrainOptions:
+    """The train options of a tiny phase vision run, with ``overrides``."""
+    return train_options(*overrides, tiny=VISION_TINY)
 
 
 ORANGE_PIXEL_VISION = [
@@ -114,20 +120,19 @@ def orange_pixel_vision(*overrides: str):
 
     Its code carries the orange's location plainly, so the where phase can be tested on its own.
     """
-    from omegaconf import OmegaConf
 
     from dockbot.runtime.vision import VisionConfigs, VisionModel, build_vision
 
-    config = OmegaConf.to_container(compose_vision(*ORANGE_PIXEL_VISION, *overrides), resolve=True)
+    config = compose_vision(*ORANGE_PIXEL_VISION, *overrides).config
     preprocessor, network, _ = build_vision(VisionConfigs.from_config(config), 0)
     pixels = torch.eye(16 * 24)
     network.w_bu.copy_(torch.cat([pixels, torch.zeros_like(pixels), -pixels], 1))  # channel-major input
     return VisionModel(preprocessor, network, config)
 
 
-def compose_where(vision_run: Path, *overrides: str) -> DictConfig:
-    """The train config of a tiny phase where run on the tiny vision run, with ``overrides``."""
-    return compose_train(f"vision_checkpoint={vision_run}", *overrides, tiny=WHERE_TINY)
+def compose_where(vision_run: Path, *overrides: str) -> TrainOptions:
+    """The train options of a tiny phase where run on the tiny vision run, with ``overrides``."""
+    return train_options(f"vision_checkpoint={vision_run}", *overrides, tiny=WHERE_TINY)
 
 
 def load_script(path: str, name: str):
@@ -207,7 +212,7 @@ def tiny_run(tmp_path_factory) -> Path:
     from dockbot.phases.rl import train_rl
 
     run_dir = tmp_path_factory.mktemp("rl_run")
-    train_rl(compose_train(), run_dir)
+    train_rl(train_options(), run_dir)
     return run_dir
 
 

@@ -4,7 +4,7 @@ import typing
 from dataclasses import MISSING, fields
 
 import pytest
-from conftest import compose_train
+from conftest import train_options
 from omegaconf import OmegaConf
 
 from dockbot.conf import CONFIG_DIR
@@ -87,4 +87,4 @@ def test_every_key_of_a_preset_is_a_field(name, schema):
 )
 def test_options_that_cannot_work_are_refused_before_any_work(override, message, tmp_path):
     with pytest.raises(DockbotError, match=message):
-        train_rl(compose_train(override), tmp_path)
+        train_rl(train_options(override), tmp_path)

@@ -86,7 +86,8 @@ def functions_taking_a_dict_config() -> set[str]:
     return found
 
 
-# The doors: the Hydra tasks, which type their config once (and a Hydra callback, whose API hands it one).
+# The doors: the Hydra tasks (dockbot.tasks, locate, calibrate), which type their config once, and a Hydra
+# callback, whose API hands it one.
 DOORS = {
     "dockbot.cli._train",
     "dockbot.cli._deploy",
@@ -96,26 +97,9 @@ DOORS = {
     "dockbot.calibrate.main",
     "dockbot.sweeps.SaveMultirunConfig.on_multirun_start",
 }
-# Not typed yet: the training side still hands the composed config to its phases.
-STILL_UNTYPED = {
-    "dockbot.main_job.phase_config",
-    "dockbot.main_job.train_all",
-    "dockbot.main_job._read_config",
-    "dockbot.main_job._start_beside",
-    "dockbot.main_job._closed_loop",
-    "dockbot.main_job._run_phase",
-    "dockbot.phases.common.resume_config",
-    "dockbot.phases.common.prepare_run_dir",
-    "dockbot.phases.rl.train_rl",
-    "dockbot.phases.vision.train_vision",
-    "dockbot.phases.where.resolve_vision",
-    "dockbot.phases.where.train_where",
-    "dockbot.phases.where._hierarchy_threads",
-}
 
 
 def test_below_the_doors_no_function_takes_a_dict_config():
-    """deploy.py's robots, the runtime and the world take typed options (dockbot.robots.options), never the config."""
+    """The phases, the main job and the robots take typed options (dockbot.phases.options, dockbot.robots.options)."""
     found = {name for name in functions_taking_a_dict_config() if not name.startswith("dockbot.tasks.")}
-    assert found - DOORS - STILL_UNTYPED == set()
-    assert not {name for name in found if under(name, "dockbot.robots", "dockbot.world", "dockbot.runtime.pilot")}
+    assert found - DOORS == set()

@@ -6,12 +6,13 @@ import signal
 
 import pytest
 import torch
-from conftest import ALL_TINY, WHERE_TINY, compose_train, interrupt_at_call, run_entry
+from conftest import ALL_TINY, WHERE_TINY, compose_train, interrupt_at_call, run_entry, train_options
 from omegaconf import OmegaConf
 from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
 
 from dockbot.checkpoint import load_checkpoint
 from dockbot.main_job import FIGURES, train_all
+from dockbot.phases.options import TrainOptions
 
 
 @pytest.fixture(scope="module")
@@ -20,7 +21,7 @@ def job(tmp_path_factory):
     threads = torch.get_num_threads()
     torch.set_num_threads(1)  # as train.py sets it: with two cores, rl trains in its own process (rl_beside)
     try:
-        train_all(compose_train(tiny=ALL_TINY), run_dir)
+        train_all(train_options(tiny=ALL_TINY), run_dir)
     finally:
         torch.set_num_threads(threads)
     return run_dir
@@ -61,7 +62,7 @@ def test_the_scenes_run_at_once_give_the_figures_of_one_after_the_other(job, tmp
     shutil.copytree(job, copy, ignore=shutil.ignore_patterns("loop"))
     cfg = OmegaConf.load(copy / "resolved_config.yaml")
     cfg.phase.loop.parallel = False
-    scenes = list(_closed_loop(cfg, copy))
+    scenes = list(_closed_loop(TrainOptions.from_config(cfg), copy))
     summary = json.loads((job / "summary.json").read_text())  # the job ran its scenes two at once (two cores)
     assert scenes == list(summary["loop"])
     for scene in scenes:
@@ -78,8 +79,7 @@ def test_the_where_phase_starts_from_the_job_s_vision(job):
 def test_a_later_phase_run_alone_picks_up_the_job_s_checkpoints(job, tmp_path):
     from dockbot.phases.where import train_where
 
-    cfg = compose_train(f"runs_root={job}", "where.training.steps=50", tiny=WHERE_TINY)
-    train_where(cfg, tmp_path)
+    train_where(train_options(f"runs_root={job}", "where.training.steps=50", tiny=WHERE_TINY), tmp_path)
     assert load_checkpoint(tmp_path, "where")["state"]["vision"]["path"] == str(job / "vision/checkpoints/last.pt")
 
 
@@ -90,7 +90,7 @@ def test_an_interrupted_job_continues_in_place(tmp_path, monkeypatch, capsys, si
 
     interrupt_at_call(monkeypatch, Associator, "learn", 50, sig)
     with pytest.raises(SystemExit) as stopped:
-        train_all(compose_train(tiny=ALL_TINY), tmp_path)
+        train_all(train_options(tiny=ALL_TINY), tmp_path)
     assert stopped.value.code == status
     said = capsys.readouterr().err
     assert said.count("continue with: ") == 1 and f"continue with: python train.py resume={tmp_path}\n" in said
@@ -98,7 +98,7 @@ def test_an_interrupted_job_continues_in_place(tmp_path, monkeypatch, capsys, si
     assert (tmp_path / "vision" / "eval.json").is_file() and not (tmp_path / "where" / "eval.json").exists()
     assert load_checkpoint(tmp_path / "where", "where")["state"]["counters"]["steps"] == 60 + 50  # the hierarchy's
     kept = json.loads((tmp_path / "seconds.json").read_text())
-    summary = train_all(compose_train("seed=5", f"resume={tmp_path}", tiny=ALL_TINY), tmp_path / "ignored")
+    summary = train_all(train_options("seed=5", f"resume={tmp_path}", tiny=ALL_TINY), tmp_path / "ignored")
     assert summary["phases"]["where"]["steps"] == 60 + 200 and (tmp_path / "summary.json").is_file()
     assert summary["seconds"]["vision"] == kept["vision"] > 0  # the time vision took, not that of skipping it
     assert summary["seconds"]["total"] > kept["elapsed"]
@@ -118,7 +118,7 @@ def test_a_phase_that_fails_beside_the_others_fails_the_job(tmp_path, monkeypatc
     from dockbot.errors import TrainingDiverged
 
     monkeypatch.setattr(torch, "get_num_threads", lambda: 1)  # as train.py sets it: rl in its own process
-    diverging = compose_train("rl.learner.critic_rate=1e6", "rl.learner.motor_rate=1e6", tiny=ALL_TINY)
+    diverging = train_options("rl.learner.critic_rate=1e6", "rl.learner.motor_rate=1e6", tiny=ALL_TINY)
     with pytest.raises(TrainingDiverged, match="phase rl of the main job diverged in its own process"):
         train_all(diverging, tmp_path)
     assert (tmp_path / "where" / "eval.json").is_file()  # the phases beside it went on
@@ -133,7 +133,7 @@ def test_continuing_a_job_whose_files_are_corrupt_is_one_clear_error(tmp_path, n
     from dockbot.errors import DockbotError
 
     (tmp_path / "vision").mkdir()
-    (tmp_path / "resolved_config.yaml").write_text("phase:\n  name: all\n  rl_beside: false\n")
+    OmegaConf.save(compose_train(tiny=ALL_TINY), tmp_path / "resolved_config.yaml")
     (tmp_path / name).write_text(text)
     with pytest.raises(DockbotError, match=said):
-        train_all(OmegaConf.create({"resume": str(tmp_path)}), tmp_path)
+        train_all(train_options(f"resume={tmp_path}", tiny=ALL_TINY), tmp_path)

@@ -4,12 +4,12 @@ import io
 import signal
 
 import pytest
-from omegaconf import OmegaConf
 
 from dockbot.errors import DockbotError
 from dockbot.phases.loop import LineProgress, PhaseLoop, progress_bar
+from dockbot.phases.options import VisionPhase
 
-PHASE = OmegaConf.create({"log_every_steps": 3, "figure_every_steps": 4, "checkpoint_every_steps": 5})
+PHASE = VisionPhase("test", log_every_steps=3, figure_every_steps=4, checkpoint_every_steps=5)
 
 
 def run_loop(tmp_path, counters, total, on_step=None):

@@ -6,7 +6,7 @@ import time
 
 import pytest
 import torch
-from conftest import ROOT, TINY, compose_train
+from conftest import ROOT, TINY, compose_train, train_options
 from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
 
 from dockbot.checkpoint import load_checkpoint, save_checkpoint
@@ -45,7 +45,7 @@ def test_checkpoint_carries_config_and_rebuilds_identical_actions(tiny_run):
 
 def test_resume_equals_uninterrupted_run(tiny_run, tmp_path):
     middle = tiny_run / "checkpoints" / "step_0000002000.pt"
-    train_rl(compose_train(f"resume={middle}"), tmp_path)
+    train_rl(train_options(f"resume={middle}"), tmp_path)
     resumed = load_checkpoint(tmp_path / "checkpoints" / "last.pt", "rl")["state"]["learner"]
     straight = load_checkpoint(tiny_run / "checkpoints" / "last.pt", "rl")["state"]["learner"]
     assert torch.equal(resumed["network"]["weight"], straight["network"]["weight"])
@@ -54,8 +54,8 @@ def test_resume_equals_uninterrupted_run(tiny_run, tmp_path):
 
 def test_same_seed_same_weights(tmp_path):
     overrides = ["rl.budget.env_steps=800", "phase.eval.episodes=5"]
-    train_rl(compose_train(*overrides), tmp_path / "a")
-    train_rl(compose_train(*overrides), tmp_path / "b")
+    train_rl(train_options(*overrides), tmp_path / "a")
+    train_rl(train_options(*overrides), tmp_path / "b")
     a = load_checkpoint(tmp_path / "a" / "checkpoints" / "last.pt", "rl")["state"]["learner"]["network"]["weight"]
     b = load_checkpoint(tmp_path / "b" / "checkpoints" / "last.pt", "rl")["state"]["learner"]["network"]["weight"]
     assert torch.equal(a, b)
@@ -80,12 +80,12 @@ def test_lean_keeps_the_discount_it_was_chosen_with():
 
 def test_bad_learner_key_is_a_clear_error(tmp_path):
     with pytest.raises(DockbotError, match="rl.actor_rule"):
-        train_rl(compose_train("rl.learner.actor_rule=backprop"), tmp_path)
+        train_rl(train_options("rl.learner.actor_rule=backprop"), tmp_path)
 
 
 def test_divergence_is_a_clear_error(tmp_path):
     with pytest.raises(DockbotError, match="diverged"):
-        train_rl(compose_train("rl.learner.critic_rate=1e6", "rl.learner.motor_rate=1e6"), tmp_path)
+        train_rl(train_options("rl.learner.critic_rate=1e6", "rl.learner.motor_rate=1e6"), tmp_path)
 
 
 def test_ctrl_c_saves_a_checkpoint_that_resumes_exactly(tiny_run, tmp_path, monkeypatch):
@@ -101,14 +101,14 @@ def test_ctrl_c_saves_a_checkpoint_that_resumes_exactly(tiny_run, tmp_path, monk
 
     monkeypatch.setattr(ActorCriticLearner, "step", step_then_interrupt)
     with pytest.raises(SystemExit) as stopped:
-        train_rl(compose_train(), tmp_path / "a")
+        train_rl(train_options(), tmp_path / "a")
     assert stopped.value.code == 130
     monkeypatch.setattr(ActorCriticLearner, "step", step)
     saved = load_checkpoint(tmp_path / "a" / "checkpoints" / "last.pt", "rl")
     assert saved["state"]["counters"]["env_steps"] == 100 * 8
     assert signal.getsignal(signal.SIGINT) is signal.SIG_IGN  # the stopped program ignores a second Ctrl-C
     signal.signal(signal.SIGINT, signal.default_int_handler)
-    train_rl(compose_train(f"resume={tmp_path / 'a'}"), tmp_path / "b")
+    train_rl(train_options(f"resume={tmp_path / 'a'}"), tmp_path / "b")
     resumed = load_checkpoint(tmp_path / "b" / "checkpoints" / "last.pt", "rl")["state"]["learner"]
     straight = load_checkpoint(tiny_run / "checkpoints" / "last.pt", "rl")["state"]["learner"]
     assert torch.equal(resumed["network"]["weight"], straight["network"]["weight"])
@@ -148,7 +148,7 @@ def test_where_offset_is_drawn_per_trial_and_kept_within_it():
 
 def test_a_negative_where_offset_is_a_clear_error(tmp_path):
     with pytest.raises(DockbotError, match="where_offset_px must not be negative"):
-        train_rl(compose_train("rl.learner.where_offset_px=-0.1"), tmp_path)
+        train_rl(train_options("rl.learner.where_offset_px=-0.1"), tmp_path)
 
 
 def signal_mid_run(command: list[str], run, sig: signal.Signals) -> tuple[int, str]:
@@ -224,4 +224,4 @@ def test_resuming_a_checkpoint_that_does_not_fit_is_one_clear_error(tiny_run, tm
     spoiled = save_checkpoint(tmp_path / "spoiled.pt", "rl", payload["config"], payload["state"])
     message = r"spoiled\.pt does not match its config or is incomplete .*cannot be resumed"
     with pytest.raises(DockbotError, match=message):
-        train_rl(compose_train(f"resume={spoiled}"), tmp_path / "run")
+        train_rl(train_options(f"resume={spoiled}"), tmp_path / "run")

@@ -2,7 +2,7 @@
 
 import pytest
 import torch
-from conftest import compose_train
+from conftest import compose_train, train_options
 
 from dockbot.checkpoint import load_checkpoint
 from dockbot.errors import DockbotError
@@ -38,14 +38,14 @@ def test_the_memory_keeps_the_newest_transitions_and_its_state():
 
 
 def test_replay_changes_learning_and_a_resume_is_exact(tmp_path):
-    train_rl(compose_train(*REPLAY), tmp_path / "replay")
-    train_rl(compose_train(*REPLAY[2:]), tmp_path / "plain")
+    train_rl(train_options(*REPLAY), tmp_path / "replay")
+    train_rl(train_options(*REPLAY[2:]), tmp_path / "plain")
     replay = load_checkpoint(tmp_path / "replay" / "checkpoints" / "last.pt", "rl")["state"]["learner"]
     plain = load_checkpoint(tmp_path / "plain" / "checkpoints" / "last.pt", "rl")["state"]["learner"]
     assert replay["memory"]["data"]["action"].shape == (1500,) and plain["memory"] is None
     assert not torch.equal(replay["network"]["weight"], plain["network"]["weight"])
     middle = tmp_path / "replay" / "checkpoints" / "step_0000002000.pt"
-    train_rl(compose_train(f"resume={middle}"), tmp_path / "resumed")
+    train_rl(train_options(f"resume={middle}"), tmp_path / "resumed")
     resumed = load_checkpoint(tmp_path / "resumed" / "checkpoints" / "last.pt", "rl")["state"]["learner"]
     assert torch.equal(resumed["network"]["weight"], replay["network"]["weight"])
     assert torch.equal(resumed["memory"]["data"]["pose"], replay["memory"]["data"]["pose"])
@@ -74,4 +74,4 @@ def test_the_memory_holds_each_step_s_transitions_as_they_happened():
 )
 def test_bad_replay_settings_are_clear_errors(override, message, tmp_path):
     with pytest.raises(DockbotError, match=message):
-        train_rl(compose_train("rl.learner.replay_capacity=100", override), tmp_path)
+        train_rl(train_options("rl.learner.replay_capacity=100", override), tmp_path)

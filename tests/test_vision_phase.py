@@ -41,10 +41,8 @@ def test_training_lowers_the_reconstruction_error(vision_run, tmp_path):
 def test_checkpoint_round_trip_and_phase_check(vision_run):
     model = load_vision_model(vision_run)
     again = load_vision_model(vision_run / "checkpoints" / "last.pt")
-    cfg = compose_vision()
-    crops = eval_crops(
-        load_photo_sets(DataConfig.from_mapping(cfg.vision.data)).test, DataConfig.from_mapping(cfg.vision.data)
-    )
+    data = DataConfig.from_mapping(compose_vision().config["vision"]["data"])
+    crops = eval_crops(load_photo_sets(data).test, data)
     assert torch.equal(model.encode(crops), again.encode(crops))
     assert model.encode(crops).shape == (100, 36)
     saved = json.loads((vision_run / "eval.json").read_text())
@@ -126,11 +124,9 @@ def test_bad_values_are_clear_errors(tmp_path, override, message):
 
 
 def test_localised_preset_is_the_default_with_two_changes_and_its_own_budget(tmp_path):
-    from omegaconf import OmegaConf
-
     full = (compose_train("phase=vision", *o, tiny=[]).vision.training.steps for o in ([], ["vision=localised"]))
     assert tuple(full) == (24000, 36000)  # localised keeps the budget its figures were measured with
-    default, localised = (OmegaConf.to_container(compose_vision(*o).vision) for o in ([], ["vision=localised"]))
+    default, localised = (compose_vision(*o).config["vision"] for o in ([], ["vision=localised"]))
     assert (
         localised["network"].pop("wake_relaxation_steps") == 3 and default["network"].pop("wake_relaxation_steps") == 0
     )

@@ -270,6 +270,13 @@ def test_a_deep_eye_learns_its_hierarchy_on_its_threads_before_the_associator(pi
     assert torch.get_num_threads() == 1
 
 
-def test_a_bad_hierarchy_thread_count_is_refused(pixel_vision_run, tmp_path):
-    with pytest.raises(DockbotError, match="hierarchy_threads must be a whole number"):
-        train_where(compose_where(pixel_vision_run, "phase.hierarchy_threads=two"), tmp_path)
+@pytest.mark.parametrize(
+    ("value", "message"),
+    [
+        ("two", "phase.hierarchy_threads must be of type int or null"),
+        ("0", "phase.hierarchy_threads must be a whole number of at least 1"),
+    ],
+)
+def test_a_bad_hierarchy_thread_count_is_refused(pixel_vision_run, tmp_path, value, message):
+    with pytest.raises(DockbotError, match=message):
+        train_where(compose_where(pixel_vision_run, f"phase.hierarchy_threads={value}"), tmp_path)

@@ -12,30 +12,31 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import OmegaConf
 from torch.utils.tensorboard import SummaryWriter
 
 from dockbot.checkpoint import check_writable, load_checkpoint
 from dockbot.errors import DockbotError
+from dockbot.phases.options import TrainOptions
 
 
-def resume_config(cfg: DictConfig, phase: str, counter: str) -> tuple[DictConfig, dict[str, Any] | None]:
-    """If ``cfg.resume`` is set: the checkpoint's config and its saved state, else ``(cfg, None)``.
+def resume_config(options: TrainOptions, phase: str, counter: str) -> tuple[TrainOptions, dict[str, Any] | None]:
+    """If ``resume`` is set: the options of the checkpoint's config and its saved state, else ``(options, None)``.
 
     A resumed run continues with the checkpoint's config, so it ends where the original would have;
     other overrides given with ``resume=`` are ignored, and the run says so. ``counter`` names the
     progress counter to report.
     """
-    if not cfg.get("resume"):
-        return cfg, None
-    payload = load_checkpoint(cfg.resume, phase)
+    if not options.resume:
+        return options, None
+    payload = load_checkpoint(options.resume, phase)
     state = payload["state"]
     with resuming(payload["path"]):
         done = state["counters"][counter]
-        config = OmegaConf.create({**payload["config"], "resume": str(cfg.resume)})
+        resumed = TrainOptions.from_config({**payload["config"], "resume": str(options.resume)})
     print(f"resuming from {payload['path']} at {done} {counter.replace('_', ' ')} with the checkpoint's config "
           "(other overrides given with resume= are ignored)")  # fmt: skip
-    return config, state
+    return resumed, state
 
 
 @contextmanager
@@ -49,7 +50,7 @@ def resuming(path: str | Path) -> Iterator[None]:
                            "resumed") from None  # fmt: skip
 
 
-def prepare_run_dir(cfg: DictConfig, run_dir: Path, checkpoints: bool = True) -> dict[str, Any]:
+def prepare_run_dir(options: TrainOptions, run_dir: Path, checkpoints: bool = True) -> dict[str, Any]:
     """Create the run folder, save what the run really uses there; return the resolved config.
 
     With ``checkpoints`` the checkpoint folder is checked now (:func:`dockbot.checkpoint.check_writable`),
@@ -59,10 +60,10 @@ def prepare_run_dir(cfg: DictConfig, run_dir: Path, checkpoints: bool = True) ->
         check_writable(run_dir / "checkpoints")
     try:
         run_dir.mkdir(parents=True, exist_ok=True)
-        OmegaConf.save(cfg, run_dir / "resolved_config.yaml")
+        OmegaConf.save(OmegaConf.create(options.config), run_dir / "resolved_config.yaml")
     except OSError as error:
         raise DockbotError(f"cannot write into the run folder {run_dir}: {error.strerror or error}") from None
-    return OmegaConf.to_container(cfg, resolve=True)
+    return options.config
 
 
 def log_hparams(writer: SummaryWriter, config: dict, section: str, metrics: dict[str, float]) -> None:

@@ -3,7 +3,7 @@
 A phase supplies its step, its state (through a ``checkpoint(name)`` function) and its logging; the loop
 owns everything around them, so resume, periodic checkpoints and Ctrl-C behave the same in every phase::
 
-    with PhaseLoop("where", run_dir, cfg.phase, counters, "steps", training.steps, checkpoint) as loop:
+    with PhaseLoop("where", run_dir, options.phase, counters, "steps", training.steps, checkpoint) as loop:
         for _ in loop:                 # stops at the budget; Ctrl-C: checkpoint, then exit 130
             ...one training step, counters["steps"] += 1...
             if loop.due("log"):
@@ -24,7 +24,6 @@ from torch.utils.tensorboard import SummaryWriter
 from tqdm import tqdm
 
 from dockbot.checkpoint import LAST, check_writable
-from dockbot.config import whole_number
 from dockbot.errors import DockbotError
 from dockbot.signals import Interrupt
 
@@ -34,13 +33,13 @@ LINE_SECONDS = 10.0  # progress to a file or pipe: one line this often, not a ba
 class Schedule:
     """Periodic events of a training loop (log, figure, checkpoint) at multiples of their intervals.
 
-    Intervals are read from the phase config as ``<event>_every_<unit>`` whole numbers. The first events
+    Intervals are the phase's ``<event>_every_<unit>`` settings (:mod:`dockbot.phases.options`). The first events
     fall on the next multiple after ``counter``, so a resumed run logs and checkpoints where the
     original would have.
     """
 
     def __init__(self, phase: Any, unit: str, counter: int) -> None:
-        self._every = {e: whole_number(phase, f"{e}_every_{unit}", 1) for e in ("log", "figure", "checkpoint")}
+        self._every = {e: int(getattr(phase, f"{e}_every_{unit}")) for e in ("log", "figure", "checkpoint")}
         self._next = {event: (counter // n + 1) * n for event, n in self._every.items()}
 
     def due(self, event: str, counter: int) -> bool:
@@ -103,7 +102,7 @@ class PhaseLoop:
     Args:
         name: the phase, as the progress shows it.
         run_dir: the run folder; TensorBoard events go to ``run_dir/tensorboard``.
-        phase: the ``phase`` config, with ``log/figure/checkpoint_every_<unit>``.
+        phase: the phase's settings, with ``log/figure/checkpoint_every_<unit>`` (:mod:`dockbot.phases.options`).
         counters: the run's counters, which the phase's steps advance (read, never written, here).
         unit: the counter that the schedule and the periodic checkpoints count (``steps``, ``env_steps``).
         total: the budget the progress shows, in counters[``progress``].
@@ -125,7 +124,7 @@ class PhaseLoop:
         shown = self.progress.removeprefix("env_").removesuffix("s")  # step (steps, env steps) or trial
         self.bar = progress_bar(total, counters[self.progress], name, shown)
         self.interrupt = Interrupt()
-        self.resume_command = phase.get("resume_command")  # a main job's phase: the job's own command
+        self.resume_command = phase.resume_command  # a main job's phase: the job's own command
         self.started, self.seconds = time.perf_counter(), 0.0
 
     def __enter__(self) -> PhaseLoop:

@@ -1,6 +1,6 @@
 """Phase rl (Section 2.3): train the critic and motor units in the simulated world, then evaluate.
 
-``train_rl(cfg, run_dir)`` is the whole program behind ``python train.py phase=rl``: it builds the
+``train_rl(options, run_dir)`` is the whole program behind ``python train.py phase=rl``: it builds the
 world, the perceptual code and the learner from the config, steps the learner to its budget with a
 progress bar, logs to TensorBoard, writes periodic and ``last`` checkpoints that carry the resolved
 config, and ends with a greedy evaluation on a fixed seeded set of starts.
@@ -14,17 +14,16 @@ from pathlib import Path
 from typing import Any
 
 import torch
-from omegaconf import DictConfig
 from torch.utils.tensorboard import SummaryWriter
 
 from dockbot.checkpoint import save_checkpoint
-from dockbot.config import whole_number
 from dockbot.evaluation import Episodes, run_episodes
 from dockbot.figures import save_grey_png, save_top_view, weight_figure
 from dockbot.networks.actor_critic import ActorCritic
 from dockbot.perception import PerceptEncoder
 from dockbot.phases.common import log_hparams, prepare_run_dir, resume_config, resuming, save_summary
 from dockbot.phases.loop import PhaseLoop
+from dockbot.phases.options import RlPhase, TrainOptions
 from dockbot.phases.rl_learner import ActorCriticLearner
 from dockbot.runtime.policy import PHASE, build_configs, greedy_policy, sampled_policy
 from dockbot.world.docking import OUTCOME_NAMES, Outcome, WorldConfig
@@ -69,19 +68,18 @@ def evaluate(
     return run_episodes(world, encoder, policy, starts, torch.Generator().manual_seed(seed), record_path=True)
 
 
-def train_rl(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
-    """Train phase rl into ``run_dir`` (resuming from ``cfg.resume`` if set); return the eval summary."""
+def train_rl(options: TrainOptions, run_dir: str | Path) -> dict[str, Any]:
+    """Train phase rl into ``run_dir`` (resuming from ``options.resume`` if set); return the eval summary."""
     run_dir = Path(run_dir)
-    cfg, resumed = resume_config(cfg, PHASE, "env_steps")
+    options, resumed = resume_config(options, PHASE, "env_steps")
     start_counters = resumed["counters"] if resumed else {"env_steps": 0, "trials": 0, "updates": 0}
-    world, percept, learner_cfg, budget = build_configs(cfg)
-    phase = cfg.phase
-    eval_episodes, top_views = whole_number(phase.eval, "episodes", 1), whole_number(phase.eval, "top_views", 0)
-    eval_seed = whole_number(phase.eval, "seed", 0)
-    config = prepare_run_dir(cfg, run_dir)
-    learner = ActorCriticLearner(world, percept, learner_cfg, seed=whole_number(cfg, "seed", 0))
+    world, percept, learner_cfg, budget = build_configs(options.config)
+    phase = options.settings(RlPhase)
+    eval_episodes, top_views, eval_seed = phase.eval.episodes, phase.eval.top_views, phase.eval.seed
+    config = prepare_run_dir(options, run_dir)
+    learner = ActorCriticLearner(world, percept, learner_cfg, seed=options.seed)
     if resumed:
-        with resuming(cfg.resume):
+        with resuming(options.resume):
             learner.load_state_dict(resumed["learner"])
     checkpoints = run_dir / "checkpoints"
     counters = dict(start_counters)

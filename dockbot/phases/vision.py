@@ -1,6 +1,6 @@
 """Phase vision (Section 2.1): the 'what' area learns a sparse code of natural images by wake-sleep.
 
-``train_vision(cfg, run_dir)`` is the whole program behind ``python train.py phase=vision``: it loads the
+``train_vision(options, run_dir)`` is the whole program behind ``python train.py phase=vision``: it loads the
 photos, fits the preprocessing on training crops, alternates wake and sleep phases to the step budget
 with a progress bar, logs to TensorBoard, writes periodic and ``last`` checkpoints that carry the
 resolved config, and ends with an evaluation on crops of the held-out photos.
@@ -16,11 +16,9 @@ from pathlib import Path
 from typing import Any
 
 import torch
-from omegaconf import DictConfig
 from torch.utils.tensorboard import SummaryWriter
 
 from dockbot.checkpoint import save_checkpoint
-from dockbot.config import flag, whole_number
 from dockbot.data.photos import DataConfig, PhotoSet, load_photo_sets
 from dockbot.data.preprocess import Preprocessor
 from dockbot.errors import DockbotError, TrainingDiverged
@@ -29,6 +27,7 @@ from dockbot.networks.helmholtz import Dream, WakeSleep
 from dockbot.phases import common
 from dockbot.phases.common import log_hparams, prepare_run_dir, resume_config, resuming, save_summary
 from dockbot.phases.loop import PhaseLoop
+from dockbot.phases.options import TrainOptions, VisionPhase
 from dockbot.receptive_fields import active_share, field_shares, kurtosis
 from dockbot.runtime.vision import PHASE, TrainingConfig, VisionConfigs, VisionModel, build_vision
 
@@ -63,16 +62,16 @@ def eval_crops(held_out: PhotoSet, data: DataConfig) -> torch.Tensor:
     return held_out.crops(data.eval_crops, torch.Generator().manual_seed(data.eval_seed))
 
 
-def train_vision(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
-    """Train phase vision into ``run_dir`` (resuming from ``cfg.resume`` if set); return the eval summary."""
+def train_vision(options: TrainOptions, run_dir: str | Path) -> dict[str, Any]:
+    """Train phase vision into ``run_dir`` (resuming from ``options.resume`` if set); return the eval summary."""
     run_dir = Path(run_dir)
-    cfg, resumed = resume_config(cfg, PHASE, "steps")
-    configs = VisionConfigs.from_config(cfg)
+    options, resumed = resume_config(options, PHASE, "steps")
+    configs = VisionConfigs.from_config(options.config)
     training = configs.training
     split = load_photo_sets(configs.data)
     train_set, held_out = split.train, split.test
-    config = prepare_run_dir(cfg, run_dir)
-    seed = whole_number(cfg, "seed", 0)
+    config = prepare_run_dir(options, run_dir)
+    seed = options.seed
     preprocessor, network, generator = build_vision(configs, seed)
     model = VisionModel(preprocessor, network, config)
     counters = {"steps": 0, "crops": 0}
@@ -83,7 +82,7 @@ def train_vision(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
         raise DockbotError(f"the photos differ from those the checkpoint was trained on ({resumed.get('photos')}); "
                            "a resumed run must see the same photos")  # fmt: skip
     if resumed:
-        with resuming(cfg.resume):
+        with resuming(options.resume):
             preprocessor.load_state_dict(resumed["preprocessor"])
             network.load_state_dict(resumed["network"])
             generator.set_state(resumed["generator"])
@@ -112,11 +111,11 @@ def train_vision(cfg: DictConfig, run_dir: str | Path) -> dict[str, Any]:
     dreams = DreamDraws(network, training.batch_size, dream_generator, noise_generator)  # checkpoint() reads it
     # With a core to spare, each step's sleep phase runs on a thread beside its wake phase (the same weights;
     # so a checkpoint from before the setting resumes with it on).
-    wanted = flag(cfg.phase, "sleep_beside") if "sleep_beside" in cfg.phase else True
-    sleep_beside = wanted and common.usable_cores() >= 2 * torch.get_num_threads()
+    phase = options.settings(VisionPhase)
+    sleep_beside = phase.sleep_beside and common.usable_cores() >= 2 * torch.get_num_threads()
     with (
         ThreadPoolExecutor(1, thread_name_prefix="dockbot-sleep") if sleep_beside else nullcontext() as beside,
-        PhaseLoop(PHASE, run_dir, cfg.phase, counters, "steps", training.steps, checkpoint) as loop,
+        PhaseLoop(PHASE, run_dir, phase, counters, "steps", training.steps, checkpoint) as loop,
     ):
         for _ in loop:
             images = draw(generator)

@@ -1,6 +1,6 @@
 """Phase where (Section 2.2): lateral weights W^lat learn to complete the orange's location on the where area.
 
-``train_where(cfg, run_dir)`` is the whole program behind ``python train.py phase=where``: it loads a
+``train_where(options, run_dir)`` is the whole program behind ``python train.py phase=where``: it loads a
 trained vision checkpoint, draws training scenes from the training photos (:mod:`dockbot.data.scenes`:
 augmented photo crops, dead-leaves scenes, simulated camera frames, hard negatives) with simulated
 oranges, trains a deep eye's convolutional what hierarchy by its local rule (``where.hierarchy``, for
@@ -21,11 +21,9 @@ from pathlib import Path
 from typing import Any
 
 import torch
-from omegaconf import DictConfig
 from torch.utils.tensorboard import SummaryWriter
 
 from dockbot.checkpoint import load_checkpoint, newest_checkpoint, save_checkpoint
-from dockbot.config import flag, whole_number
 from dockbot.data.orange import OrangeCompositor, Oranges
 from dockbot.data.photos import DataConfig, PhotoSet, load_photo_sets
 from dockbot.data.pool import draw_chunks
@@ -43,6 +41,7 @@ from dockbot.phases.common import (
     usable_cores,
 )
 from dockbot.phases.loop import PhaseLoop
+from dockbot.phases.options import TrainOptions, WherePhase
 from dockbot.runtime.eye import PHASE, Eye, WhereConfigs, WhereTrainingConfig
 from dockbot.runtime.vision import vision_model_from_state
 from dockbot.world.docking import WorldConfig
@@ -80,30 +79,31 @@ def choose_threshold(strength: torch.Tensor, present: torch.Tensor) -> float:
     return float(candidates[torch.argmin(missed + false)])
 
 
-def resolve_vision(cfg: DictConfig) -> Path:
+def resolve_vision(options: TrainOptions) -> Path:
     """The vision checkpoint to start from: ``vision_checkpoint``, or the newest vision run under ``runs_root``."""
-    if cfg.get("vision_checkpoint"):
-        return Path(cfg.vision_checkpoint)
-    return newest_checkpoint(cfg.get("runs_root") or "outputs", "vision")
+    if options.vision_checkpoint:
+        return Path(options.vision_checkpoint)
+    return newest_checkpoint(options.runs_root, "vision")
 
 
 def train_where(
-    cfg: DictConfig, run_dir: str | Path, before_associator: Callable[[], None] | None = None
+    options: TrainOptions, run_dir: str | Path, before_associator: Callable[[], None] | None = None
 ) -> dict[str, Any]:
-    """Train phase where into ``run_dir`` (resuming from ``cfg.resume`` if set); return the eval summary.
+    """Train phase where into ``run_dir`` (resuming from ``options.resume`` if set); return the eval summary.
 
     ``before_associator`` is called once, before the associator's first step in this run: after the pool of
     training scenes is drawn (on every core) and a deep eye's hierarchy has learnt (on
     ``phase.hierarchy_threads``); the main job starts its rl phase beside the training from there.
     """
     run_dir = Path(run_dir)
-    cfg, resumed = resume_config(cfg, PHASE, "steps")
-    configs = WhereConfigs.from_config(cfg)
+    options, resumed = resume_config(options, PHASE, "steps")
+    phase = options.settings(WherePhase)
+    configs = WhereConfigs.from_config(options.config)
     training, readout = configs.training, configs.readout
     if resumed:
         vision_record = resumed["vision"]
     else:
-        source = load_checkpoint(resolve_vision(cfg), "vision")
+        source = load_checkpoint(resolve_vision(options), "vision")
         vision_record = {"path": source["path"], "config": source["config"],
                          "state": {k: source["state"][k] for k in ("preprocessor", "network")},
                         "photos": source["state"].get("photos")}  # fmt: skip
@@ -112,13 +112,13 @@ def train_where(
     train_set, held_out = split.train, split.test
     _check_unseen(vision_record, split.validation.names + held_out.names)
     photos = split.record()
-    cfg.vision = vision_record["config"]["vision"]  # the run's config names the vision it really uses
-    config = prepare_run_dir(cfg, run_dir)
-    seed = whole_number(cfg, "seed", 0)
+    options = options.with_config(vision=vision_record["config"]["vision"])  # names the vision it really uses
+    config = prepare_run_dir(options, run_dir)
+    seed = options.seed
     generator = torch.Generator().manual_seed(seed)
     associator = configs.network.build(vision, generator)
     compositor = OrangeCompositor(configs.orange)
-    world = WorldConfig.from_mapping(cfg.world)
+    world = WorldConfig.from_mapping(options.config["world"])
     scenes = SceneMix(configs.scenes, train_set, compositor, world)
     validation_scenes = SceneMix(configs.scenes, split.validation, compositor, world)
     counters = {"steps": 0, "images": 0}
@@ -127,14 +127,14 @@ def train_where(
         if resumed.get("photos") != photos:
             raise DockbotError("the photos differ from those the checkpoint was trained on; a resumed run must see "
                                "the same photos")  # fmt: skip
-        with resuming(cfg.resume):
+        with resuming(options.resume):
             associator.load_state_dict(resumed["associator"])
             generator.set_state(resumed["generator"])
             counters, threshold = dict(resumed["counters"]), float(resumed["threshold"])
     deep = configs.network.what_input == "deep"
     hierarchy = configs.hierarchy.build(torch.Generator().manual_seed(seed + HIERARCHY_SEED_OFFSET)) if deep else None
     if resumed and deep:
-        with resuming(cfg.resume):
+        with resuming(options.resume):
             hierarchy.load_state_dict(resumed["hierarchy"])
             hierarchy.load_extra_state(resumed["hierarchy_rates"])
     eye = Eye(vision, associator, configs.network.relax_steps, readout.window, threshold, configs.network.what_input,
@@ -151,7 +151,7 @@ def train_where(
     calibrated_at = {"steps": -1}
     # The scene mix takes longer to draw than the associator to learn from: every core draws a pool of
     # scenes once, or (no pool) a spare core draws each batch ahead.
-    spare_cores = flag(cfg.phase, "scene_worker") and usable_cores() > torch.get_num_threads()
+    spare_cores = phase.scene_worker and usable_cores() > torch.get_num_threads()
     pool_seconds = 0.0
     if training.pool_scenes is None:
         stream = BatchStream(functools.partial(scenes, training.batch_size), generator, worker=spare_cores)
@@ -184,7 +184,7 @@ def train_where(
         save_checkpoint(checkpoints / name, PHASE, config, state)
 
     threads = torch.get_num_threads()
-    hierarchy_threads = _hierarchy_threads(cfg.phase, threads)
+    hierarchy_threads = _hierarchy_threads(phase, threads)
 
     def start_associator() -> None:
         if deep and training.pool_scenes is not None:
@@ -199,7 +199,7 @@ def train_where(
     with (
         stream,
         _threads_restored(),
-        PhaseLoop(PHASE, run_dir, cfg.phase, counters, "steps", total, checkpoint) as loop,
+        PhaseLoop(PHASE, run_dir, phase, counters, "steps", total, checkpoint) as loop,
     ):
         if counters["steps"] < hierarchy_steps:
             torch.set_num_threads(hierarchy_threads)
@@ -324,11 +324,9 @@ def _as_images(examples: torch.Tensor) -> torch.Tensor:
     return examples.float() / 255 if examples.dtype == torch.uint8 else examples
 
 
-def _hierarchy_threads(phase: DictConfig, threads: int) -> int:
+def _hierarchy_threads(phase: WherePhase, threads: int) -> int:
     """``phase.hierarchy_threads`` (unset: ``threads``, the run's), at most the usable cores."""
-    if phase.get("hierarchy_threads") is None:
-        return threads
-    return min(whole_number(phase, "hierarchy_threads", 1, "phase.hierarchy_threads"), usable_cores())
+    return threads if phase.hierarchy_threads is None else min(phase.hierarchy_threads, usable_cores())
 
 
 @contextlib.contextmanager
