@@ -171,8 +171,8 @@ def _run_phase(
     changes: dict[str, Any] = {"resume": str(last) if last.is_file() else None}
     if name == "where":
         changes["vision_checkpoint"] = str(run_dir / "vision" / "checkpoints" / LAST)
-    phase = {**options.config["phase"][name], "resume_command": f"python train.py resume={run_dir}"}
-    sub = options.with_config(**changes, phase=phase)  # Ctrl-C's message: continue all of the job
+    # What Ctrl-C says in any phase: continue all of the job.
+    sub = options.for_phase(name, **changes).with_resume_command(f"python train.py resume={run_dir}")
     print(f"main job: phase {name} into {folder}")
     if name == "where":
         return train_where(sub, folder, before_associator)

@@ -206,7 +206,7 @@ class TrainOptions:
         """A main job's options for its phase ``name``: the job's config with ``phase`` set to that phase's."""
         if name not in self.config["phase"]:
             raise DockbotError(f"phase=all has no settings for phase {name!r} (conf/phase/all.yaml)")
-        return self.with_config(phase=self.config["phase"][name], resume=None, **changes)
+        return self.with_config(**{"resume": None, **changes, "phase": self.config["phase"][name]})
 
     def with_resume_command(self, command: str) -> TrainOptions:
         """The same options, with the phase telling Ctrl-C to give ``command`` (a main job's: continue the job)."""
