@@ -113,6 +113,9 @@ def test_a_stop_signal_outside_any_loop_is_one_line(capsys, sig, status, said):
         signal.raise_signal(sig)  # SIGINT: KeyboardInterrupt; SIGTERM: Stopped, both raised here
         raise AssertionError("not reached")
 
+    # Python's own Ctrl-C handler, as a program started from a terminal has it (a shell's background job
+    # starts with SIGINT ignored; conftest puts the handler back after the test).
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     with pytest.raises(SystemExit) as stopped:
         task(OmegaConf.create({}))
     assert stopped.value.code == status
