@@ -35,6 +35,7 @@ theme:
 hooks:
   - docs/hooks/options.py
   - docs/hooks/changelog.py
+  - docs/hooks/records.py
 
 plugins:
   - search

@@ -23,7 +23,8 @@ first): each fold trains phase vision once and a where run per eye from it, into
 each eye is measured on the same crops. The closed loop (``--rl``) runs the first eye only.
 
 Prints a JSON line per measurement as it ends, then Markdown tables: one row per fold, then the mean and
-the worst fold of every column (the largest error or rate, missed + false included; the lowest success).
+the worst fold of every column (the largest error or rate, missed + false included; the lowest success),
+which end with the same summaries as JSON lines (``"summary": true``, the worst first).
 """
 
 from __future__ import annotations
@@ -153,7 +154,8 @@ def closed_loop(where_run: Path, rl: str, test_photo: Path, episodes: int, folde
         name = f"loop_contrast{contrast:g}" + (f"_distractors{count}" if count else "")
         summary = deploy_sim(deploy("perception=vision", *scene), _mkdir(folder / name))
         rows.append({"contrast": contrast, "distractors": count, "vision_success": summary["success_rate"],
-                     "oracle_success": oracle["success_rate"], "outcomes": summary["outcomes"]})  # fmt: skip
+                     "oracle_success": oracle["success_rate"], "outcomes": summary["outcomes"],
+                     "points_behind": round(100 * (oracle["success_rate"] - summary["success_rate"]), 1)})  # fmt: skip
     return rows
 
 
@@ -163,7 +165,8 @@ def _mkdir(path: Path) -> Path:
 
 
 def print_tables(eye_rows: list[dict], loop_rows: list[dict]) -> None:
-    """The per-fold rows, then the mean and the worst fold of every column."""
+    """The per-fold rows, then the mean and the worst fold of every column (also as JSON lines, worst first)."""
+    summaries = []
     print("\n| set | method | test photo | median px | 95th px | missed | false | missed + false |")
     print("|---|---|---|---|---|---|---|---|")
     methods = list(dict.fromkeys(r["method"] for r in eye_rows))
@@ -173,9 +176,10 @@ def print_tables(eye_rows: list[dict], loop_rows: list[dict]) -> None:
             for row in rows:
                 print(_eye_line(set_name, method, row["photo"], row))
             if len(rows) > 1:
-                for label, pick in (("**mean**", _mean), ("**worst**", _worst)):
+                for label, pick in (("mean", _mean), ("worst", _worst)):
                     summary = {c: pick([r[c] for r in rows], c) for c in (*COLUMNS, "both")}
-                    print(_eye_line(set_name, method, label, summary))
+                    print(_eye_line(set_name, method, f"**{label}**", summary))
+                    summaries.append({"set": set_name, "method": method, "photo": label, **summary})
     if loop_rows:
         print("\n| test photo | contrast | distractors | eye in the loop | shortcut | points behind |")
         print("|---|---|---|---|---|---|")
@@ -189,6 +193,11 @@ def print_tables(eye_rows: list[dict], loop_rows: list[dict]) -> None:
         gap = 100 * (worst["oracle_success"] - worst["vision_success"])
         print(f"| **worst** ({worst['photo']}) | {worst['contrast']} | {worst['distractors']} | "
               f"{100 * worst['vision_success']:.1f}% | {100 * worst['oracle_success']:.1f}% | {gap:.1f} |")  # fmt: skip
+        summaries.append({"loop": "worst", **worst, "points_behind": round(gap, 1)})
+        summaries.append({"loop": "mean", "vision_success": round(mean, 4)})
+    summaries.sort(key=lambda row: row["photo"] != "worst" if "photo" in row else row["loop"] != "worst")
+    for row in summaries:
+        print(json.dumps({"summary": True, **row}))
 
 
 def _mean(values: list, column: str) -> float | None:

@@ -11,7 +11,8 @@ folder of its own, once on the machine as it is ("quiet") and, with ``--contende
 share in each unseen scene against the shortcut's, the vision figures on the test photo, and each target
 as met or not: the whole job within 180 s, the vision phase within 90 s (its setup and evaluation too,
 not just its training), the worst unseen scene within 3 points of the shortcut. Beside each run: the
-load average and the share of CPU time stolen by the hypervisor. Prints a Markdown table and JSON lines.
+load average and the share of CPU time stolen by the hypervisor. Prints a Markdown table and JSON lines: one
+per run, then one per unseen scene of each run, worst first (docked share, the shortcut's, each outcome).
 """
 
 from __future__ import annotations
@@ -50,6 +51,7 @@ def job_figures(run_dir: Path) -> dict:
             "worst_minus_oracle_points": summary["worst_minus_oracle_points"],
             "reconstruction_error": vision["reconstruction_error"],
             "localised": vision["fields"]["localised"],
+            "loop": summary["loop"],
         }
     except (OSError, ValueError, KeyError) as error:
         raise SystemExit(f"{run_dir} is not a finished main job: {error}") from None
@@ -77,8 +79,15 @@ def main() -> None:
         run_dir = folder / ("contended" if contended else "quiet")
         state = run_beside("train.py", [f"seed={args.seed}", *args.override], run_dir, contended)
         figures = job_figures(run_dir)
+        loop = figures.pop("loop")
         rows.append({"run": run_dir.name, **state, **figures, "met": verdicts(figures)})
         print(json.dumps(rows[-1]), flush=True)
+        for scene in sorted(loop, key=lambda name: loop[name]["success_rate"]):
+            success = loop[scene]["success_rate"]
+            print(json.dumps({"run": run_dir.name, "scene": scene, "success": success,
+                              "shortcut": figures["oracle_success"],
+                              "points_behind": round(100 * (figures["oracle_success"] - success), 1),
+                              **loop[scene]["outcomes"]}), flush=True)  # fmt: skip
     print(f"\nseed {args.seed}, runs under {folder}\n")
     print("| run | vision (training) | where | rl (beside) | loop | total | docked, each unseen scene (shortcut) "
           "| worst vs shortcut | reconstruction / localised | load | steal |")  # fmt: skip
