@@ -37,6 +37,7 @@ from dockbot.outputs import write_json  # noqa: E402
 
 RECORDS = ROOT / "bench" / "records"
 # The CPU flags that decide which kernels PyTorch's CPU products use.
+THREAD_VARIABLES = ("OMP_NUM_THREADS", "MKL_NUM_THREADS")
 SIMD_FLAGS = ("sse4_2", "avx", "avx2", "fma", "avx512f", "avx512_bf16", "amx_tile", "asimd", "sve")
 
 
@@ -93,7 +94,8 @@ def run_recorded(name: str, command: list[str], allow_dirty: bool = False) -> di
     total_after, steal_after = cpu_times()
     record = {
         "name": name,
-        "command": " ".join(command),
+        # The thread settings a command line does not show.
+        "command": " ".join([*(f"{key}={os.environ[key]}" for key in THREAD_VARIABLES if key in os.environ), *command]),
         "commit": git("rev-parse", "HEAD"),
         "dirty": dirty,
         "date": date,
