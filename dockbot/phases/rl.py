@@ -21,7 +21,14 @@ from dockbot.evaluation import Episodes, run_episodes
 from dockbot.figures import save_grey_png, save_top_view, weight_figure
 from dockbot.networks.actor_critic import ActorCritic
 from dockbot.perception import PerceptEncoder
-from dockbot.phases.common import log_hparams, prepare_run_dir, resume_config, resuming, save_summary
+from dockbot.phases.common import (
+    log_hparams,
+    per_second,
+    prepare_run_dir,
+    resume_config,
+    resuming,
+    save_summary,
+)
 from dockbot.phases.loop import PhaseLoop
 from dockbot.phases.options import RlPhase, TrainOptions
 from dockbot.phases.rl_learner import ActorCriticLearner
@@ -112,8 +119,8 @@ def train_rl(options: TrainOptions, run_dir: str | Path) -> dict[str, Any]:
         save_grey_png(run_dir / "weights.png", weight_figure(learner.network.weight, learner.encoder.shape))
         episodes = evaluate(world, learner.encoder, learner.network, eval_episodes, eval_seed)
         summary = {**episodes.summary(), "train_seconds": round(loop.seconds, 2), **counters,
-                   "env_steps_per_second": round((counters["env_steps"] - start_counters["env_steps"])
-                                                 / max(loop.seconds, 1e-9), 1)}  # fmt: skip
+                   "env_steps_per_second": per_second(counters["env_steps"] - start_counters["env_steps"],
+                                                      loop.seconds)}  # fmt: skip
         for i in range(min(top_views, episodes.outcome.numel())):
             save_top_view(run_dir / f"top_view_{i}.png", world, episodes.path[: episodes.steps[i] + 1, i].numpy())
         _log_summary(loop.writer, config, summary)

@@ -25,7 +25,15 @@ from dockbot.errors import DockbotError, TrainingDiverged
 from dockbot.figures import receptive_field_figure, save_rgb_png
 from dockbot.networks.helmholtz import Dream, WakeSleep
 from dockbot.phases import common
-from dockbot.phases.common import log_hparams, prepare_run_dir, resume_config, resuming, save_summary
+from dockbot.phases.common import (
+    log_hparams,
+    per_second,
+    prepare_run_dir,
+    resume_config,
+    resuming,
+    save_summary,
+    split_names,
+)
 from dockbot.phases.loop import PhaseLoop
 from dockbot.phases.options import TrainOptions, VisionPhase
 from dockbot.receptive_fields import active_share, field_shares, kurtosis
@@ -143,11 +151,10 @@ def train_vision(options: TrainOptions, run_dir: str | Path) -> dict[str, Any]:
                 _log_fields(loop.writer, model, counters["steps"])
         figure = _log_fields(loop.writer, model, counters["steps"])
         save_rgb_png(run_dir / "receptive_fields.png", figure)
-        summary = {**evaluate_vision(model, eval_crops(held_out, configs.data)), "held_out": held_out.names,
-                   "validation": split.validation.names, "trained_on": train_set.names,
+        crops = (counters["steps"] - start_steps) * training.batch_size
+        summary = {**evaluate_vision(model, eval_crops(held_out, configs.data)), **split_names(split),
                    "train_seconds": round(loop.seconds, 2), **counters,
-                   "crops_per_second": round((counters["steps"] - start_steps) * training.batch_size
-                                             / max(loop.seconds, 1e-9), 1)}  # fmt: skip
+                   "crops_per_second": per_second(crops, loop.seconds)}  # fmt: skip
         _log_summary(loop.writer, config, summary)
         save_summary(
             run_dir,

@@ -40,6 +40,7 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from functools import lru_cache
+from typing import Any
 
 import torch
 
@@ -464,22 +465,13 @@ def shortest_path(
     return shortest_paths(cfg, starts, max_steps=max_steps, cell=cell)[0]
 
 
-def shortest_lengths(
-    cfg: WorldConfig,
-    starts: torch.Tensor,
-    max_steps: int | None = None,
-    max_frontier: int = DEFAULT_MAX_FRONTIER,
-    chunk: int = DEFAULT_CHUNK,
-    cell: float | None = DEFAULT_CELL,
-    stats: SearchStats | None = None,
-) -> torch.Tensor:
+def shortest_lengths(cfg: WorldConfig, starts: torch.Tensor, **limits: Any) -> torch.Tensor:
     """The shortest number of steps to ``DOCKED`` from each start of ``(B, 3)``; int64 ``(B,)``, -1 if not found.
 
-    See :func:`shortest_paths` for the limits and ``cell``.
+    ``limits`` are :func:`shortest_paths`'s keywords (``max_steps``, ``max_frontier``, ``chunk``, ``cell``,
+    ``stats``), with its defaults.
     """
-    paths = shortest_paths(
-        cfg, starts, max_steps=max_steps, max_frontier=max_frontier, chunk=chunk, cell=cell, stats=stats
-    )
+    paths = shortest_paths(cfg, starts, **limits)
     return torch.tensor([-1 if p is None else len(p) for p in paths], dtype=torch.int64)
 
 
