@@ -135,6 +135,26 @@ def compose_where(vision_run: Path, *overrides: str) -> TrainOptions:
     return train_options(f"vision_checkpoint={vision_run}", *overrides, tiny=WHERE_TINY)
 
 
+def tensorboard_tags(run_dir: Path) -> dict[str, list[str]]:
+    """The tags a run's ``tensorboard/`` folder holds, by kind (``scalars``, ``images``, ...)."""
+    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+    events = EventAccumulator(str(run_dir / "tensorboard"))
+    events.Reload()
+    return events.Tags()
+
+
+def without_first_training_photo(load_photo_sets):
+    """A stand-in for ``load_photo_sets`` whose training set lacks its first photo (a resume must refuse it)."""
+
+    def fewer_photos(data):
+        split = load_photo_sets(data)
+        train = split.train
+        return split._replace(train=type(train)(train.photos[1:], train.names[1:], train.crop_rows, train.crop_cols))
+
+    return fewer_photos
+
+
 def load_script(path: str, name: str):
     """The repository's script at ``path`` (not a module of a package), imported by its path as ``name``."""
     import importlib.util

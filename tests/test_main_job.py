@@ -6,9 +6,8 @@ import signal
 
 import pytest
 import torch
-from conftest import ALL_TINY, WHERE_TINY, compose_train, interrupt_at_call, run_entry, train_options
+from conftest import ALL_TINY, WHERE_TINY, compose_train, interrupt_at_call, run_entry, tensorboard_tags, train_options
 from omegaconf import OmegaConf
-from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
 
 from dockbot.checkpoint import load_checkpoint
 from dockbot.main_job import FIGURES, train_all
@@ -46,9 +45,8 @@ def test_the_job_runs_every_phase_and_the_loop(job):
     assert set(summary["seconds"]) == {"vision", "where", "rl", "loop", "total"}
     for name in ("vision", "where", "rl"):
         assert load_checkpoint(job / summary["checkpoints"][name], name)["phase"] == name
-        events = EventAccumulator(str(job / name / "tensorboard"))
-        events.Reload()
-        assert events.Tags()["scalars"], f"{name} logged no scalars"
+        tags = tensorboard_tags(job / name)
+        assert tags["scalars"], f"{name} logged no scalars"
     for key in FIGURES:
         assert (job / summary["figures"][key]).is_file(), key
     assert summary["figures"]["fig7_top_views"] == ["rl/top_view_0.png"]

@@ -6,8 +6,7 @@ import time
 
 import pytest
 import torch
-from conftest import ROOT, TINY, compose_train, train_options
-from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+from conftest import ROOT, TINY, compose_train, tensorboard_tags, train_options
 
 from dockbot.checkpoint import load_checkpoint, save_checkpoint
 from dockbot.errors import DockbotError
@@ -23,11 +22,10 @@ def test_short_run_writes_everything(tiny_run):
     names = {p.name for p in (tiny_run / "checkpoints").iterdir()}
     assert {"last.pt", "step_0000002000.pt", "step_0000004000.pt"} <= names
     assert (tiny_run / "weights.png").is_file() and (tiny_run / "top_view_0.png").is_file()
-    events = EventAccumulator(str(tiny_run / "tensorboard"))
-    events.Reload()
-    scalars = set(events.Tags()["scalars"])
+    tags = tensorboard_tags(tiny_run)
+    scalars = set(tags["scalars"])
     assert {"rl/success_rate", "rl/trial_length", "rl/abs_delta", "rl/outcomes/docked", "eval/success_rate"} <= scalars
-    assert "rl/weights" in events.Tags()["images"]
+    assert "rl/weights" in tags["images"]
 
 
 def test_checkpoint_carries_config_and_rebuilds_identical_actions(tiny_run):

@@ -4,8 +4,15 @@ import json
 
 import pytest
 import torch
-from conftest import VISION_TINY, compose_train, compose_vision, interrupt_at_call, run_entry
-from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+from conftest import (
+    VISION_TINY,
+    compose_train,
+    compose_vision,
+    interrupt_at_call,
+    run_entry,
+    tensorboard_tags,
+    without_first_training_photo,
+)
 
 from dockbot.checkpoint import load_checkpoint, save_checkpoint
 from dockbot.data.photos import DataConfig, load_photo_sets
@@ -24,12 +31,11 @@ def test_short_run_writes_everything(vision_run):
     names = {p.name for p in (vision_run / "checkpoints").iterdir()}
     assert {"last.pt", "step_00000150.pt", "step_00000300.pt"} <= names
     assert (vision_run / "receptive_fields.png").is_file() and (vision_run / "resolved_config.yaml").is_file()
-    events = EventAccumulator(str(vision_run / "tensorboard"))
-    events.Reload()
-    scalars = set(events.Tags()["scalars"])
+    tags = tensorboard_tags(vision_run)
+    scalars = set(tags["scalars"])
     assert {"vision/wake_error", "vision/sleep_error", "vision/active_share", "vision/heldout_error",
             "vision/heldout_kurtosis", "eval/reconstruction_error", "eval/localised"} <= scalars  # fmt: skip
-    assert "vision/receptive_fields" in events.Tags()["images"]
+    assert "vision/receptive_fields" in tags["images"]
 
 
 def test_training_lowers_the_reconstruction_error(vision_run, tmp_path):
@@ -84,12 +90,7 @@ def test_a_checkpoint_without_the_sleep_generators_resumes_with_seeded_streams(v
 def test_resume_refuses_other_photos(vision_run, tmp_path, monkeypatch):
     import dockbot.phases.vision as vision
 
-    def fewer_photos(data):
-        split = load_photo_sets(data)
-        train = split.train
-        return split._replace(train=type(train)(train.photos[1:], train.names[1:], train.crop_rows, train.crop_cols))
-
-    monkeypatch.setattr(vision, "load_photo_sets", fewer_photos)
+    monkeypatch.setattr(vision, "load_photo_sets", without_first_training_photo(vision.load_photo_sets))
     with pytest.raises(DockbotError, match="the photos differ"):
         train_vision(compose_vision(f"resume={vision_run}"), tmp_path)
 

@@ -4,8 +4,14 @@ import json
 
 import pytest
 import torch
-from conftest import WHERE_TINY, compose_where, interrupt_at_call, run_entry
-from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+from conftest import (
+    WHERE_TINY,
+    compose_where,
+    interrupt_at_call,
+    run_entry,
+    tensorboard_tags,
+    without_first_training_photo,
+)
 
 from dockbot.checkpoint import load_checkpoint, save_checkpoint
 from dockbot.errors import DockbotError
@@ -23,11 +29,10 @@ def test_short_run_writes_everything(where_run, pixel_vision_run):
     names = {p.name for p in (where_run / "checkpoints").iterdir()}
     assert {"last.pt", "step_00000100.pt", "step_00000200.pt"} <= names
     assert (where_run / "relaxation.png").is_file() and (where_run / "where_fields.png").is_file()
-    events = EventAccumulator(str(where_run / "tensorboard"))
-    events.Reload()
+    tags = tensorboard_tags(where_run)
     assert {"where/association_error", "where/median_px_first", "where/median_px_last", "where/p95_px_last",
-            "eval/median_px_last", "eval/false_rate"} <= set(events.Tags()["scalars"])  # fmt: skip
-    assert {"where/relaxation", "where/lateral_fields"} <= set(events.Tags()["images"])
+            "eval/median_px_last", "eval/false_rate"} <= set(tags["scalars"])  # fmt: skip
+    assert {"where/relaxation", "where/lateral_fields"} <= set(tags["images"])
 
 
 def test_trained_tiny_eye_finds_the_orange_on_plain_backgrounds_within_a_pixel(where_run):
@@ -166,14 +171,8 @@ def test_resume_refuses_a_broken_state_and_other_photos(where_run, pixel_vision_
     with pytest.raises(DockbotError, match="does not match its config"):
         train_where(compose_where(pixel_vision_run, f"resume={tmp_path / 'broken.pt'}"), tmp_path / "a")
     import dockbot.phases.where as where
-    from dockbot.data.photos import load_photo_sets
 
-    def fewer_photos(data):
-        split = load_photo_sets(data)
-        train = split.train
-        return split._replace(train=type(train)(train.photos[1:], train.names[1:], train.crop_rows, train.crop_cols))
-
-    monkeypatch.setattr(where, "load_photo_sets", fewer_photos)
+    monkeypatch.setattr(where, "load_photo_sets", without_first_training_photo(where.load_photo_sets))
     with pytest.raises(DockbotError, match="the photos differ"):
         train_where(compose_where(pixel_vision_run, f"resume={where_run}"), tmp_path / "b")
 

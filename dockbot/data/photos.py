@@ -155,6 +155,10 @@ class PhotoSplit(NamedTuple):
     test: PhotoSet
     paths: dict[str, Path]  # every photo's file, by name
 
+    def names(self) -> dict[str, list[str]]:
+        """The photos of each set, as a phase's summary names them: held out (test), validation, trained on."""
+        return {"held_out": self.test.names, "validation": self.validation.names, "trained_on": self.train.names}
+
     def record(self) -> dict[str, list]:
         """Names and sizes of the photos, so a resumed run (of any phase) can check it crops from the same ones."""
         sets = (("train", self.train), ("validation", self.validation), ("test", self.test))

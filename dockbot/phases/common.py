@@ -16,7 +16,6 @@ from omegaconf import OmegaConf
 from torch.utils.tensorboard import SummaryWriter
 
 from dockbot.checkpoint import check_writable, load_checkpoint
-from dockbot.data.photos import PhotoSplit
 from dockbot.errors import DockbotError
 from dockbot.outputs import write_json
 from dockbot.phases.options import TrainOptions
@@ -94,16 +93,6 @@ def save_summary(run_dir: Path, summary: dict[str, Any], trained: str) -> None:
     write_json(run_dir / "eval.json", summary)
     print(trained)
     print("eval:", json.dumps(summary))
-
-
-def split_names(split: PhotoSplit) -> dict[str, list[str]]:
-    """The photos of each part of a split, as a phase's summary names them."""
-    return {"held_out": split.test.names, "validation": split.validation.names, "trained_on": split.train.names}
-
-
-def per_second(count: float, seconds: float) -> float:
-    """``count`` per second of ``seconds``, to one decimal (a run of no measurable time is not a division by 0)."""
-    return round(count / max(seconds, 1e-9), 1)
 
 
 def usable_cores() -> int:

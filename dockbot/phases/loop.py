@@ -159,6 +159,10 @@ class PhaseLoop:
         self.seconds = time.perf_counter() - self.started
         self._final_checkpoint()
 
+    def rate(self, count: float) -> float:
+        """``count`` per second of training time, to one decimal (a run too short to time is not a division by 0)."""
+        return round(count / max(self.seconds, 1e-9), 1)
+
     def _periodic_checkpoint(self) -> None:
         """``step_<n>.pt`` and ``last.pt``; if they cannot be written, say so and train on (it is all in memory)."""
         try:

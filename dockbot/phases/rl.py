@@ -23,7 +23,6 @@ from dockbot.networks.actor_critic import ActorCritic
 from dockbot.perception import PerceptEncoder
 from dockbot.phases.common import (
     log_hparams,
-    per_second,
     prepare_run_dir,
     resume_config,
     resuming,
@@ -119,8 +118,7 @@ def train_rl(options: TrainOptions, run_dir: str | Path) -> dict[str, Any]:
         save_grey_png(run_dir / "weights.png", weight_figure(learner.network.weight, learner.encoder.shape))
         episodes = evaluate(world, learner.encoder, learner.network, eval_episodes, eval_seed)
         summary = {**episodes.summary(), "train_seconds": round(loop.seconds, 2), **counters,
-                   "env_steps_per_second": per_second(counters["env_steps"] - start_counters["env_steps"],
-                                                      loop.seconds)}  # fmt: skip
+                   "env_steps_per_second": loop.rate(counters["env_steps"] - start_counters["env_steps"])}  # fmt: skip
         for i in range(min(top_views, episodes.outcome.numel())):
             save_top_view(run_dir / f"top_view_{i}.png", world, episodes.path[: episodes.steps[i] + 1, i].numpy())
         _log_summary(loop.writer, config, summary)

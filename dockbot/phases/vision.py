@@ -27,12 +27,10 @@ from dockbot.networks.helmholtz import Dream, WakeSleep
 from dockbot.phases import common
 from dockbot.phases.common import (
     log_hparams,
-    per_second,
     prepare_run_dir,
     resume_config,
     resuming,
     save_summary,
-    split_names,
 )
 from dockbot.phases.loop import PhaseLoop
 from dockbot.phases.options import TrainOptions, VisionPhase
@@ -152,9 +150,9 @@ def train_vision(options: TrainOptions, run_dir: str | Path) -> dict[str, Any]:
         figure = _log_fields(loop.writer, model, counters["steps"])
         save_rgb_png(run_dir / "receptive_fields.png", figure)
         crops = (counters["steps"] - start_steps) * training.batch_size
-        summary = {**evaluate_vision(model, eval_crops(held_out, configs.data)), **split_names(split),
+        summary = {**evaluate_vision(model, eval_crops(held_out, configs.data)), **split.names(),
                    "train_seconds": round(loop.seconds, 2), **counters,
-                   "crops_per_second": per_second(crops, loop.seconds)}  # fmt: skip
+                   "crops_per_second": loop.rate(crops)}  # fmt: skip
         _log_summary(loop.writer, config, summary)
         save_summary(
             run_dir,

@@ -34,12 +34,10 @@ from dockbot.figures import lateral_field_figure, relaxation_figure, save_rgb_pn
 from dockbot.perception import gaussian_at
 from dockbot.phases.common import (
     log_hparams,
-    per_second,
     prepare_run_dir,
     resume_config,
     resuming,
     save_summary,
-    split_names,
     usable_cores,
 )
 from dockbot.phases.loop import PhaseLoop
@@ -250,10 +248,10 @@ def train_where(
         save_rgb_png(run_dir / "where_fields.png", figures["fields"], zoom=3)
         images = (counters["steps"] - start_steps) * training.batch_size
         summary = {**evaluate_eye(eye, held_out, compositor, configs.network.where_sigma, training, seed),
-                   "threshold": round(eye.threshold, 5), **split_names(split),
+                   "threshold": round(eye.threshold, 5), **split.names(),
                    "vision_checkpoint": vision_record["path"], "train_seconds": round(loop.seconds, 2),
                    "pool_seconds": round(pool_seconds, 2), **counters, "hierarchy_steps": hierarchy_steps,
-                   "images_per_second": per_second(images, loop.seconds)}  # fmt: skip
+                   "images_per_second": loop.rate(images)}  # fmt: skip
         _log_summary(loop.writer, config, summary)
         save_summary(
             run_dir,
