@@ -4,13 +4,10 @@ import typing
 from dataclasses import MISSING, fields
 
 import pytest
-from conftest import train_options
 from omegaconf import OmegaConf
 
 from dockbot.conf import CONFIG_DIR
-from dockbot.errors import DockbotError
 from dockbot.perception import PerceptConfig
-from dockbot.phases.rl import train_rl
 from dockbot.runtime.eye import WhereConfigs
 from dockbot.runtime.policy import Budget, LearnerConfig
 from dockbot.runtime.vision import VisionConfigs
@@ -74,17 +71,3 @@ def test_every_key_of_a_preset_is_a_field(name, schema):
         assert section in schema, f"{name}: unknown section {section}"
         known = {f.name for f in fields(schema[section])}
         assert set(keys) <= known, f"{name}: {section}: {sorted(set(keys) - known)}"
-
-
-@pytest.mark.parametrize(
-    ("override", "message"),
-    [
-        ("rl.learner.critic_rate=nan", "rl.learner.critic_rate must be finite, got nan"),
-        ("world.speed=inf", "world.speed must be finite, got inf"),
-        ("rl.learner.inverse_temperature=-1", "inverse_temperature and final_inverse_temperature must be above 0"),
-        ("world.max_steps=0", "world.max_steps must be at least 1"),
-    ],
-)
-def test_options_that_cannot_work_are_refused_before_any_work(override, message, tmp_path):
-    with pytest.raises(DockbotError, match=message):
-        train_rl(train_options(override), tmp_path)

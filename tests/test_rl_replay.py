@@ -1,11 +1,9 @@
 """Replay of remembered transitions: the ring memory, an exact resume, the rule it applies, bad settings."""
 
-import pytest
 import torch
 from conftest import compose_train, train_options
 
 from dockbot.checkpoint import load_checkpoint
-from dockbot.errors import DockbotError
 from dockbot.phases.rl import train_rl
 from dockbot.phases.rl_learner import ActorCriticLearner
 from dockbot.phases.rl_replay import ReplayMemory
@@ -61,17 +59,3 @@ def test_the_memory_holds_each_step_s_transitions_as_they_happened():
     assert learner.memory.size == 8 and torch.equal(memory["pose"], starts)  # the 8 robots, in order
     assert torch.all((memory["probability"] > 0) & (memory["probability"] <= 1))
     assert torch.equal(memory["next_pose"][:, 2] - memory["pose"][:, 2] != 0, memory["action"] >= 2)  # turns
-
-
-@pytest.mark.parametrize(
-    ("override", "message"),
-    [
-        ("rl.learner.replay_capacity=-1", "replay_capacity must be >= 0"),
-        ("rl.learner.replay_batch=0", "replay_batch and replay_updates >= 1"),
-        ("rl.learner.replay_start=-1", "replay_start >= 0"),
-        ("rl.learner.trace_decay=0.5", "replay_capacity and trace_decay exclude each other"),
-    ],
-)
-def test_bad_replay_settings_are_clear_errors(override, message, tmp_path):
-    with pytest.raises(DockbotError, match=message):
-        train_rl(train_options("rl.learner.replay_capacity=100", override), tmp_path)

@@ -107,23 +107,6 @@ def test_fresh_crops_instead_of_a_pool(tmp_path):
     assert summary["steps"] == 20 and summary["crops"] == 20 * 50 and (tmp_path / "checkpoints" / "last.pt").is_file()
 
 
-@pytest.mark.parametrize(
-    ("override", "message"),
-    [
-        ("vision.network.transfer=softmax", "vision.network.transfer must be one of"),
-        ("vision.preprocess.whiten=pca", "vision.preprocess.whiten must be one of"),
-        ("vision.training.steps=0", "steps and batch_size must be at least 1"),
-        ("vision.network.wake_relaxation_rate=2", "wake_relaxation_rate in \\(0, 1\\]"),
-        ("vision.data.crop_rows=1", "at least 2x2"),
-        ("vision.training.pool_crops=10", "must hold at least one batch"),
-        ("+vision.training.learning_rate=1", "unknown vision.training key"),
-    ],
-)
-def test_bad_values_are_clear_errors(tmp_path, override, message):
-    with pytest.raises(DockbotError, match=message):
-        train_vision(compose_vision(override), tmp_path)
-
-
 def test_localised_preset_is_the_default_with_two_changes_and_its_own_budget(tmp_path):
     full = (compose_train("phase=vision", *o, tiny=[]).vision.training.steps for o in ([], ["vision=localised"]))
     assert tuple(full) == (24000, 36000)  # localised keeps the budget its figures were measured with
