@@ -1,7 +1,7 @@
 """Benchmark phase rl: the paper's algorithm, dockbot's default preset, throughput, path optimality.
 
-    python bench/rl.py                 # everything (about 15 minutes on 2 cores)
-    python bench/rl.py --only paper    # or: default, throughput, ablation
+    python bench/rl.py                 # default, throughput and paper (about 15 minutes on 2 cores)
+    python bench/rl.py --only ablation # or: paper, default, throughput; repeat --only for several
     python bench/rl.py --only collapse --preset lean --seeds 20 [--set rl.learner.inverse_temperature=4]
 
 Every figure is measured here, on the same 1000 seeded starts (``phase.eval.seed``) that
@@ -61,8 +61,12 @@ def evaluation_row(label: str, cfg, learner: ActorCriticLearner, shortest: torch
     }
 
 
-def train_and_evaluate(label: str, cfg, checkpoints: list[tuple[str, int]], shortest: torch.Tensor) -> list[dict]:
-    """Train one preset as ``train_rl`` does; at each (counter, value) mark pause the clock and evaluate."""
+def train_and_evaluate(part: str, label: str, cfg, checkpoints: list[tuple[str, int]],
+                       shortest: torch.Tensor) -> list[dict]:  # fmt: skip
+    """Train one preset as ``train_rl`` does; at each (counter, value) mark pause the clock and evaluate.
+
+    Each row names the bench's ``part`` (default, ablation, paper) and the run's ``label``.
+    """
     world, percept, learner_cfg, budget = build_configs(cfg)
     learner = ActorCriticLearner(world, percept, learner_cfg, seed=int(cfg.seed))
     rows, env_steps, trials, seconds = [], 0, 0, 0.0
@@ -73,7 +77,7 @@ def train_and_evaluate(label: str, cfg, checkpoints: list[tuple[str, int]], shor
             env_steps += learner_cfg.num_robots
             trials += int(report.outcome.numel())
         seconds += time.perf_counter() - started
-        extra = {"trials": trials, "env_steps": env_steps, "train_seconds": round(seconds, 1),
+        extra = {"part": part, "trials": trials, "env_steps": env_steps, "train_seconds": round(seconds, 1),
                  "env_steps_per_s": round(env_steps / seconds)}  # fmt: skip
         rows.append(evaluation_row(label, cfg, learner, shortest, extra))
         print(json.dumps(rows[-1]), flush=True)
@@ -199,10 +203,10 @@ def main() -> None:
         cfg = preset("default", f"seed={args.seed}")
         budget = cfg.rl.budget.env_steps
         marks = [("env_steps", budget // 4), ("env_steps", budget // 2), ("env_steps", budget)]
-        print(table(train_and_evaluate("rl=default", cfg, marks, shortest), columns))
+        print(table(train_and_evaluate("default", "rl=default", cfg, marks, shortest), columns))
     if "throughput" in parts:
-        # The last row is the default preset on the paper's heading code: the 54-kflop step issue 18's 400k
-        # target was set for (the default's 21 cells make a step 177 kflop of products).
+        # The last row is the default preset on the paper's heading code: a step of 54 kflop of products,
+        # against the 177 kflop of the default's 21 cells.
         rows = [throughput(preset(name, *overrides), robots) for name, robots, overrides in
                 (("paper", 1, ()), ("default", int(base.rl.learner.num_robots), ()), ("default", 1024, ()),
                  ("default", 4096, ()), ("default", 4096, PAPER_HEADING))]  # fmt: skip
@@ -225,14 +229,14 @@ def main() -> None:
         for label, overrides in variants.items():
             cfg = preset("default", f"seed={args.seed}", *overrides)
             try:
-                rows += train_and_evaluate(label, cfg, [("env_steps", cfg.rl.budget.env_steps)], shortest)
+                rows += train_and_evaluate("ablation", label, cfg, [("env_steps", cfg.rl.budget.env_steps)], shortest)
             except DockbotError as error:  # a variant that diverges is a result, not a crash
-                rows.append({"run": label, "greedy_success": f"diverged ({error})"[:60]})
+                rows.append({"part": "ablation", "run": label, "greedy_success": f"diverged ({error})"[:60]})
         print(table(rows, columns))
     if "paper" in parts:
         cfg = preset("paper", f"seed={args.seed}")
         marks = [("trials", 5000), ("trials", 10000), ("trials", 20000)]
-        print(table(train_and_evaluate("rl=paper", cfg, marks, shortest), columns))
+        print(table(train_and_evaluate("paper", "rl=paper", cfg, marks, shortest), columns))
 
 
 if __name__ == "__main__":
