@@ -122,11 +122,8 @@ def train_rl(options: TrainOptions, run_dir: str | Path) -> dict[str, Any]:
         for i in range(min(top_views, episodes.outcome.numel())):
             save_top_view(run_dir / f"top_view_{i}.png", world, episodes.path[: episodes.steps[i] + 1, i].numpy())
         _log_summary(loop.writer, config, summary)
-        save_summary(
-            run_dir,
-            summary,
-            f"rl: trained {counters['env_steps']} env steps ({counters['trials']} trials) in {loop.seconds:.1f} s",
-        )
+        trained = f"rl: trained {counters['env_steps']} env steps ({counters['trials']} trials) in {loop.seconds:.1f} s"
+        save_summary(run_dir, summary, trained)
     return summary
 
 

@@ -154,11 +154,8 @@ def train_vision(options: TrainOptions, run_dir: str | Path) -> dict[str, Any]:
                    "train_seconds": round(loop.seconds, 2), **counters,
                    "crops_per_second": loop.rate(crops)}  # fmt: skip
         _log_summary(loop.writer, config, summary)
-        save_summary(
-            run_dir,
-            summary,
-            f"vision: trained {counters['steps']} steps ({counters['crops']} crops) in {loop.seconds:.1f} s",
-        )
+        trained = f"vision: trained {counters['steps']} steps ({counters['crops']} crops) in {loop.seconds:.1f} s"
+        save_summary(run_dir, summary, trained)
     return summary
 
 

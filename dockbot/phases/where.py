@@ -253,11 +253,8 @@ def train_where(
                    "pool_seconds": round(pool_seconds, 2), **counters, "hierarchy_steps": hierarchy_steps,
                    "images_per_second": loop.rate(images)}  # fmt: skip
         _log_summary(loop.writer, config, summary)
-        save_summary(
-            run_dir,
-            summary,
-            f"where: trained {counters['steps']} steps ({counters['images']} images) in {loop.seconds:.1f} s",
-        )
+        trained = f"where: trained {counters['steps']} steps ({counters['images']} images) in {loop.seconds:.1f} s"
+        save_summary(run_dir, summary, trained)
     return summary
 
 
