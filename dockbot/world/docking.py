@@ -44,18 +44,23 @@ ACTION_NAMES: tuple[str, ...] = ("forward", "backward", "left", "right")
 class WorldConfig:
     """Every number of the world; defaults are the paper's (``conf/world/paper.yaml``)."""
 
+    # the visual field, in where-area pixels
     field_width: int = 24
     field_height: int = 16
+    # one step's motion: px forward or back, radians of turn
     speed: float = 0.9
     turn_rate: float = 0.1
     dt: float = 1.0
+    # the robot's shoulders, and the window in which it has docked (degrees, px ahead, px aside)
     shoulder_half_width: float = 4.0
     dock_max_abs_phi_deg: float = 0.5
     dock_max_fwd: float = 1.5
     dock_max_abs_lat: float = 1.0
+    # the rewards of Eq. 1's outcomes
     reward_docked: float = 1.0
     reward_hit: float = -0.3
     reward_lost: float = -0.3
+    # an episode's length, and the range of start headings
     max_steps: int = 300
     start_phi_min_deg: float = 0.0
     start_phi_max_deg: float = 0.0
