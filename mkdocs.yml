@@ -34,8 +34,7 @@ theme:
 
 hooks:
   - docs/hooks/options.py
-  - docs/hooks/changelog.py
-  - docs/hooks/records.py
+  - docs/hooks/includes.py
 
 plugins:
   - search

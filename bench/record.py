@@ -13,7 +13,7 @@ per row of its table). When the command succeeds it writes ``bench/records/<name
   the share of CPU time stolen by the hypervisor, Python and PyTorch versions;
 - ``date`` (UTC, ISO 8601), ``seconds`` (wall time) and ``rows``: the JSON lines, in order.
 
-The docs hook ``docs/hooks/records.py`` turns a page's ``<!-- record: <name> ... -->`` marker into a table
+The docs hook ``docs/hooks/includes.py`` turns a page's ``<!-- record: <name> ... -->`` marker into a table
 of these rows, and the README's figures are generated from the same files (``--readme``).
 """
 

@@ -1,4 +1,6 @@
-"""MkDocs hook: results tables and figures generated from the recorded bench runs in ``bench/records/``.
+"""MkDocs hook: what a page includes from the repository: results from recorded runs, and the changelog.
+
+Results come from the recorded bench runs in ``bench/records/``.
 
 A page line such as::
 
@@ -13,7 +15,7 @@ command, commit, host and date. Inside a marker, after the record's name:
   as a percentage, one decimal), ``of1000`` (a share as a count of 1000) or a Python format spec (``.2f``);
   without one a figure is shown as recorded;
 - ``row.KEY=VALUE``: only the rows whose ``KEY`` is ``VALUE`` (compared as text); ``row.KEY``: only the
-  rows that have ``KEY``. Several filters must all hold.
+  rows that have ``KEY``; ``no.KEY``: only the rows without it. Several filters must all hold.
 
 Headers with spaces need the marker's word quoted: ``"columns=success:docked of 1000:of1000"``.
 
@@ -22,10 +24,14 @@ field (``field:format`` takes a format as above) of the single row the filters s
 record is missing, selects no row (or, for a value, more than one) or names a field no selected row has
 fails the build with one error naming the page and marker, so a page cannot show a figure no run recorded.
 
-The README is not built by MkDocs, so it keeps each expansion between its marker and ``<!-- end -->``;
-``python docs/hooks/records.py --readme`` refreshes those in place, and a test checks the README is current.
+A line ``<!-- changelog: CHANGELOG.md -->`` (on ``docs/changelog.md``) is replaced by that file, its links to
+``docs/...`` pages made relative to the docs, so the changelog has one copy. A marker naming a file that does
+not exist fails the build.
 
-Registered in ``mkdocs.yml`` with ``hooks: [docs/hooks/records.py]``.
+The README is not built by MkDocs, so it keeps each expansion between its marker and ``<!-- end -->``;
+``python docs/hooks/includes.py --readme`` refreshes those in place, and a test checks the README is current.
+
+Registered in ``mkdocs.yml`` with ``hooks: [docs/hooks/includes.py]``.
 """
 
 from __future__ import annotations
@@ -39,6 +45,8 @@ from typing import Any
 
 ROOT = Path(__file__).resolve().parents[2]
 RECORDS = "bench/records"
+CHANGELOG = re.compile(r"^[ \t]*<!--\s*changelog:\s*(?P<path>\S+)\s*-->[ \t]*$", re.MULTILINE)
+DOCS_LINK = re.compile(r"\]\(docs/")
 MARKER = re.compile(r"(?<!`)<!--\s*(?P<kind>record|value):\s*(?P<spec>[^>]*?)\s*-->")
 # In the README each marker is followed by its expansion and an end marker.
 EXPANDED = re.compile(
@@ -47,7 +55,7 @@ EXPANDED = re.compile(
 
 
 class RecordError(Exception):
-    """A marker names a record that is missing or unreadable, or rows or fields it does not have."""
+    """A marker names a record (or changelog) that is missing or unreadable, or rows or fields it does not have."""
 
 
 def load_record(name: str, root: str | Path = ROOT) -> dict:
@@ -69,8 +77,8 @@ def load_record(name: str, root: str | Path = ROOT) -> dict:
 Column = tuple[str, str, str]  # key, header, format
 
 
-def parse_spec(spec: str) -> tuple[str, list[Column], dict[str, str | None], list[str]]:
-    """A marker's text as (record name, [(key, header, format)] columns, {key: value or None} filters, bare words)."""
+def parse_spec(spec: str) -> tuple[str, list[Column], dict[str, Any], list[str]]:
+    """A marker's text as (record name, [(key, header, format)] columns, {key: wanted} filters, bare words)."""
     words = shlex.split(spec)
     if not words:
         raise RecordError("a marker without a record name")
@@ -84,12 +92,15 @@ def parse_spec(spec: str) -> tuple[str, list[Column], dict[str, str | None], lis
         elif word.startswith("row."):
             key, equals, value = word.removeprefix("row.").partition("=")
             filters[key] = value if equals else None
+        elif word.startswith("no."):
+            filters[word.removeprefix("no.")] = ABSENT
         else:
             bare.append(word)
     return name, columns, filters, bare
 
 
-MISSING = object()
+MISSING = object()  # a row without the key
+ABSENT = object()  # the filter no.KEY
 
 
 def lookup(row: dict, key: str) -> Any:
@@ -102,16 +113,16 @@ def lookup(row: dict, key: str) -> Any:
     return value
 
 
-def select(rows: list[dict], filters: dict[str, str | None]) -> list[dict]:
-    """The rows that meet every filter: ``KEY=VALUE`` by text, ``KEY`` alone by presence."""
-    return [
-        row
-        for row in rows
-        if all(
-            lookup(row, key) is not MISSING and (value is None or cell(lookup(row, key)) == value)
-            for key, value in filters.items()
-        )
-    ]
+def select(rows: list[dict], filters: dict[str, Any]) -> list[dict]:
+    """The rows that meet every filter: ``KEY=VALUE`` by text, ``KEY`` alone by presence, ``no.KEY`` by absence."""
+
+    def meets(row: dict, key: str, wanted: Any) -> bool:
+        value = lookup(row, key)
+        if wanted is ABSENT:
+            return value is MISSING
+        return value is not MISSING and (wanted is None or cell(value) == wanted)
+
+    return [row for row in rows if all(meets(row, key, wanted) for key, wanted in filters.items())]
 
 
 def cell(value: Any, form: str = "") -> str:
@@ -199,6 +210,18 @@ def replace_markers(markdown: str, root: str | Path = ROOT) -> str:
     return MARKER.sub(lambda match: render(match["kind"], match["spec"], root), markdown)
 
 
+def include_changelog(markdown: str, root: str | Path = ROOT) -> str:
+    """Replace each changelog marker by the named file, with ``](docs/...)`` links made docs-relative."""
+
+    def content(match: re.Match[str]) -> str:
+        file = Path(root) / match.group("path")
+        if not file.is_file():
+            raise RecordError(f"changelog marker: no file {match.group('path')} (looked for {file})")
+        return DOCS_LINK.sub("](", file.read_text(encoding="utf-8"))
+
+    return CHANGELOG.sub(content, markdown)
+
+
 def refresh_expanded(text: str, root: str | Path = ROOT) -> str:
     """A README's expansions (between each marker and ``<!-- end -->``) regenerated from the records."""
 
@@ -212,11 +235,12 @@ def refresh_expanded(text: str, root: str | Path = ROOT) -> str:
 
 
 def on_page_markdown(markdown: str, page: Any, config: Any, files: Any) -> str:
-    """MkDocs event: expand the page's record and value markers (a bad marker fails the build)."""
+    """MkDocs event: include the changelog and expand the record and value markers (a bad one fails the build)."""
     from mkdocs.exceptions import PluginError
 
+    root = Path(config["config_file_path"]).parent
     try:
-        return replace_markers(markdown, Path(config["config_file_path"]).parent)
+        return replace_markers(include_changelog(markdown, root), root)
     except RecordError as error:
         raise PluginError(f"{page.file.src_path}: {error}") from None
 
