@@ -13,6 +13,8 @@ are the first ``--episodes`` of the rl evaluation's seeded set (12345). Then ``-
 where the base goes silent 0.5 s after the first move measure the time from sensor silence to the first
 zero command (target: the 0.5 s timeout plus one command period). The same starts in the simulator with
 the same eye (read out as the driver reads it: the ideal camera, or ``--calibration``) are the reference row.
+It prints a JSON line per run, a table, and the table's rows as JSON lines (``"summary"``: ros2, simulator,
+silence).
 """
 
 from __future__ import annotations
@@ -158,6 +160,17 @@ def main() -> None:
               f"{args.episodes} docked, {summary['false_dock']} false docks")  # fmt: skip
     print(f"robot.dock_margin: {margin} px")
     print(f"stop after sensor silence (s): {', '.join(f'{s:.3f}' for s in silences if s is not None)}")
+    # The table's rows as JSON lines too, for a record (bench/record.py).
+    for latency, row in rows.items():
+        print(json.dumps({"summary": "ros2", "robot": f"fake base, camera latency {latency:g} s", **row}))
+    for judge, sim in sims.items():
+        summary = sim.summary()["outcomes"]
+        print(json.dumps({"summary": "simulator", "robot": f"simulator, docking judged by {judge}",
+                          "episodes": args.episodes, "docked": summary["docked"],
+                          "false_dock": summary["false_dock"]}))  # fmt: skip
+    stops = [s for s in silences if s is not None]
+    print(json.dumps({"summary": "silence", "runs": len(silences), "stopped": len(stops),
+                      "max_zero_after_silence_s": round(max(stops), 3) if stops else None}))  # fmt: skip
 
 
 if __name__ == "__main__":
