@@ -83,6 +83,7 @@ nav:
       - RL: phases/rl.md
   - The eye in unseen scenes: eye.md
   - Deploy: deploy.md
+  - The robot (ROS 2): robot.md
   - Gymnasium environment: env.md
   - Sweeps: sweeps.md
   - Results: results.md

@@ -205,9 +205,25 @@ def render(kind: str, spec: str, root: str | Path = ROOT) -> str:
     return record_table(spec, root) if kind == "record" else record_value(spec, root)
 
 
+FENCE = re.compile(r"^[ \t]*(```|~~~)")
+
+
 def replace_markers(markdown: str, root: str | Path = ROOT) -> str:
-    """Every marker of a docs page replaced by its expansion."""
-    return MARKER.sub(lambda match: render(match["kind"], match["spec"], root), markdown)
+    """Every marker of a docs page replaced by its expansion, except in code (fenced blocks, backticks)."""
+    parts, prose, fenced = [], [], False
+
+    def flush() -> None:
+        parts.append(MARKER.sub(lambda match: render(match["kind"], match["spec"], root), "".join(prose)))
+        prose.clear()
+
+    for line in markdown.splitlines(keepends=True):
+        if FENCE.match(line):
+            if not fenced:
+                flush()
+            fenced = not fenced
+        (parts if fenced or FENCE.match(line) else prose).append(line)
+    flush()
+    return "".join(parts)
 
 
 def include_changelog(markdown: str, root: str | Path = ROOT) -> str:
