@@ -33,7 +33,6 @@ theme:
         name: Light mode
 
 hooks:
-  - docs/hooks/options.py
   - docs/hooks/includes.py
 
 plugins:

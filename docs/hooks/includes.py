@@ -1,6 +1,7 @@
-"""MkDocs hook: what a page includes from the repository: results from recorded runs, and the changelog.
+"""MkDocs hook: what a page includes from the repository: results from recorded runs, option tables, the changelog.
 
-Results come from the recorded bench runs in ``bench/records/``.
+Option tables come from the config files (``docs/hooks/options.py``); results from the recorded bench runs
+in ``bench/records/``.
 
 A page line such as::
 
@@ -251,14 +252,29 @@ def refresh_expanded(text: str, root: str | Path = ROOT) -> str:
 
 
 def on_page_markdown(markdown: str, page: Any, config: Any, files: Any) -> str:
-    """MkDocs event: include the changelog and expand the record and value markers (a bad one fails the build)."""
+    """MkDocs event: include the changelog, the option tables and the records (a bad marker fails the build)."""
     from mkdocs.exceptions import PluginError
 
+    options = _options_hook()
     root = Path(config["config_file_path"]).parent
     try:
-        return replace_markers(include_changelog(markdown, root), root)
-    except RecordError as error:
+        return replace_markers(options.replace_markers(include_changelog(markdown, root), root), root)
+    except (RecordError, options.OptionsError) as error:
         raise PluginError(f"{page.file.src_path}: {error}") from None
+
+
+def _options_hook() -> Any:
+    """``docs/hooks/options.py``, loaded by its path (MkDocs loads hooks as files, not as a package)."""
+    import importlib.util
+    import sys
+
+    name = "dockbot_docs_options"
+    if name not in sys.modules:
+        spec = importlib.util.spec_from_file_location(name, Path(__file__).with_name("options.py"))
+        module = importlib.util.module_from_spec(spec)
+        sys.modules[name] = module  # dataclasses look their module up while the class is made
+        spec.loader.exec_module(module)
+    return sys.modules[name]
 
 
 def main() -> None:

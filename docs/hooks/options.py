@@ -17,7 +17,7 @@ at the top level gives one row per entry: the config group (or included config) 
 to (the ``prefix`` does not apply to them). A marker naming a file that does not exist fails the build with a
 clear error.
 
-Registered in ``mkdocs.yml`` with ``hooks: [docs/hooks/options.py]`` (MkDocs 1.4 or later).
+The MkDocs hook ``docs/hooks/includes.py`` applies it to every page.
 """
 
 from __future__ import annotations
@@ -25,7 +25,6 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
 MARKER = re.compile(r"^[ \t]*<!--\s*options:\s*(?P<path>\S+)(?:\s+prefix=(?P<prefix>\S+))?\s*-->[ \t]*$", re.MULTILINE)
 KEY = re.compile(r"^(?P<indent> *)(?P<item>- +)?(?P<key>[^\s#'\"][^#]*?):(?:[ \t]+(?P<rest>.*))?$")
@@ -184,14 +183,3 @@ def replace_markers(markdown: str, root: str | Path) -> str:
         return f"{options_table(path, prefix, root)}\n\n{note}"
 
     return MARKER.sub(table, markdown)
-
-
-def on_page_markdown(markdown: str, page: Any, config: Any, files: Any) -> str:
-    """MkDocs event: replace the options markers of each page; an unknown config file stops the build."""
-    from mkdocs.exceptions import PluginError
-
-    root = Path(config["config_file_path"]).parent
-    try:
-        return replace_markers(markdown, root)
-    except OptionsError as error:
-        raise PluginError(f"{page.file.src_path}: {error}") from None
