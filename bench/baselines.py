@@ -79,7 +79,8 @@ def dockbot_rows(name: str, overrides: list[str], eval_every: int, shortest: tor
     else:
         steps = range(eval_every, budget.env_steps + eval_every, eval_every)
         marks = [("env_steps", min(step, budget.env_steps)) for step in steps]
-    return summary_row(f"dockbot rl={name}", "percept", train_and_evaluate(f"rl={name}", cfg, marks, shortest))
+    rows = train_and_evaluate("baseline", f"rl={name}", cfg, marks, shortest)
+    return summary_row(f"dockbot rl={name}", "percept", rows)
 
 
 def sb3_rows(algo: str, observation: str, args: argparse.Namespace, shortest: torch.Tensor) -> dict:
@@ -95,7 +96,9 @@ def sb3_rows(algo: str, observation: str, args: argparse.Namespace, shortest: to
     world, percept, _, _ = build_configs(cfg)
     observer = Observer(observation, world, percept)
     starts = fixed_starts(world, cfg.phase.eval.episodes, cfg.phase.eval.seed)
-    venv = VecMonitor(SB3DockingVecEnv(DockingVectorEnv(args.envs, observation, world, percept)))
+    venv = VecMonitor(
+        SB3DockingVecEnv(DockingVectorEnv(args.envs, observation=observation, world=world, percept=percept))
+    )
     if observation in NORMALISED:  # running mean and std of each input; the evaluation uses the same
         venv = VecNormalize(venv, norm_obs=True, norm_reward=False)
     venv.seed(args.seed)

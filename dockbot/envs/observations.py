@@ -25,6 +25,10 @@ from dockbot.world.docking import WorldConfig
 OBSERVATIONS: tuple[str, ...] = ("percept", "pose", "image")
 
 
+# The keywords that set up the task, besides render_mode: DockingEnv's, and DockingVectorEnv's beside num_envs.
+TASK_KEYWORDS = ("observation", "world", "percept", "camera")
+
+
 def world_config(world: WorldConfig | Mapping[str, Any] | None) -> WorldConfig:
     """A :class:`WorldConfig` from itself, a mapping of ``world`` keys, or ``None`` (the paper's world)."""
     return world if isinstance(world, WorldConfig) else WorldConfig.from_mapping(dict(world or {}))

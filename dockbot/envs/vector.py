@@ -11,7 +11,6 @@ last observation and info are in ``info["final_obs"]`` and ``info["final_info"]`
 
 from __future__ import annotations
 
-from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
@@ -21,37 +20,35 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from dockbot.envs.docking import TERMINAL, torch_generator
-from dockbot.envs.observations import Observer, world_config
+from dockbot.envs.observations import TASK_KEYWORDS, Observer, world_config
 from dockbot.errors import DockbotError
-from dockbot.perception import PerceptConfig
-from dockbot.world.camera import CameraConfig
-from dockbot.world.docking import ACTION_NAMES, OUTCOME_NAMES, DockingWorld, Outcome, WorldConfig
+from dockbot.world.docking import ACTION_NAMES, OUTCOME_NAMES, DockingWorld, Outcome
 
 _OUTCOME_LABELS = np.array(["running", *OUTCOME_NAMES])
 _TERMINAL = torch.tensor([int(kind) for kind in TERMINAL])
 
 
 class DockingVectorEnv(VectorEnv):
-    """``num_envs`` robots in one batched world; the arguments are :class:`DockingEnv`'s."""
+    """``num_envs`` robots in one batched world.
+
+    ``task`` are :class:`DockingEnv`'s keywords (``observation``, ``world``, ``percept``, ``camera``), with its
+    defaults; it does not render.
+    """
 
     metadata = {"autoreset_mode": AutoresetMode.SAME_STEP, "render_modes": []}
 
-    def __init__(
-        self,
-        num_envs: int = 16,
-        observation: str = "percept",
-        world: WorldConfig | Mapping[str, Any] | None = None,
-        percept: PerceptConfig | Mapping[str, Any] | None = None,
-        camera: CameraConfig | Mapping[str, Any] | None = None,
-        render_mode: str | None = None,
-    ) -> None:
+    def __init__(self, num_envs: int = 16, render_mode: str | None = None, **task: Any) -> None:
         if isinstance(num_envs, bool) or not isinstance(num_envs, int) or num_envs < 1:
             raise DockbotError(f"num_envs must be a whole number >= 1, got {num_envs!r}")
         if render_mode is not None:
             raise DockbotError("the batched docking env does not render; gymnasium.make gives render_mode='rgb_array'")
+        unknown = sorted(set(task) - set(TASK_KEYWORDS))
+        if unknown:
+            raise DockbotError(f"the batched docking env takes num_envs and {list(TASK_KEYWORDS)}, got {unknown}")
         self.num_envs, self.render_mode = num_envs, None
-        self.world_cfg = world_config(world)
-        self.observer = Observer(observation, self.world_cfg, percept, camera)
+        self.world_cfg = world_config(task.get("world"))
+        self.observer = Observer(task.get("observation", "percept"), self.world_cfg, task.get("percept"),
+                                 task.get("camera"))  # fmt: skip
         self.single_observation_space = self.observer.space
         self.single_action_space = spaces.Discrete(len(ACTION_NAMES))
         self.observation_space = batch_space(self.single_observation_space, num_envs)

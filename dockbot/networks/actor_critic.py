@@ -7,6 +7,8 @@ weight change only in :meth:`ActorCritic.learn`, under ``torch.no_grad()`` with 
 
 from __future__ import annotations
 
+from typing import Any
+
 import torch
 from torch import nn
 
@@ -122,19 +124,14 @@ class ActorCritic(nn.Module):
         # Over the robots' axis of the transpose: the same sums, 3x faster than along a row of four units.
         return torch.softmax((beta * drive).T, dim=0).T
 
-    def act(
-        self,
-        f: torch.Tensor,
-        greedy: bool = False,
-        generator: torch.Generator | None = None,
-        inverse_temperature: float | None = None,
-    ) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+    def act(self, f: torch.Tensor, **choice: Any) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
         """Choose one active motor unit per robot: ``(action, probabilities, critic value)``.
 
-        Greedy picks the unit with the largest drive; otherwise one is drawn from Eq. 3.
+        ``choice`` are :meth:`choose`'s keywords (``greedy``, ``generator``, ``inverse_temperature``): greedy
+        picks the unit with the largest drive; otherwise one is drawn from Eq. 3.
         """
         value, drive = self(f)
-        action, probabilities = self.choose(drive, greedy, generator, inverse_temperature)
+        action, probabilities = self.choose(drive, **choice)
         return action, probabilities, value
 
     def choose(
