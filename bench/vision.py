@@ -62,7 +62,8 @@ def main() -> None:
         args.run = str(run_dir)
     model = load_vision_model(args.run)
     configs = VisionConfigs.from_config(model.config)
-    train_set, held_out = load_photo_sets(configs.data)
+    split = load_photo_sets(configs.data)
+    train_set, held_out = split.train, split.test
     crops = eval_crops(held_out, configs.data)
     ours = evaluate_vision(model, crops)
     summary = json.loads((Path(args.run) / "eval.json").read_text()) if Path(args.run).is_dir() else {}
