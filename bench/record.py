@@ -62,8 +62,8 @@ def cpu_facts() -> dict:
     return {"cpu": model, "simd": [flag for flag in SIMD_FLAGS if flag in flags]}
 
 
-def run_recorded(name: str, command: list[str], allow_dirty: bool = False) -> dict:
-    """Run ``command``, pass its output through, and write and return its record ``bench/records/<name>.json``."""
+def run_recorded(name: str, command: list[str], allow_dirty: bool = False, folder: Path = RECORDS) -> dict:
+    """Run ``command``, pass its output through, and write and return its record ``<folder>/<name>.json``."""
     dirty = bool(git("status", "--porcelain", "--untracked-files=no"))
     if dirty and not allow_dirty:
         raise SystemExit(
@@ -111,8 +111,8 @@ def run_recorded(name: str, command: list[str], allow_dirty: bool = False) -> di
         },
         "rows": rows,
     }
-    write_json(RECORDS / f"{name}.json", record)
-    print(f"recorded {len(rows)} rows in {(RECORDS / f'{name}.json').relative_to(ROOT)}", file=sys.stderr)
+    write_json(folder / f"{name}.json", record)
+    print(f"recorded {len(rows)} rows in {folder / f'{name}.json'}", file=sys.stderr)
     return record
 
 
@@ -124,19 +124,20 @@ def _torch_version() -> str:
     return torch.__version__
 
 
-def main() -> None:
-    """Parse ``NAME -- COMMAND...`` and record the command's run."""
-    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+def main(argv: list[str] | None = None) -> None:
+    """Parse ``[options] NAME -- COMMAND...`` and record the command's run."""
+    argv = sys.argv[1:] if argv is None else argv
+    split = argv.index("--") if "--" in argv else len(argv)
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0], usage="%(prog)s [options] NAME -- COMMAND...")
     parser.add_argument("name", help="the record's name: bench/records/<name>.json")
     parser.add_argument("--allow-dirty", action="store_true", help="record even when tracked files differ from HEAD")
-    parser.add_argument("command", nargs=argparse.REMAINDER, help="-- then the bench's command line")
-    args = parser.parse_args()
-    command = args.command[1:] if args.command[:1] == ["--"] else args.command
+    parser.add_argument("--out", type=Path, default=RECORDS, help="the records' folder (default: bench/records)")
+    args, command = parser.parse_args(argv[:split]), argv[split + 1 :]
     if not command:
         parser.error("give the bench's command after --")
     if not args.name.replace("_", "").replace("-", "").isalnum():
         parser.error(f"record name {args.name!r}: letters, digits, '_' and '-' only")
-    run_recorded(args.name, command, allow_dirty=args.allow_dirty)
+    run_recorded(args.name, command, allow_dirty=args.allow_dirty, folder=args.out)
 
 
 if __name__ == "__main__":

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import json
 import re
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -172,3 +174,23 @@ def test_every_record_names_its_run():
         assert record["name"] == path.stem and record["rows"], path.name
         assert re.fullmatch(r"[0-9a-f]{40}", record["commit"]) and record["dirty"] is False, path.name
         assert {"cpu", "simd", "cores", "load_before"} <= set(record["host"]) and record["date"], path.name
+
+
+def test_a_bench_run_is_recorded_with_its_rows_and_host(tmp_path):
+    bench = 'import json; print("table"); print(json.dumps({"run": "quiet", "docked": 0.99})); print("{not json")'
+    command = [sys.executable, "bench/record.py", "tiny", "--allow-dirty", "--out", str(tmp_path), "--",
+               "python", "-c", bench]  # fmt: skip
+    result = subprocess.run(command, cwd=ROOT, capture_output=True, text=True, timeout=120)
+    assert result.returncode == 0, result.stderr
+    record = json.loads((tmp_path / "tiny.json").read_text())
+    assert record["rows"] == [{"run": "quiet", "docked": 0.99}] and record["name"] == "tiny"
+    assert record["command"].endswith(f"python -c {bench}") and record["host"]["cores"] >= 1
+    assert "table" in result.stdout  # the bench's own output passes through
+
+
+def test_a_failed_or_silent_bench_writes_no_record(tmp_path):
+    for bench, said in (("raise SystemExit(3)", "exited with 3"), ("print('no json')", "printed no JSON line")):
+        command = [sys.executable, "bench/record.py", "tiny", "--allow-dirty", "--out", str(tmp_path), "--",
+                   "python", "-c", bench]  # fmt: skip
+        result = subprocess.run(command, cwd=ROOT, capture_output=True, text=True, timeout=120)
+        assert result.returncode != 0 and said in result.stderr and not (tmp_path / "tiny.json").exists()
