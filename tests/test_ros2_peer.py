@@ -117,9 +117,11 @@ def test_sigterm_stops_the_robot(ros_python, forward_motor, where_run, tmp_path)
                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)  # fmt: skip
     try:
         events = tmp_path / "run" / "events.log"
-        for _ in range(300):  # wait until it drives
-            if events.is_file() and " drive " in events.read_text():
-                break
+        # Wait until it drives: its start (ROS 2, torch, the checkpoints) takes seconds, many on a loaded host,
+        # and a signal before it drives would test nothing.
+        deadline = time.monotonic() + 180
+        while not (events.is_file() and " drive " in events.read_text()):
+            assert time.monotonic() < deadline and driver.poll() is None, "the driver never drove"
             time.sleep(0.05)
         time.sleep(0.3)
         driver.send_signal(signal.SIGTERM)
