@@ -117,13 +117,15 @@ def test_sigterm_stops_the_robot(ros_python, forward_motor, where_run, tmp_path)
                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)  # fmt: skip
     try:
         events = tmp_path / "run" / "events.log"
-        # Wait until it drives: its start (ROS 2, torch, the checkpoints) takes seconds, many on a loaded host,
-        # and a signal before it drives would test nothing.
-        deadline = time.monotonic() + 180
-        while not (events.is_file() and " drive " in events.read_text()):
+        # Wait until it has decided three moves: its start (ROS 2, torch, the checkpoints) takes seconds, many
+        # on a loaded host, and a signal before the base has had a command would test nothing. Counted in the
+        # driver's own decisions (decisions.csv, a header and a row each), the wait stretches with a slow
+        # host; three moves are far from the table.
+        decisions, deadline = tmp_path / "run" / "decisions.csv", time.monotonic() + 180
+        while not (events.is_file() and " drive " in events.read_text() and decisions.is_file()
+                   and len(decisions.read_text().splitlines()) >= 4):  # fmt: skip
             assert time.monotonic() < deadline and driver.poll() is None, "the driver never drove"
-            time.sleep(0.05)
-        time.sleep(0.3)
+            time.sleep(0.02)
         driver.send_signal(signal.SIGTERM)
         out, err = driver.communicate(timeout=30)
         time.sleep(1.0)  # for the driver's last (stop) command to reach the base
