@@ -280,7 +280,8 @@ def _options_hook() -> Any:
 def main() -> None:
     """``--readme [FILE]``: refresh the expansions of FILE (the README) from the records, in place."""
     parser = argparse.ArgumentParser(description="Refresh a Markdown file's record expansions in place.")
-    parser.add_argument("--readme", type=Path, default=ROOT / "README.md", help="the file (default: README.md)")
+    parser.add_argument("--readme", type=Path, nargs="?", const=ROOT / "README.md", default=ROOT / "README.md",
+                        help="the file (default: README.md)")  # fmt: skip
     args = parser.parse_args()
     text = args.readme.read_text(encoding="utf-8")
     try:
