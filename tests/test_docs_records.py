@@ -13,9 +13,10 @@ from conftest import ROOT, load_script
 
 DOCS = ROOT / "docs"
 PAGES = sorted(p for p in DOCS.rglob("*.md") if "api" not in p.parts and p.name != "changelog.md")
-# A measured figure: a number with a decimal point, or a percentage. Section numbers ("Section 2.1") are not.
+# A measured figure: a number with a decimal point, or a percentage. Section numbers ("Section 2.1") and
+# versions ("Python 3.10") are not.
 FIGURE = re.compile(r"(?<![\w.])\d+\.\d+(?![\w.])|\d\s*%")
-SECTION = re.compile(r"\b(Sections?|Eqs?\.|Figs?\.)\s+\d+(\.\d+)*")
+SECTION = re.compile(r"\b(Sections?|Eqs?\.|Figs?\.|Python|CPython)\s+\d+(\.\d+)*")
 CODE_SPAN = re.compile(r"`[^`]*`")
 ISSUE = re.compile(r"\bissues?\s+#?\d+", re.IGNORECASE)
 
