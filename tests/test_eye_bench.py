@@ -28,6 +28,8 @@ def test_each_fold_holds_its_photo_out_and_the_bench_reports_the_worst(tmp_path,
     result = run_entry("bench/eye.py", *args, *[f"--override={o}" for o in TINY])
     assert result.returncode == 0, result.stderr
     lines = [json.loads(line) for line in result.stdout.splitlines() if line.startswith("{")]
+    summaries = [r for r in lines if r.get("summary")]
+    lines = [r for r in lines if not r.get("summary")]
     rows, loops = [r for r in lines if "set" in r], [r for r in lines if "contrast" in r]
     assert sorted((r["photo"], r["contrast"], r["distractors"]) for r in loops) == [
         (p, c, d) for p in ("p0.png", "p2.png") for c, d in ((0.5, 0), (1.0, 0), (1.0, 3))
@@ -43,6 +45,12 @@ def test_each_fold_holds_its_photo_out_and_the_bench_reports_the_worst(tmp_path,
         deep = json.loads((tmp_path / "runs" / fold / "where_deep" / "eval.json").read_text())
         assert deep["hierarchy_steps"] == 60 and deep["vision_checkpoint"] == where["vision_checkpoint"]  # one vision
     assert "**worst**" in result.stdout and "**mean**" in result.stdout
+    # The summaries as JSON lines too, worst first: each column's largest rate over the folds.
+    eye = [r for r in summaries if r.get("method") == "dockbot eye" and r["set"] == "clean"]
+    assert [r["photo"] for r in eye] == ["worst", "mean"] and summaries[0]["photo"] == "worst"
+    clean = [r for r in rows if r["method"] == "dockbot eye" and r["set"] == "clean"]
+    assert eye[0]["false_rate"] == max(r["false_rate"] for r in clean)
+    assert [r["loop"] for r in summaries if "loop" in r] == ["worst", "mean"]
 
 
 def test_a_bad_eye_spec_is_a_usage_error(tmp_path):

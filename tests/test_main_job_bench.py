@@ -15,8 +15,11 @@ def finished_job(folder: Path, total: float, vision: float, worst_points: float)
     """A main job's folder holding just what the bench reads (the keys train.py writes)."""
     (folder / "vision").mkdir(parents=True)
     seconds = {"vision": vision, "where": 50.0, "rl": 17.0, "loop": 22.0, "total": total}
-    summary = {"seconds": seconds, "scenes": {"flower_contrast0.5": 0.983, "flower_contrast1": 0.982},
-               "oracle_success": 0.999, "worst_minus_oracle_points": worst_points}  # fmt: skip
+    scenes = {"flower_contrast0.5": 0.983, "flower_contrast1": 0.982}
+    loop = {scene: {"success_rate": share, "outcomes": {"docked": round(1000 * share), "hit": 1}}
+            for scene, share in scenes.items()}  # fmt: skip
+    summary = {"seconds": seconds, "scenes": scenes, "loop": loop, "oracle_success": 0.999,
+               "worst_minus_oracle_points": worst_points}  # fmt: skip
     (folder / "summary.json").write_text(json.dumps(summary))
     figures = {"train_seconds": vision - 6.0, "reconstruction_error": 0.5912, "fields": {"localised": 0.484}}
     (folder / "vision" / "eval.json").write_text(json.dumps(figures))
@@ -38,7 +41,7 @@ def test_each_target_is_judged_on_its_own_figure(tmp_path, total, vision, worst_
     figures = bench.job_figures(finished_job(tmp_path / "job", total, vision, worst_points))
     assert figures["total_seconds"] == total and figures["vision_seconds"] == vision
     assert figures["vision_train_seconds"] == vision - 6.0 and figures["loop_seconds"] == 22.0
-    assert figures["localised"] == 0.484
+    assert figures["localised"] == 0.484 and figures["loop"]["flower_contrast1"]["outcomes"]["docked"] == 982
     assert tuple(bench.verdicts(figures).values()) == met
 
 
