@@ -20,11 +20,11 @@ def test_each_phase_gets_its_own_typed_settings():
     assert job.config == dict(job.config) and job.config["phase"]["name"] == "all"
 
 
-def test_a_phase_given_another_phase_s_options_is_one_error():
+def test_a_phase_given_another_phase_s_options_is_one_error(tmp_path):
     from dockbot.phases.vision import train_vision
 
     with pytest.raises(DockbotError, match="these are the options of phase rl, not of VisionPhase"):
-        train_vision(train_options("phase=rl"), "unused")
+        train_vision(train_options("phase=rl"), tmp_path / "run")
 
 
 @pytest.mark.parametrize(
