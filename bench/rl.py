@@ -2,7 +2,7 @@
 
     python bench/rl.py                 # default, throughput and paper (about 15 minutes on 2 cores)
     python bench/rl.py --only ablation # or: paper, default, throughput; repeat --only for several
-    python bench/rl.py --only collapse --preset lean --seeds 20 [--set rl.learner.inverse_temperature=4]
+    python bench/rl.py --only collapse [--preset lean] [--seeds 20] [--workers 2] [--set KEY=VALUE]
 
 Every figure is measured here, on the same 1000 seeded starts (``phase.eval.seed``) that
 ``python train.py`` evaluates on; the shortest paths come from :mod:`dockbot.world.shortest`.
@@ -13,8 +13,11 @@ from __future__ import annotations
 
 import argparse
 import json
+import multiprocessing
 import os
 import time
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import replace
 from pathlib import Path
 
 import torch
@@ -24,9 +27,10 @@ from dockbot.compute import MATMUL_PRECISIONS, set_matmul_precision
 from dockbot.conf import CONFIG_DIR
 from dockbot.errors import DockbotError
 from dockbot.evaluation import path_vs_shortest
-from dockbot.phases.rl import evaluate
+from dockbot.phases.options import RlPhase
+from dockbot.phases.rl import CollapseWatch, evaluate
 from dockbot.phases.rl_learner import ActorCriticLearner
-from dockbot.runtime.policy import LearnerConfig, build_configs
+from dockbot.runtime.policy import build_configs
 from dockbot.world.docking import Outcome
 from dockbot.world.shortest import SEARCH_THREADS, shortest_lengths
 from dockbot.world.starts import fixed_starts
@@ -34,6 +38,10 @@ from dockbot.world.starts import fixed_starts
 ROOT = Path(__file__).resolve().parents[1]
 PAPER_HEADING = ("rl.percept.heading_cells=7", "rl.percept.heading_min_deg=-45", "rl.percept.heading_max_deg=45",
                  "rl.percept.heading_sigma_deg=15")  # fmt: skip
+DENSE = ("rl.learner.window_tolerance=null",)  # the reference: the products over every entry of f
+VALIDATION_SEED = 777  # the starts the presets were chosen on, apart from phase.eval.seed's
+COLLAPSE_BUDGETS = (200_000, 500_000, 1_000_000, 2_000_000)
+COLLAPSE_TARGETS = {**{("lean", budget): 0.90 for budget in COLLAPSE_BUDGETS}, ("default", 2_000_000): 0.99}
 
 
 def preset(name: str, *overrides: str):
@@ -73,7 +81,7 @@ def train_and_evaluate(part: str, label: str, cfg, checkpoints: list[tuple[str, 
     for counter, target in checkpoints:
         started = time.perf_counter()
         while (env_steps if counter == "env_steps" else trials) < target:
-            report = learner.step(budget.progress(env_steps, trials))  # as train_rl schedules it
+            report = learner.step()
             env_steps += learner_cfg.num_robots
             trials += int(report.outcome.numel())
         seconds += time.perf_counter() - started
@@ -87,27 +95,24 @@ def train_and_evaluate(part: str, label: str, cfg, checkpoints: list[tuple[str, 
 def throughput(cfg, robots: int, seconds: float = 10.0) -> dict:
     """Learner env steps per second (no evaluation) with ``robots`` robots learning at once.
 
-    Rates are scaled by preset robots / ``robots``, so the summed weight change per step stays the same
-    (the preset's rates with 4x the robots diverge). ``network_us`` is the network's part of a step alone
-    (:func:`network_seconds`): reading the percept, the next state's value and the learning product.
-    ``network_ceiling`` is the env steps/s those three products alone would allow: the most that any
-    change to the world or the percept could reach on this machine.
+    The preset's ``rate_robots`` keeps the summed change of more robots as stable as the preset's. ``path``
+    is the network's: ``windowed`` (the preset's ``window_tolerance``) or ``dense`` (every entry of f).
+    ``network_us`` is the network's part of a step alone (:func:`network_seconds`): reading the percept, the
+    next state's value and the learning. ``network_ceiling`` is the env steps/s those three alone would
+    allow: the most that any change to the world or the percept could reach on this machine.
     """
     world, percept, learner_cfg, _ = build_configs(cfg)
-    scale = learner_cfg.num_robots / robots
-    learner_cfg = LearnerConfig(**{**learner_cfg.__dict__, "num_robots": robots,
-                                   "critic_rate": learner_cfg.critic_rate * scale,
-                                   "motor_rate": learner_cfg.motor_rate * scale})  # fmt: skip
-    learner = ActorCriticLearner(world, percept, learner_cfg, seed=0)
-    for _ in range(20):  # warm-up
-        learner.step(0.0)
+    learner = ActorCriticLearner(world, percept, replace(learner_cfg, num_robots=robots), seed=0)
+    for _ in range(20):  # warm-up (and the windowed kernels' first call, compiled or loaded from the disk cache)
+        learner.step()
     steps, started = 0, time.perf_counter()
     while time.perf_counter() - started < seconds:
-        learner.step(0.0)
+        learner.step()
         steps += robots
     elapsed = time.perf_counter() - started
     network = network_seconds(learner, seconds / 4)
-    return {"preset": cfg.rl.name, "heading_cells": percept.heading_cells, "robots": robots,
+    path = "dense" if learner_cfg.window_tolerance is None else f"windowed {learner_cfg.window_tolerance:g}"
+    return {"preset": cfg.rl.name, "path": path, "heading_cells": percept.heading_cells, "robots": robots,
             "env_steps_per_s": round(steps / elapsed),
             "us_per_learner_step": round(1e6 * elapsed / (steps / robots), 1),
             "network_us": round(1e6 * network, 1), "network_ceiling": round(robots / network)}  # fmt: skip
@@ -117,15 +122,15 @@ def throughput(cfg, robots: int, seconds: float = 10.0) -> dict:
 def network_seconds(learner: ActorCriticLearner, seconds: float) -> float:
     """Seconds a step of the network alone takes: read, next value and learning, on the learner's percept.
 
-    For a learner without traces (every preset the bench times), whose percept is the factors of f. The
-    learning product is the learner's own, with delta 0: it adds exact zeros, so no weight changes.
+    For a learner without traces (every preset the bench times). The learning is the learner's own, with
+    delta 0: it adds exact zeros, so no weight changes.
     """
-    network, (where, heading) = learner.network, learner.percept
-    delta, factors = torch.zeros(len(where)), torch.ones(len(where), 1 + network.num_motors)
+    percept = learner.percept
+    delta, factors = torch.zeros(learner.cfg.num_robots), torch.ones(learner.cfg.num_robots, 5)
 
     def step() -> None:
-        network.factored_forward(where, heading), network.factored_value(where, heading)
-        network.learn_factored(delta, factors, where, heading, 0.0, 0.0)
+        learner.read(percept), learner.read_value(percept)
+        learner.learn(delta, factors, percept)
 
     for _ in range(5):
         step()
@@ -136,26 +141,59 @@ def network_seconds(learner: ActorCriticLearner, seconds: float) -> float:
     return (time.perf_counter() - started) / steps
 
 
-def still_docking(cfg, seeds: int, window: tuple[int, int] = (60_000, 80_000)) -> list[dict]:
-    """Per training seed, the trials docked and ended within ``window`` env steps of the preset's schedule.
+def collapse_runs(name: str, seed: int, overrides: tuple[str, ...], budgets: tuple[int, ...]) -> list[dict]:
+    """One training run of ``rl=<name>`` with ``seed`` to the largest budget, evaluated greedy at each budget.
 
-    A run that has learnt to shun the table for good (its robots avoid crashes before any has docked, then
-    never explore enough to dock) docks none there; a learning run docks many.
+    The exploration schedule runs in env steps whatever the budget, so the run's state at a budget is that
+    of a run with that budget (tests/test_rl_phase.py checks it). Evaluated on the validation starts
+    (:data:`VALIDATION_SEED`); ``collapsed`` is train.py's verdict (``phase.collapse_env_steps``): no
+    trial docked by then, and that run would have stopped there.
     """
-    rows, (world, percept, learner_cfg, budget) = [], build_configs(cfg)
-    for seed in range(seeds):
-        learner = ActorCriticLearner(world, percept, learner_cfg, seed=seed)
-        env_steps, trials, docked, ended = 0, 0, 0, 0
-        while env_steps < window[1]:
-            report = learner.step(budget.progress(env_steps, trials))
-            env_steps += learner_cfg.num_robots
-            trials += int(report.outcome.numel())
-            if env_steps > window[0]:
-                docked += int((report.outcome == Outcome.DOCKED).sum())
-                ended += int(report.outcome.numel())
-        rows.append({"seed": seed, "docked": docked, "trials_ended": ended, "collapsed": docked == 0})
-        print(json.dumps(rows[-1]), flush=True)
+    torch.set_num_threads(1)
+    cfg = preset(name, f"seed={seed}", *overrides)
+    world, percept, learner_cfg, _ = build_configs(cfg)
+    phase = RlPhase.from_mapping(cfg.phase)
+    learner = ActorCriticLearner(world, percept, learner_cfg, seed=seed)
+    watch, counters, seconds, rows = CollapseWatch(phase.collapse_env_steps), {"env_steps": 0, "docked": 0}, 0.0, []
+    for budget in budgets:
+        started = time.perf_counter()
+        while learner.env_steps < budget and not watch.collapsed:
+            report = learner.step()
+            counters["env_steps"], counters["docked"] = learner.env_steps, counters["docked"] + int(
+                (report.outcome == Outcome.DOCKED).sum())  # fmt: skip
+            watch.observe(counters)
+        seconds += time.perf_counter() - started
+        episodes = evaluate(world, learner.encoder, learner.network, phase.eval.episodes, VALIDATION_SEED)
+        rows.append({"preset": name, "seed": seed, "budget": budget, "env_steps": learner.env_steps,
+                     "greedy_success": episodes.summary()["success_rate"], "collapsed": watch.collapsed,
+                     "docked_in_training": counters["docked"], "train_seconds": round(seconds, 1)})  # fmt: skip
     return rows
+
+
+def collapse_bench(presets: list[str], seeds: int, overrides: tuple[str, ...], workers: int) -> list[dict]:
+    """:func:`collapse_runs` for every preset and training seed 0..seeds-1, ``workers`` runs at a time."""
+    jobs = [(name, seed, overrides, COLLAPSE_BUDGETS) for name in presets for seed in range(seeds)]
+    rows = []
+    with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn")) as pool:
+        for result in pool.map(collapse_runs, *zip(*jobs, strict=True)):
+            for row in result:
+                print(json.dumps(row), flush=True)
+            rows += result
+    return rows
+
+
+def collapse_summary(rows: list[dict]) -> str:
+    """Per preset and budget: runs, collapses, the worst and mean greedy success, and the targets' counts."""
+    lines = ["| preset | budget | runs | collapsed | worst greedy | mean greedy | runs at target |", "|---" * 7 + "|"]
+    for name in dict.fromkeys(r["preset"] for r in rows):
+        for budget in COLLAPSE_BUDGETS:
+            cell = [r for r in rows if r["preset"] == name and r["budget"] == budget]
+            success = [r["greedy_success"] for r in cell]
+            target = COLLAPSE_TARGETS.get((name, budget))
+            met = f"{sum(s >= target for s in success)} of {len(cell)} >= {target:.0%}" if target else ""
+            lines.append(f"| {name} | {budget} | {len(cell)} | {sum(r['collapsed'] for r in cell)} | "
+                         f"{min(success):.3f} | {sum(success) / len(success):.3f} | {met} |")  # fmt: skip
+    return "\n".join(lines)
 
 
 def table(rows: list[dict], columns: list[str]) -> str:
@@ -168,8 +206,10 @@ def table(rows: list[dict], columns: list[str]) -> str:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--only", choices=["paper", "default", "throughput", "ablation", "collapse"], action="append")
-    parser.add_argument("--preset", default="lean", help="the rl preset --only collapse trains (default lean)")
+    parser.add_argument("--preset", action="append", help="an rl preset --only collapse trains (repeatable; "
+                        "default: default and lean)")  # fmt: skip
     parser.add_argument("--seeds", type=int, default=20, help="training seeds 0..N-1 of --only collapse")
+    parser.add_argument("--workers", type=int, default=2, help="--only collapse's runs at a time, one thread each")
     parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                         help="a Hydra override for --only collapse, e.g. rl.learner.inverse_temperature=4")  # fmt: skip
     parser.add_argument("--threads", type=int, default=2)
@@ -182,11 +222,10 @@ def main() -> None:
     base = preset("default", f"seed={args.seed}")
     world = build_configs(base)[0]
     if "collapse" in parts:
-        torch.set_num_threads(args.threads)
-        rows = still_docking(preset(args.preset, *args.set), args.seeds)
-        print(f"rl={args.preset} {' '.join(args.set)}: {sum(r['collapsed'] for r in rows)} of {len(rows)} seeds "
-              "docked no trial between 60k and 80k env steps")  # fmt: skip
-        print(table(rows, ["seed", "docked", "trials_ended", "collapsed"]))
+        rows = collapse_bench(args.preset or ["default", "lean"], args.seeds, tuple(args.set), args.workers)
+        print(f"{sum(r['collapsed'] for r in rows)} of {len(rows)} runs collapsed (no trial docked by "
+              "phase.collapse_env_steps); greedy success on the validation starts, worst first:")  # fmt: skip
+        print(collapse_summary(rows))
         if parts == ["collapse"]:
             return
     torch.set_num_threads(args.threads)
@@ -205,15 +244,15 @@ def main() -> None:
         marks = [("env_steps", budget // 4), ("env_steps", budget // 2), ("env_steps", budget)]
         print(table(train_and_evaluate("default", "rl=default", cfg, marks, shortest), columns))
     if "throughput" in parts:
-        # The last row is the default preset on the paper's heading code: a step of 54 kflop of products,
-        # against the 177 kflop of the default's 21 cells.
-        rows = [throughput(preset(name, *overrides), robots) for name, robots, overrides in
-                (("paper", 1, ()), ("default", int(base.rl.learner.num_robots), ()), ("default", 1024, ()),
-                 ("default", 4096, ()), ("default", 4096, PAPER_HEADING))]  # fmt: skip
+        # Each windowed row beside the dense path on the same robots; the last row is the default preset on the
+        # paper's heading code (7 cells).
+        runs = [("paper", 1, ()), ("default", 256, ()), ("default", 256, DENSE), ("default", 1024, ()),
+                ("default", 1024, DENSE), ("default", 4096, ()), ("default", 4096, PAPER_HEADING)]  # fmt: skip
+        rows = [throughput(preset(name, *overrides), robots) for name, robots, overrides in runs]
         for row in rows:
             print(json.dumps(row), flush=True)
         print(f"{args.threads} torch threads, {os.cpu_count()} cores, load {os.getloadavg()[0]:.2f}")
-        print(table(rows, ["preset", "heading_cells", "robots", "env_steps_per_s", "us_per_learner_step",
+        print(table(rows, ["preset", "path", "heading_cells", "robots", "env_steps_per_s", "us_per_learner_step",
                            "network_us", "network_ceiling"]))  # fmt: skip
     if "ablation" in parts:
         # Each of the default preset's changes undone alone, for the default budget.

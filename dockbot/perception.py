@@ -193,18 +193,28 @@ class PerceptEncoder:
         ``offset`` ``(B, 2)`` moves each Gaussian by (fwd, lat) px. Phi is a view into a larger tensor.
         ``where_dtype`` (e.g. ``torch.bfloat16``) rounds p to it once, for products that would round it anyway.
         """
+        profiles = self.profiles_from_view(fwd, lat, phi, offset)
+        rows, cols = self.world.field_height, self.world.field_width
+        where = profiles[:, :rows, None] * profiles[:, None, rows : rows + cols]
+        if where_dtype is not None:
+            where = where.to(where_dtype)
+        return where, profiles[:, rows + cols :]
+
+    def profiles_from_view(
+        self, fwd: torch.Tensor, lat: torch.Tensor, phi: torch.Tensor, offset: torch.Tensor | None = None
+    ) -> torch.Tensor:
+        """The three Gaussian profiles whose product is f, side by side: ``(B, H + W + K)``.
+
+        Over the where area's rows, its columns and the heading cells; p = rows (x) cols and f = Phi (x) p.
+        ``offset`` ``(B, 2)`` moves the target by (fwd, lat) px.
+        """
         view = torch.stack([fwd, lat, phi], 1)
         if offset is not None:
             view[:, :2] += offset
         source, scale, shift = (t.to(view.device) for t in self._view_to_distances)
         # Elementwise, not a matrix product: one this small costs 6x more through oneDNN (matmul_precision=bf16).
         distances = torch.addcmul(shift.to(view.dtype), view.index_select(1, source), scale.to(view.dtype))
-        profiles = _standard_gaussian_(distances)
-        rows, cols = self.world.field_height, self.world.field_width
-        where = profiles[:, :rows, None] * profiles[:, None, rows : rows + cols]
-        if where_dtype is not None:
-            where = where.to(where_dtype)
-        return where, profiles[:, rows + cols :]
+        return _standard_gaussian_(distances)
 
     def heading(self, phi: torch.Tensor) -> torch.Tensor:
         """The heading code Phi of these headings, ``(B, K)``."""

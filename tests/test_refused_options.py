@@ -20,9 +20,14 @@ CASES = [
     ("rl", ["rl.learner.replay_capacity=100", "rl.learner.replay_start=-1"], "replay_start >= 0"),
     (
         "rl",
-        ["rl.learner.replay_capacity=100", "rl.learner.trace_decay=0.5"],
+        ["rl.learner.replay_capacity=100", "rl.learner.trace_decay=0.5", "rl.learner.window_tolerance=null"],
         "replay_capacity and trace_decay exclude each other",
     ),  # fmt: skip
+    ("rl", ["rl.learner.trace_decay=0.5"], "window_tolerance and trace_decay exclude each other"),
+    ("rl", ["rl.learner.window_tolerance=1"], "window_tolerance must lie strictly between 0 and 1"),
+    ("rl", ["rl.learner.anneal_env_steps=0"], "anneal_env_steps must be at least 1"),
+    ("rl", ["rl.learner.rate_robots=0"], "rate_robots must be at least 1"),
+    ("rl", ["phase.collapse_env_steps=0"], "phase.collapse_env_steps must be a whole number of at least 1"),
     ("vision", ["vision.network.transfer=softmax"], "vision.network.transfer must be one of"),
     ("vision", ["vision.preprocess.whiten=pca"], "vision.preprocess.whiten must be one of"),
     ("vision", ["vision.training.steps=0"], "steps and batch_size must be at least 1"),

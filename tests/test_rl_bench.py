@@ -12,7 +12,7 @@ def test_the_network_is_timed_on_the_learners_percept_without_changing_a_weight(
     world, percept, learner_cfg, _ = build_configs(bench.preset("default", "rl.learner.num_robots=8"))
     learner = ActorCriticLearner(world, percept, learner_cfg, seed=0)
     for _ in range(30):
-        learner.step(0.0)
+        learner.step()
     weights, where = learner.network.weight.clone(), learner.percept[0].clone()
     assert weights.abs().sum() > 0  # it has learnt, so a change by the timing would show
     # Positive and finite; how fast is the bench's to print, not a test's (a loaded host is slower).

@@ -50,6 +50,41 @@ def test_resume_equals_uninterrupted_run(tiny_run, tmp_path):
     assert torch.equal(resumed["world"]["x"], straight["world"]["x"])
 
 
+def test_a_shorter_budget_stops_on_the_same_learning_curve(tiny_run, tmp_path):
+    """The exploration schedule runs in env steps: a run of half the budget ends where the longer one was."""
+    train_rl(train_options("rl.budget.env_steps=2000"), tmp_path)
+    short = load_checkpoint(tmp_path / "checkpoints" / "last.pt", "rl")["state"]["learner"]
+    long = load_checkpoint(tiny_run / "checkpoints" / "step_0000002000.pt", "rl")["state"]["learner"]
+    assert torch.equal(short["network"]["weight"], long["network"]["weight"]) and short["env_steps"] == 2000
+
+
+def test_a_run_in_which_no_trial_docks_says_it_collapsed_and_stops(tmp_path, capsys):
+    summary = train_rl(train_options("phase.collapse_env_steps=8", "phase.eval.episodes=5"), tmp_path)
+    assert summary["env_steps"] == 8 and summary["docked"] == 0  # one step of 8 robots: no trial can dock yet
+    assert "no trial docked in the first 8 env steps" in summary["collapsed"]
+    assert json.loads((tmp_path / "eval.json").read_text())["collapsed"] == summary["collapsed"]
+    assert "warning: rl collapsed" in capsys.readouterr().out
+
+
+def test_a_run_that_ends_before_the_collapse_point_is_not_judged(tiny_run):
+    summary = json.loads((tiny_run / "eval.json").read_text())  # 4000 env steps, none docked, the point 100 000
+    assert summary["collapsed"] is None and summary["docked"] == 0 and summary["env_steps"] < 100_000
+
+
+def test_more_robots_than_the_rates_are_stated_for_share_them():
+    from dockbot.perception import PerceptConfig
+    from dockbot.phases.rl_learner import ActorCriticLearner
+    from dockbot.runtime.policy import LearnerConfig
+    from dockbot.world.docking import WorldConfig
+
+    def rates(robots: int) -> list[float]:
+        config = LearnerConfig(num_robots=robots, critic_rate=0.04, motor_rate=0.02, rate_robots=64)
+        return ActorCriticLearner(WorldConfig(), PerceptConfig(), config, seed=0).rates.tolist()
+
+    assert rates(16) == rates(64) == pytest.approx([0.04] + [0.02] * 4)
+    assert rates(256) == pytest.approx([0.01] + [0.005] * 4)
+
+
 def test_same_seed_same_weights(tmp_path):
     overrides = ["rl.budget.env_steps=800", "phase.eval.episodes=5"]
     train_rl(train_options(*overrides), tmp_path / "a")
@@ -91,11 +126,11 @@ def test_ctrl_c_saves_a_checkpoint_that_resumes_exactly(tiny_run, tmp_path, monk
 
     step, calls = ActorCriticLearner.step, []
 
-    def step_then_interrupt(self, progress):
+    def step_then_interrupt(self):
         calls.append(1)
         if len(calls) == 100:  # Ctrl-C arrives in the middle of the run
             signal.raise_signal(signal.SIGINT)
-        return step(self, progress)
+        return step(self)
 
     monkeypatch.setattr(ActorCriticLearner, "step", step_then_interrupt)
     with pytest.raises(SystemExit) as stopped:

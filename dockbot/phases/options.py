@@ -97,6 +97,7 @@ class RlPhase:
     figure_every_env_steps: int
     checkpoint_every_env_steps: int
     eval: EvalSettings
+    collapse_env_steps: int | None = None  # no trial docked by then: the run has collapsed and stops
     resume_command: str | None = None
 
     @classmethod
@@ -105,7 +106,8 @@ class RlPhase:
         data = _plain(values, section)
         evaluation = EvalSettings.from_mapping(data.get("eval") or {}, f"{section}.eval")
         phase = build_section(cls, data, section, eval=evaluation)
-        at_least(phase, f"{section}.", log_every_env_steps=1, figure_every_env_steps=1, checkpoint_every_env_steps=1)
+        at_least(phase, f"{section}.", log_every_env_steps=1, figure_every_env_steps=1, checkpoint_every_env_steps=1,
+                 collapse_env_steps=1)  # fmt: skip
         return phase
 
 

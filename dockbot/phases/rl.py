@@ -65,6 +65,33 @@ class _Window:
         writer.add_scalar("rl/abs_delta", self.delta_sum / max(self.steps, 1), env_steps)
 
 
+class CollapseWatch:
+    """Whether a run has collapsed: no trial docked by ``env_steps`` env steps (None: never checked).
+
+    A collapsed run's robots learnt to shun the table before any of them had docked; with nothing docked
+    there is no reward to learn from, and training on only ends at 0%.
+    """
+
+    def __init__(self, env_steps: int | None) -> None:
+        """Watch the run's counters up to ``env_steps``."""
+        self.env_steps, self.collapsed = env_steps, False
+
+    def observe(self, counters: dict[str, int]) -> bool:
+        """Look at the run's ``counters`` (``env_steps``, ``docked``); True when the run has just collapsed."""
+        if self.env_steps is None or self.collapsed or counters["docked"] or counters["env_steps"] < self.env_steps:
+            return False
+        self.collapsed = True
+        return True
+
+    def message(self) -> str:
+        """What a collapse is, for the log and ``eval.json``."""
+        return (
+            f"rl collapsed: no trial docked in the first {self.env_steps} env steps (the robots learnt to shun "
+            "the table), so training stopped there; try another seed or a lower "
+            "rl.learner.final_inverse_temperature"
+        )
+
+
 def evaluate(
     world: WorldConfig, encoder: PerceptEncoder, network: ActorCritic, episodes: int, seed: int, greedy: bool = True
 ) -> Episodes:
@@ -78,7 +105,8 @@ def train_rl(options: TrainOptions, run_dir: str | Path) -> dict[str, Any]:
     """Train phase rl into ``run_dir`` (resuming from ``options.resume`` if set); return the eval summary."""
     run_dir = Path(run_dir)
     options, resumed = resume_config(options, PHASE, "env_steps")
-    start_counters = resumed["counters"] if resumed else {"env_steps": 0, "trials": 0, "updates": 0}
+    start_counters = {"env_steps": 0, "trials": 0, "updates": 0, "docked": 0}
+    start_counters.update(resumed["counters"] if resumed else {})
     world, percept, learner_cfg, budget = build_configs(options.config)
     phase = options.settings(RlPhase)
     eval_episodes, top_views, eval_seed = phase.eval.episodes, phase.eval.top_views, phase.eval.seed
@@ -95,19 +123,24 @@ def train_rl(options: TrainOptions, run_dir: str | Path) -> dict[str, Any]:
         save_checkpoint(checkpoints / name, PHASE, config, state)
 
     window = _Window()
+    # A checkpoint written before runs counted their docked trials cannot tell a collapse: not watched.
+    watch = CollapseWatch(None if resumed and "docked" not in resumed["counters"] else phase.collapse_env_steps)
 
-    def used_up() -> bool:  # either limit of the budget ends the run
-        return budget.progress(counters["env_steps"], counters["trials"]) >= 1.0
+    def used_up() -> bool:  # either limit of the budget ends the run, and so does a collapse
+        return budget.progress(counters["env_steps"], counters["trials"]) >= 1.0 or watch.collapsed
 
     progress = "env_steps" if budget.env_steps else "trials"
     with PhaseLoop(PHASE, run_dir, phase, counters, "env_steps", budget.env_steps or budget.trials, checkpoint,
                    progress=progress, finished=used_up, digits=10) as loop:  # fmt: skip
         for _ in loop:
-            report = learner.step(budget.progress(counters["env_steps"], counters["trials"]))
+            report = learner.step()
             counters["env_steps"] += learner_cfg.num_robots
             counters["trials"] += int(report.outcome.numel())
             counters["updates"] += 1
             window.add(report.outcome, report.length, report.abs_delta)
+            counters["docked"] += int((report.outcome == Outcome.DOCKED).sum())
+            if watch.observe(counters):
+                print(f"warning: {watch.message()}", flush=True)
             if loop.due("log"):
                 window.write(loop.writer, counters["env_steps"])
                 loop.show(success=f"{window.success_rate():.2f}", trials=counters["trials"])
@@ -118,7 +151,8 @@ def train_rl(options: TrainOptions, run_dir: str | Path) -> dict[str, Any]:
         save_grey_png(run_dir / "weights.png", weight_figure(learner.network.weight, learner.encoder.shape))
         episodes = evaluate(world, learner.encoder, learner.network, eval_episodes, eval_seed)
         summary = {**episodes.summary(), "train_seconds": round(loop.seconds, 2), **counters,
-                   "env_steps_per_second": loop.rate(counters["env_steps"] - start_counters["env_steps"])}  # fmt: skip
+                   "env_steps_per_second": loop.rate(counters["env_steps"] - start_counters["env_steps"]),
+                   "collapsed": watch.message() if watch.collapsed else None}  # fmt: skip
         for i in range(min(top_views, episodes.outcome.numel())):
             save_top_view(run_dir / f"top_view_{i}.png", world, episodes.path[: episodes.steps[i] + 1, i].numpy())
         _log_summary(loop.writer, config, summary)

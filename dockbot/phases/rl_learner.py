@@ -23,10 +23,20 @@ from dockbot.networks.actor_critic import (
     td_error,
     trace_weight_change,
 )
+from dockbot.networks.windowed import WindowedWeights, WindowShape
 from dockbot.perception import PerceptConfig, PerceptEncoder, perceptual_state
 from dockbot.phases.rl_replay import ReplayMemory
 from dockbot.runtime.policy import LearnerConfig
 from dockbot.world.docking import DockingWorld, Outcome, WorldConfig, target_in_view
+
+
+def window_shape(encoder: PerceptEncoder, tolerance: float) -> WindowShape:
+    """The windows of f whose left-out entries are all below ``tolerance`` of its peak, for ``encoder``'s codes."""
+    percept, world = encoder.percept, encoder.world
+    cells = percept.heading_cells
+    spacing = (percept.heading_max_deg - percept.heading_min_deg) / (cells - 1) if cells > 1 else math.inf
+    sigmas = (percept.where_sigma, percept.where_sigma, percept.heading_sigma_deg / spacing)
+    return WindowShape.of(world.field_height, world.field_width, cells, sigmas, tolerance)
 
 
 @dataclass
@@ -41,26 +51,47 @@ class StepReport:
 class ActorCriticLearner:
     """Robots, their eligibility traces, the network and the random stream, stepped together.
 
-    The robots' percept is kept as the factors of f = p (x) Phi, ``(where (B, H, W), heading (B, K))``:
-    the network reads and learns from the factors directly (the same sums in another order, see
-    :meth:`ActorCritic.factored_forward`), which saves building the K-fold larger f at every step.
-    Eligibility traces need f itself, so with traces the percept is ``(f,)``. Under
-    ``matmul_precision=bf16`` the where factor is kept in bfloat16 (see :mod:`dockbot.compute`).
+    The robots' percept takes one of three forms, by the config (the same sums in other orders):
+
+    - with eligibility traces, ``(f,)``: traces need f itself;
+    - by default, the factors of f = p (x) Phi, ``(where (B, H, W), heading (B, K))``: the network reads and
+      learns from the factors directly (:meth:`ActorCritic.factored_forward`), which saves building the
+      K-fold larger f at every step. Under ``matmul_precision=bf16`` the where factor is kept in bfloat16
+      (see :mod:`dockbot.compute`);
+    - with ``window_tolerance``, ``(profiles (B, H + W + K), anchors (B, 3))``: the three Gaussian profiles
+      of f and each robot's window of f, read and learnt on alone (:mod:`dockbot.networks.windowed`) in a
+      cell-major copy of the weights, written back to :attr:`network` whenever it is asked for.
     """
 
     def __init__(self, world: WorldConfig, percept: PerceptConfig, learner: LearnerConfig, seed: int) -> None:
         """Zero weights and fresh random starts drawn from ``seed``."""
         self.world_cfg, self.cfg = world, learner
         self.encoder = PerceptEncoder(world, percept)
-        self.network = ActorCritic(self.encoder.size, inverse_temperature=learner.inverse_temperature)
+        self._network = ActorCritic(self.encoder.size, inverse_temperature=learner.inverse_temperature)
         self.generator = torch.Generator().manual_seed(seed)
         self.world = DockingWorld(world, learner.num_robots, self.generator)
-        units = 1 + self.network.num_motors
+        units = 1 + self._network.num_motors
         self.traces = torch.zeros(learner.num_robots, units, self.encoder.size) if learner.trace_decay > 0 else None
+        self.windowed = None
+        if learner.window_tolerance is not None:
+            self.windowed = WindowedWeights(self._network.weight, window_shape(self.encoder, learner.window_tolerance))
+        # Each robot applies the rule at the given rates; beyond rate_robots robots the summed change is scaled
+        # to that of rate_robots robots, so more robots cannot add up to an unstable step.
+        scale = min(1.0, (learner.rate_robots or learner.num_robots) / learner.num_robots)
+        motors = self._network.num_motors
+        self.rates = torch.tensor([learner.critic_rate * scale] + [learner.motor_rate * scale] * motors)
+        self.env_steps = 0  # every robot's moves so far: the clock of the exploration schedule
         self.where_offset = self._draw_offsets(learner.num_robots)
         self.where_dtype = torch.bfloat16 if matmul_precision() == "bf16" else torch.float32
         self.percept = self._perceive(self.world.x, self.world.y, self.world.phi, self.where_offset)
         self.memory = ReplayMemory(learner.replay_capacity) if learner.replay_capacity else None
+
+    @property
+    def network(self) -> ActorCritic:
+        """The critic and motor units with their current weights."""
+        if self.windowed is not None:
+            self.windowed.store(self._network.weight.data)
+        return self._network
 
     def _draw_offsets(self, count: int) -> torch.Tensor:
         """Fresh per-trial offsets (fwd, lat) of the perceived orange, ``(count, 2)`` (zero without them)."""
@@ -70,43 +101,63 @@ class ActorCriticLearner:
 
     def _perceive(self, x: torch.Tensor, y: torch.Tensor, phi: torch.Tensor,
                   offset: torch.Tensor) -> tuple[torch.Tensor, ...]:  # fmt: skip
-        """Step 1 at these poses: ``(f,)`` with traces, else the factors ``(where, heading)``."""
+        """Step 1 at these poses, in the learner's form of the percept (see the class)."""
+        view = (*target_in_view(x, y, phi), phi, offset)
         if self.traces is not None:
-            return (perceptual_state(*self.encoder.codes_from_view(*target_in_view(x, y, phi), phi, offset)),)
-        return self.encoder.codes_from_view(*target_in_view(x, y, phi), phi, offset, self.where_dtype)
+            return (perceptual_state(*self.encoder.codes_from_view(*view)),)
+        if self.windowed is not None:
+            profiles = self.encoder.profiles_from_view(*view)
+            return profiles, self.windowed.anchors(profiles)
+        return self.encoder.codes_from_view(*view, self.where_dtype)
 
-    def _read(self, percept: tuple[torch.Tensor, ...]) -> tuple[torch.Tensor, torch.Tensor]:
-        """Steps 2-3: critic value and motor drives from a percept of either form."""
-        return self.network(percept[0]) if len(percept) == 1 else self.network.factored_forward(*percept)
+    def read(self, percept: tuple[torch.Tensor, ...]) -> tuple[torch.Tensor, torch.Tensor]:
+        """Steps 2-3: critic value and motor drives from a percept of any form."""
+        if self.traces is not None:
+            return self._network(percept[0])
+        if self.windowed is not None:
+            return self.windowed.read(*percept)
+        return self._network.factored_forward(*percept)
 
-    def _read_value(self, percept: tuple[torch.Tensor, ...]) -> torch.Tensor:
-        """Step 2 alone, for the next state's value: a fifth of :meth:`_read`'s product."""
-        return self.network.value(percept[0]) if len(percept) == 1 else self.network.factored_value(*percept)
+    def read_value(self, percept: tuple[torch.Tensor, ...]) -> torch.Tensor:
+        """Step 2 alone, for the next state's value: a fifth of :meth:`read`'s product."""
+        if self.traces is not None:
+            return self._network.value(percept[0])
+        if self.windowed is not None:
+            return self.windowed.value(*percept)
+        return self._network.factored_value(*percept)
+
+    def learn(self, delta: torch.Tensor, factors: torch.Tensor, percept: tuple[torch.Tensor, ...]) -> None:
+        """Steps 9-10 without traces: each unit's weights change by rate * delta * factor * f, summed."""
+        if self.windowed is not None:
+            self.windowed.learn(*percept, (delta[:, None] * factors * self.rates).float())
+        else:
+            self._network.learn_factored(delta, factors, *percept, float(self.rates[0]), float(self.rates[1]))
 
     def _value_at(self, robots: torch.Tensor) -> torch.Tensor:
         """The critic value at the current poses of the robots indexed by ``robots``."""
         world = self.world
-        return self._read_value(self._perceive(world.x[robots], world.y[robots], world.phi[robots],
+        return self.read_value(self._perceive(world.x[robots], world.y[robots], world.phi[robots],
                                                self.where_offset[robots]))  # fmt: skip
 
-    def inverse_temperature(self, progress: float) -> float:
-        """beta of Eq. 3 at ``progress`` in [0, 1] of the budget: fixed, or linear to its final value."""
+    def inverse_temperature(self) -> float:
+        """beta of Eq. 3 now: fixed, or linear to its final value over ``anneal_env_steps`` env steps."""
         final = self.cfg.final_inverse_temperature
         if final is None:
             return self.cfg.inverse_temperature
-        return self.cfg.inverse_temperature + (final - self.cfg.inverse_temperature) * min(progress, 1.0)
+        share = min(self.env_steps / self.cfg.anneal_env_steps, 1.0)
+        return self.cfg.inverse_temperature + (final - self.cfg.inverse_temperature) * share
 
     @torch.inference_mode()  # no autograd bookkeeping: about a fifth of a one-robot step's overhead
-    def step(self, progress: float = 0.0) -> StepReport:
+    def step(self) -> StepReport:
         """Steps 1-10 for every robot; finished trials restart at once from fresh random starts."""
-        network, cfg = self.network, self.cfg
-        value, drive = self._read(self.percept)
+        network, cfg = self._network, self.cfg
+        value, drive = self.read(self.percept)
         if not math.isfinite(float(drive.sum())):  # a NaN or infinity anywhere makes the sum one
             raise TrainingDiverged(
                 "rl training diverged: the motor drives are no longer finite; lower rl.learner.critic_rate and "
-                "rl.learner.motor_rate (weight changes add up over rl.learner.num_robots robots)"
+                "rl.learner.motor_rate"
             )
-        beta = self.inverse_temperature(progress)
+        beta = self.inverse_temperature()
         action, probabilities = network.choose(drive, generator=self.generator, inverse_temperature=beta)
         pose = None if self.memory is None else torch.stack([self.world.x, self.world.y, self.world.phi], 1)
         reward, outcome = self.world.step(action)
@@ -127,7 +178,7 @@ class ActorCriticLearner:
             self.world.restart(ended_at)
             self.where_offset[ended_at] = self._draw_offsets(ended_at.numel())
         percept_next = self._perceive(self.world.x, self.world.y, self.world.phi, self.where_offset)
-        next_value = self._read_value(percept_next)  # a restarted robot's is unused: its trial ended
+        next_value = self.read_value(percept_next)  # a restarted robot's is unused: its trial ended
         if timeout_value is not None:
             next_value[timed_out] = timeout_value
         delta = td_error(reward, value, next_value, terminal, cfg.gamma)
@@ -136,24 +187,25 @@ class ActorCriticLearner:
             accumulate_traces(self.traces, factors, self.percept[0], cfg.gamma * cfg.trace_decay)
             change = trace_weight_change(delta, self.traces)
             self.traces[ended_at] = 0.0
-            network.learn(change, cfg.critic_rate, cfg.motor_rate)
+            network.learn(change, float(self.rates[0]), float(self.rates[1]))
         else:
-            network.learn_factored(delta, factors, *self.percept, cfg.critic_rate, cfg.motor_rate)
+            self.learn(delta, factors, self.percept)
         if self.memory is not None:
             for _ in range(cfg.replay_updates if self.memory.size >= cfg.replay_start else 0):
                 self._replay(beta)
         self.percept = percept_next
+        self.env_steps += cfg.num_robots
         return StepReport(outcome=outcome[ended_at], length=lengths, abs_delta=float(delta.abs().mean()))
 
     def _replay(self, inverse_temperature: float) -> None:
         """Learn from a batch of remembered transitions as from new ones (:mod:`dockbot.phases.rl_replay`)."""
-        network, cfg = self.network, self.cfg
+        network, cfg = self._network, self.cfg
         memory = self.memory.sample(cfg.replay_batch, self.generator)
         pose, next_pose = memory["pose"], memory["next_pose"]
         percept = self._perceive(pose[:, 0], pose[:, 1], pose[:, 2], memory["offset"])
         percept_next = self._perceive(next_pose[:, 0], next_pose[:, 1], next_pose[:, 2], memory["offset"])
-        value, drive = self._read(percept)
-        next_value = self._read_value(percept_next)
+        value, drive = self.read(percept)
+        next_value = self.read_value(percept_next)
         delta = td_error(memory["reward"], value, next_value, memory["terminal"], cfg.gamma)
         probabilities = network.motor_probabilities(drive, inverse_temperature)
         # A memory of a unit the robot would now seldom choose counts less: delta is weighted by the ratio of
@@ -161,7 +213,7 @@ class ActorCriticLearner:
         now = probabilities.gather(1, memory["action"][:, None]).squeeze(1)
         weight = (now / memory["probability"].clamp_min(1e-6)).clamp_max(1.0)
         factors = postsynaptic_factors(memory["action"], probabilities, network.num_motors, cfg.actor_rule)
-        network.learn_factored(delta * weight, factors, *percept, cfg.critic_rate, cfg.motor_rate)
+        self.learn(delta * weight, factors, percept)
 
     def state_dict(self) -> dict[str, Any]:
         """Everything needed to continue bit-for-bit: weights, robots, traces and the random stream."""
@@ -172,12 +224,16 @@ class ActorCriticLearner:
             "where_offset": self.where_offset,
             "generator": self.generator.get_state(),
             "learner": asdict(self.cfg),
+            "env_steps": self.env_steps,
             "memory": None if self.memory is None else self.memory.state_dict(),
         }
 
     def load_state_dict(self, state: dict[str, Any]) -> None:
         """Restore what :meth:`state_dict` returned (same configs assumed)."""
-        self.network.load_state_dict(state["network"])
+        self._network.load_state_dict(state["network"])
+        if self.windowed is not None:
+            self.windowed.load(self._network.weight)
+        self.env_steps = int(state["env_steps"])
         self.world.load_state_dict(state["world"])
         self.traces = None if state["traces"] is None else state["traces"].clone()
         self.generator.set_state(state["generator"])

@@ -7,7 +7,7 @@ The rl config group's schema lives here too (the learner, the budget), shared by
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -36,6 +36,15 @@ class LearnerConfig:
     actor_rule: str = "active"
     inverse_temperature: float = 2.0
     final_inverse_temperature: float | None = None
+    # beta rises linearly to final_inverse_temperature over this many env steps (every robot's moves), the
+    # same for any budget; None with a final value: over the budget's env steps (configs before this key)
+    anneal_env_steps: int | None = None
+    # the most robots whose changes add up at the full rates: with more, a step's summed weight change is
+    # scaled by rate_robots / num_robots (so num_robots can be raised alone); None: no limit
+    rate_robots: int | None = None
+    # read, next value and learning on the window of f whose left-out entries are all below this share of
+    # its peak (dockbot/networks/windowed.py); None: the dense products over all of f (the reference)
+    window_tolerance: float | None = None
     # std (px) of a per-trial offset of the perceived orange: motor units for an eye with a systematic error
     where_offset_px: float = 0.0
     # replay (dockbot/phases/rl_replay.py): remember the last replay_capacity transitions (0: none) and
@@ -58,6 +67,17 @@ class LearnerConfig:
         if config.inverse_temperature <= 0 or (config.final_inverse_temperature or 1) <= 0:
             raise DockbotError("rl.learner.inverse_temperature and final_inverse_temperature must be above 0, got "
                                f"{config.inverse_temperature} and {config.final_inverse_temperature}")  # fmt: skip
+        if config.anneal_env_steps is not None and config.anneal_env_steps < 1:
+            raise DockbotError(f"rl.learner.anneal_env_steps must be at least 1 (or null), got "
+                               f"{config.anneal_env_steps}")  # fmt: skip
+        if config.rate_robots is not None and config.rate_robots < 1:
+            raise DockbotError(f"rl.learner.rate_robots must be at least 1 (or null), got {config.rate_robots}")
+        if config.window_tolerance is not None and not 0.0 < config.window_tolerance < 1.0:
+            raise DockbotError("rl.learner.window_tolerance must lie strictly between 0 and 1 (or be null for the "
+                               f"dense products), got {config.window_tolerance}")  # fmt: skip
+        if config.window_tolerance is not None and config.trace_decay > 0:
+            raise DockbotError("rl.learner.window_tolerance and trace_decay exclude each other: eligibility traces "
+                               "span all of f; set window_tolerance=null or trace_decay=0")  # fmt: skip
         if config.where_offset_px < 0:
             raise DockbotError(f"rl.learner.where_offset_px must not be negative, got {config.where_offset_px}")
         if min(config.replay_capacity, config.replay_start) < 0 or min(config.replay_batch, config.replay_updates) < 1:
@@ -107,12 +127,13 @@ class RLModel:
 def build_configs(cfg: Mapping[str, Any]) -> tuple[WorldConfig, PerceptConfig, LearnerConfig, Budget]:
     """The typed configs of a resolved rl config (``world``, ``rl.percept``, ``rl.learner``, ``rl.budget``)."""
     cfg = cfg if OmegaConf.is_config(cfg) else OmegaConf.create(dict(cfg))
-    return (
-        WorldConfig.from_mapping(cfg.world),
-        PerceptConfig.from_mapping(cfg.rl.percept),
-        LearnerConfig.from_mapping(cfg.rl.learner),
-        Budget.from_mapping(cfg.rl.budget),
-    )
+    learner, budget = LearnerConfig.from_mapping(cfg.rl.learner), Budget.from_mapping(cfg.rl.budget)
+    if learner.final_inverse_temperature is not None and learner.anneal_env_steps is None:
+        if budget.env_steps is None:
+            raise DockbotError("rl.learner.final_inverse_temperature needs rl.learner.anneal_env_steps: over how many "
+                               "env steps beta rises to it")  # fmt: skip
+        learner = replace(learner, anneal_env_steps=budget.env_steps)  # how configs before the key annealed
+    return WorldConfig.from_mapping(cfg.world), PerceptConfig.from_mapping(cfg.rl.percept), learner, budget
 
 
 def load_rl_model(path: str | Path) -> RLModel:

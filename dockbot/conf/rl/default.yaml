@@ -4,7 +4,8 @@
 # - the 'advantage' actor rule: every motor unit learns delta * (m_i - P(m_i)) * f, not just the active one;
 # - a finer, wider heading code: one cell per 0.1 rad turn step over +-1 rad (the paper's 7 cells over
 #   +-45 deg alias nearby headings, and greedy robots that turned past 45 deg swung until timeout);
-# - exploration annealed: the inverse temperature beta of Eq. 3 rises from 2 to 8 over the budget;
+# - exploration annealed: the inverse temperature beta of Eq. 3 rises from 2 to 8 over the first 2M env
+#   steps, whatever the budget (a shorter budget stops on the same learning curve, not greedier sooner);
 # - the shortcut's Gaussian is moved by a per-trial offset (std 0.2 px), so the motor units also work
 #   with a real eye, whose reading is a little off (README, "The eye in the loop");
 # - a longer horizon: gamma 0.95, not the paper's 0.9. A start is about 25 steps from docking, where
@@ -20,6 +21,11 @@ learner:
   actor_rule: advantage
   inverse_temperature: 2.0
   final_inverse_temperature: 8.0
+  anneal_env_steps: 2000000  # beta reaches its final value after this many env steps (every robot's moves)
+  rate_robots: 256           # the most robots whose changes add up at the full rates: with more, a step's
+                             # summed change is scaled by rate_robots / num_robots (raise num_robots alone)
+  window_tolerance: 0.01     # read and learn on the window of f above 1% of its peak (343 of 8064 entries,
+                             # dockbot/networks/windowed.py); null: the dense products over all of f
   where_offset_px: 0.2  # std (px) of a per-trial offset of the perceived orange: motor units an eye can drive
   replay_capacity: 0        # transitions remembered for replay (dockbot/phases/rl_replay.py); 0: none
   replay_batch: 256          # transitions a replay learns from

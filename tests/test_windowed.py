@@ -1,0 +1,107 @@
+"""The windowed read and learning of the actor-critic: the dense products over f's window, nothing else."""
+
+import pytest
+import torch
+
+from dockbot.networks.windowed import WindowedWeights, WindowShape, half_width
+from dockbot.perception import PerceptConfig, PerceptEncoder, perceptual_state
+from dockbot.phases.rl_learner import ActorCriticLearner, window_shape
+from dockbot.runtime.policy import LearnerConfig
+from dockbot.world.docking import WorldConfig, target_in_view
+from dockbot.world.starts import fixed_starts
+
+WORLD = WorldConfig()
+PERCEPT = PerceptConfig(
+    heading_cells=21, heading_min_deg=-57.29578, heading_max_deg=57.29578, heading_sigma_deg=5.729578
+)  # fmt: skip  (the default preset's: sigma one cell)
+
+
+def percepts(encoder: PerceptEncoder, count: int, seed: int) -> tuple[torch.Tensor, torch.Tensor]:
+    """Profiles and dense f at seeded random starts, each with a random offset of the target."""
+    starts = fixed_starts(WORLD, count, seed)
+    x, y, phi = starts[:, 0], starts[:, 1], starts[:, 2]
+    offset = 2.0 * torch.randn(count, 2, generator=torch.Generator().manual_seed(seed))
+    view = (*target_in_view(x, y, phi), phi, offset)
+    return encoder.profiles_from_view(*view), perceptual_state(*encoder.codes_from_view(*view))
+
+
+def window_mask(shape: WindowShape, anchors: torch.Tensor) -> torch.Tensor:
+    """1 on each robot's window of the heading-major f ``(B, K * H * W)``, 0 elsewhere."""
+    mask = torch.zeros(len(anchors), shape.cells, shape.rows, shape.cols)
+    for b, (row, col, cell) in enumerate(anchors.tolist()):
+        mask[b, cell : cell + shape.cell_window, row : row + shape.row_window, col : col + shape.col_window] = 1
+    return mask.flatten(1)
+
+
+@pytest.mark.parametrize("tolerance", [0.1, 0.01, 1e-3])
+def test_every_entry_of_f_left_out_is_below_the_tolerance(tolerance):
+    encoder = PerceptEncoder(WORLD, PERCEPT)
+    shape = window_shape(encoder, tolerance)
+    profiles, f = percepts(encoder, 500, seed=1)
+    weights = WindowedWeights(torch.zeros(5, encoder.size), shape)
+    outside = f * (1 - window_mask(shape, weights.anchors(profiles)))
+    assert float(outside.max()) < tolerance
+    assert shape.size < f.shape[1] / 5  # and the window is a small part of f
+    # The half width is the least that bounds it: one cell less and a cell half a cell from the peak's is kept out.
+    h = half_width(1.0, tolerance)
+    assert torch.exp(torch.tensor(-((h + 0.5) ** 2) / 2)) <= tolerance < torch.exp(torch.tensor(-((h - 0.5) ** 2) / 2))
+
+
+def test_the_default_tolerance_keeps_seven_cells_an_axis():
+    assert window_shape(PerceptEncoder(WORLD, PERCEPT), 0.01).size == 7 * 7 * 7
+
+
+def test_read_value_and_learning_are_the_dense_products_on_the_window():
+    encoder = PerceptEncoder(WORLD, PERCEPT)
+    shape = window_shape(encoder, 0.01)
+    generator = torch.Generator().manual_seed(0)
+    weight = torch.randn(5, encoder.size, generator=generator)
+    windowed = WindowedWeights(weight, shape)
+    profiles, f = percepts(encoder, 64, seed=2)
+    anchors = windowed.anchors(profiles)
+    kept = f * window_mask(shape, anchors)
+    value, drive = windowed.read(profiles, anchors)
+    dense = kept @ weight.T
+    torch.testing.assert_close(value, dense[:, 0], atol=1e-4, rtol=1e-4)
+    torch.testing.assert_close(drive, dense[:, 1:], atol=1e-4, rtol=1e-4)
+    torch.testing.assert_close(windowed.value(profiles, anchors), dense[:, 0], atol=1e-4, rtol=1e-4)
+    gates = 0.01 * torch.randn(64, 5, generator=generator)
+    windowed.learn(profiles, anchors, gates)
+    torch.testing.assert_close(windowed.store(torch.empty_like(weight)), weight + gates.T @ kept, atol=1e-5, rtol=1e-5)
+
+
+def test_reading_changes_no_weight_and_a_wrong_shape_is_refused():
+    encoder = PerceptEncoder(WORLD, PERCEPT)
+    windowed = WindowedWeights(torch.randn(5, encoder.size), window_shape(encoder, 0.01))
+    before = windowed.cells.clone()
+    profiles, _ = percepts(encoder, 16, seed=3)
+    windowed.read(profiles, windowed.anchors(profiles))
+    assert torch.equal(windowed.cells, before)
+    with pytest.raises(ValueError, match="5 units over"):
+        WindowedWeights(torch.zeros(5, 10), window_shape(encoder, 0.01))
+
+
+def test_a_windowed_learner_shows_its_current_weights_and_resumes_exactly():
+    config = LearnerConfig(num_robots=16, critic_rate=0.05, motor_rate=0.05, actor_rule="advantage",
+                           where_offset_px=0.2, window_tolerance=0.01)  # fmt: skip
+    learner = ActorCriticLearner(WORLD, PERCEPT, config, seed=0)
+    for _ in range(40):
+        learner.step()
+    state = learner.state_dict()
+    assert learner.network.weight.abs().sum() > 0 and learner.env_steps == 640
+    again = ActorCriticLearner(WORLD, PERCEPT, config, seed=5)
+    again.load_state_dict(state)
+    for _ in range(20):
+        learner.step(), again.step()
+    assert torch.equal(learner.network.weight, again.network.weight) and again.env_steps == 960
+
+
+def test_windowed_and_dense_learners_choose_alike_from_the_same_start():
+    """The dropped tail is below 1% of f's peak: after 30 steps the weights are still close."""
+    configs = [
+        LearnerConfig(num_robots=64, critic_rate=0.05, motor_rate=0.05, window_tolerance=tol) for tol in (None, 0.01)
+    ]
+    dense, windowed = (ActorCriticLearner(WORLD, PERCEPT, config, seed=0) for config in configs)
+    for _ in range(30):
+        dense.step(), windowed.step()
+    torch.testing.assert_close(windowed.network.weight, dense.network.weight, atol=0.02, rtol=0.05)
