@@ -182,18 +182,20 @@ def collapse_bench(presets: list[str], seeds: int, overrides: tuple[str, ...], w
     return rows
 
 
-def collapse_summary(rows: list[dict]) -> str:
-    """Per preset and budget: runs, collapses, the worst and mean greedy success, and the targets' counts."""
-    lines = ["| preset | budget | runs | collapsed | worst greedy | mean greedy | runs at target |", "|---" * 7 + "|"]
+def collapse_summary(rows: list[dict]) -> list[dict]:
+    """Per preset and budget: runs, collapses, the worst and mean greedy success, and the runs at the target."""
+    summary = []
     for name in dict.fromkeys(r["preset"] for r in rows):
-        for budget in COLLAPSE_BUDGETS:
+        for budget in dict.fromkeys(r["budget"] for r in rows if r["preset"] == name):
             cell = [r for r in rows if r["preset"] == name and r["budget"] == budget]
             success = [r["greedy_success"] for r in cell]
             target = COLLAPSE_TARGETS.get((name, budget))
-            met = f"{sum(s >= target for s in success)} of {len(cell)} >= {target:.0%}" if target else ""
-            lines.append(f"| {name} | {budget} | {len(cell)} | {sum(r['collapsed'] for r in cell)} | "
-                         f"{min(success):.3f} | {sum(success) / len(success):.3f} | {met} |")  # fmt: skip
-    return "\n".join(lines)
+            summary.append({"preset": name, "budget": budget, "runs": len(cell),
+                            "collapsed": sum(r["collapsed"] for r in cell), "worst": min(success),
+                            "mean": round(sum(success) / len(success), 4),
+                            "at_target": f"{sum(s >= target for s in success)} of {len(cell)} >= {target:.0%}"
+                            if target else "no target"})  # fmt: skip
+    return summary
 
 
 def table(rows: list[dict], columns: list[str]) -> str:
@@ -225,7 +227,10 @@ def main() -> None:
         rows = collapse_bench(args.preset or ["default", "lean"], args.seeds, tuple(args.set), args.workers)
         print(f"{sum(r['collapsed'] for r in rows)} of {len(rows)} runs collapsed (no trial docked by "
               "phase.collapse_env_steps); greedy success on the validation starts, worst first:")  # fmt: skip
-        print(collapse_summary(rows))
+        summary = collapse_summary(rows)
+        for row in summary:
+            print(json.dumps(row), flush=True)
+        print(table(summary, ["preset", "budget", "runs", "collapsed", "worst", "mean", "at_target"]))
         if parts == ["collapse"]:
             return
     torch.set_num_threads(args.threads)
@@ -238,11 +243,14 @@ def main() -> None:
               f"steps, {int((shortest < 0).sum())} not found, {time.perf_counter() - started:.0f} s")  # fmt: skip
     columns = ["run", "trials", "env_steps", "train_seconds", "env_steps_per_s", "greedy_success",
                "sampled_success", "mean_steps_docked", "mean_shortest_same_starts", "path_vs_shortest"]  # fmt: skip
-    if "default" in parts:
-        cfg = preset("default", f"seed={args.seed}")
-        budget = cfg.rl.budget.env_steps
-        marks = [("env_steps", budget // 4), ("env_steps", budget // 2), ("env_steps", budget)]
-        print(table(train_and_evaluate("default", "rl=default", cfg, marks, shortest), columns))
+    if "default" in parts:  # the preset, and beside it the same seed on the dense path (its reference)
+        rows = []
+        for label, overrides in (("rl=default", ()), ("rl=default, dense path", DENSE)):
+            cfg = preset("default", f"seed={args.seed}", *overrides)
+            budget = cfg.rl.budget.env_steps
+            marks = [("env_steps", budget // 4), ("env_steps", budget // 2), ("env_steps", budget)]
+            rows += train_and_evaluate("default", label, cfg, marks, shortest)
+        print(table(rows, columns))
     if "throughput" in parts:
         # Each windowed row beside the dense path on the same robots; the last row is the default preset on the
         # paper's heading code (7 cells).

@@ -25,3 +25,16 @@ def test_each_throughput_row_names_the_heading_code_it_timed():
     row = bench.throughput(bench.preset("default", *bench.PAPER_HEADING), robots=8, seconds=0.05)
     assert row["heading_cells"] == 7 and row["robots"] == 8
     assert row["env_steps_per_s"] > 0 and row["network_ceiling"] > 0
+
+
+def test_a_collapse_run_is_evaluated_at_each_budget_and_summed_up_worst_first():
+    bench = load_script("bench/rl.py", "bench_rl")
+    tiny = ("rl.learner.num_robots=8", "phase.eval.episodes=20")
+    rows = bench.collapse_runs("default", 0, tiny, (800, 1600))
+    assert [r["budget"] for r in rows] == [800, 1600] and [r["env_steps"] for r in rows] == [800, 1600]
+    assert all(not r["collapsed"] and 0 <= r["greedy_success"] <= 1 for r in rows)  # 100 000 is not reached
+    collapsed = bench.collapse_runs("default", 0, (*tiny, "phase.collapse_env_steps=8"), (800,))
+    assert collapsed[0]["collapsed"] and collapsed[0]["env_steps"] == 8  # stopped where train.py would
+    summary = bench.collapse_summary(rows + collapsed)
+    assert [(r["budget"], r["runs"], r["collapsed"]) for r in summary] == [(800, 2, 1), (1600, 1, 0)]
+    assert summary[0]["worst"] == min(r["greedy_success"] for r in rows[:1] + collapsed)

@@ -7,9 +7,10 @@
 #   (dockbot/phases/rl_replay.py); replay begins after 20 000 transitions, since replaying an early memory
 #   of little but crashes made some seeds shun the table for good before any robot had docked;
 # - exploration starts less random and ends greedier: the inverse temperature rises from 3 (not 2) to 12
-#   (not 8) over the first 1M env steps, whatever the budget. From 4 it shunned the table for good on 2 of
-#   20 seeds (no robot had docked before the avoidance set in); from 3, on none; the faster rise to 12
-#   gives back the speed a start at 3 costs.
+#   (not 8) over the first 500k env steps, whatever the budget. From 4 it shunned the table for good on 2
+#   of 20 seeds (no robot had docked before the avoidance set in); from 3, on none; the faster rise to 12
+#   gives back the speed a start at 3 costs. Over 500k rather than 1M env steps: greedy success at 200k
+#   env steps 94.5-97.3% on training seeds 0-3, against 92.2% and 92.9% (seeds 0, 1) over 1M.
 # Chosen on starts of another seed than the reported ones (phase.eval.seed=777; training seeds 0-3),
 # with the paper's gamma 0.9, which it keeps (the default's 0.95 came later).
 defaults:
@@ -24,7 +25,7 @@ learner:
   motor_rate: 0.015
   inverse_temperature: 3.0
   final_inverse_temperature: 12.0
-  anneal_env_steps: 1000000
+  anneal_env_steps: 500000
   rate_robots: 16
   replay_capacity: 200000
   replay_batch: 512
