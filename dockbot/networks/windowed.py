@@ -75,66 +75,49 @@ def _anchors(profiles: np.ndarray, rows: int, cols: int, cells: int, row_window:
         out[b, 2] = _anchor(profiles[b], rows + cols, cells, cell_window)
 
 
-@njit(cache=True, nogil=True, boundscheck=False, fastmath=True)
-def _window(p: np.ndarray, anchor: np.ndarray, rows: int, cols: int, row_window: int, col_window: int,
-            cell_window: int, cells: np.ndarray, values: np.ndarray) -> int:  # fmt: skip
-    """One robot's window of f: the entries' indices into ``cells`` and f's values into ``values``; how many."""
-    r0, c0, k0 = anchor[0], anchor[1], anchor[2]
-    heading0, count = rows + cols, 0
-    for dk in range(cell_window):
-        heading = p[heading0 + k0 + dk]
-        if heading == 0.0:  # a heading cell beyond the tail cut-off: its entries are exact zeros
-            continue
-        for di in range(row_window):
-            scale = heading * p[r0 + di]
-            base = ((k0 + dk) * rows + r0 + di) * cols + c0
-            for dj in range(col_window):
-                cells[count] = base + dj
-                values[count] = scale * p[rows + c0 + dj]
-                count += 1
-    return count
+VALUE, READ, LEARN = 0, 1, 2  # what _walk does on each robot's window
 
 
 @njit(cache=True, nogil=True, boundscheck=False, fastmath=True)
-def _read(weights: np.ndarray, profiles: np.ndarray, anchors: np.ndarray, rows: int, cols: int,
-          row_window: int, col_window: int, cell_window: int, units: int, out: np.ndarray) -> None:  # fmt: skip
-    """The first ``units`` units' sums over each robot's window (1: the critic alone; 5: every unit)."""
-    size = row_window * col_window * cell_window
-    cells, values = np.empty(size, np.int64), np.empty(size, np.float32)
+def _walk(weights: np.ndarray, profiles: np.ndarray, anchors: np.ndarray, gates: np.ndarray, rows: int, cols: int,
+          row_window: int, col_window: int, cell_window: int, mode: int, out: np.ndarray) -> None:  # fmt: skip
+    """Walk each robot's window of f: its weighted sums into ``out`` (VALUE, READ) or its changes (LEARN).
+
+    VALUE sums the critic's weights, READ all five units', LEARN adds gate_bu * f_b to unit u's weights.
+    One loop nest for all three: the compiler takes the mode's branch out of the inner loop, and the
+    window is never stored.
+    """
+    heading0 = rows + cols
     for b in range(profiles.shape[0]):
-        count = _window(profiles[b], anchors[b], rows, cols, row_window, col_window, cell_window, cells, values)
-        a0 = a1 = a2 = a3 = a4 = np.float32(0.0)
-        if units == 1:
-            for t in range(count):
-                a0 += values[t] * weights[cells[t], 0]
-        else:
-            for t in range(count):
-                x, cell = values[t], cells[t]
-                a0 += x * weights[cell, 0]
-                a1 += x * weights[cell, 1]
-                a2 += x * weights[cell, 2]
-                a3 += x * weights[cell, 3]
-                a4 += x * weights[cell, 4]
-            out[b, 1], out[b, 2], out[b, 3], out[b, 4] = a1, a2, a3, a4
-        out[b, 0] = a0
-
-
-@njit(cache=True, nogil=True, boundscheck=False, fastmath=True)
-def _learn(weights: np.ndarray, profiles: np.ndarray, anchors: np.ndarray, gates: np.ndarray, rows: int,
-           cols: int, row_window: int, col_window: int, cell_window: int) -> None:  # fmt: skip
-    """Add gate_bu * f_b over each robot's window to unit u's weights."""
-    size = row_window * col_window * cell_window
-    cells, values = np.empty(size, np.int64), np.empty(size, np.float32)
-    for b in range(profiles.shape[0]):
-        count = _window(profiles[b], anchors[b], rows, cols, row_window, col_window, cell_window, cells, values)
+        p = profiles[b]
+        r0, c0, k0 = anchors[b, 0], anchors[b, 1], anchors[b, 2]
         g0, g1, g2, g3, g4 = gates[b, 0], gates[b, 1], gates[b, 2], gates[b, 3], gates[b, 4]
-        for t in range(count):
-            x, cell = values[t], cells[t]
-            weights[cell, 0] += x * g0
-            weights[cell, 1] += x * g1
-            weights[cell, 2] += x * g2
-            weights[cell, 3] += x * g3
-            weights[cell, 4] += x * g4
+        a0 = a1 = a2 = a3 = a4 = np.float32(0.0)
+        for dk in range(cell_window):
+            heading = p[heading0 + k0 + dk]
+            if heading == 0.0:  # a heading cell beyond the tail cut-off: its entries of f are exact zeros
+                continue
+            for di in range(row_window):
+                scale = heading * p[r0 + di]
+                base = ((k0 + dk) * rows + r0 + di) * cols + c0
+                for dj in range(col_window):
+                    x, cell = scale * p[rows + c0 + dj], base + dj
+                    if mode == LEARN:
+                        weights[cell, 0] += x * g0
+                        weights[cell, 1] += x * g1
+                        weights[cell, 2] += x * g2
+                        weights[cell, 3] += x * g3
+                        weights[cell, 4] += x * g4
+                    elif mode == READ:
+                        a0 += x * weights[cell, 0]
+                        a1 += x * weights[cell, 1]
+                        a2 += x * weights[cell, 2]
+                        a3 += x * weights[cell, 3]
+                        a4 += x * weights[cell, 4]
+                    else:
+                        a0 += x * weights[cell, 0]
+        if mode != LEARN:
+            out[b, 0], out[b, 1], out[b, 2], out[b, 3], out[b, 4] = a0, a1, a2, a3, a4
 
 
 class WindowedWeights:
@@ -181,16 +164,17 @@ class WindowedWeights:
         return self._read(profiles, anchors, 1)[:, 0]
 
     def _read(self, profiles: torch.Tensor, anchors: torch.Tensor, units: int) -> torch.Tensor:
-        out = torch.empty(profiles.shape[0], 5)
-        _read(self.cells.numpy(), profiles.numpy(), anchors.numpy(), *self._sizes, units, out.numpy())
+        out, unused = torch.empty(profiles.shape[0], 5), torch.zeros(profiles.shape[0], 5)
+        self._walk(profiles, anchors, unused, READ if units == 5 else VALUE, out)
         return out
 
-    @property
-    def _sizes(self) -> tuple[int, int, int, int, int]:
+    def _walk(self, profiles: torch.Tensor, anchors: torch.Tensor, gates: torch.Tensor, mode: int,
+              out: torch.Tensor) -> None:  # fmt: skip
         s = self.shape
-        return s.rows, s.cols, s.row_window, s.col_window, s.cell_window
+        _walk(self.cells.numpy(), profiles.numpy(), anchors.numpy(), gates.numpy(), s.rows, s.cols, s.row_window,
+              s.col_window, s.cell_window, mode, out.numpy())  # fmt: skip
 
     @torch.no_grad()
     def learn(self, profiles: torch.Tensor, anchors: torch.Tensor, gates: torch.Tensor) -> None:
         """Add gate_bu * f_b over each robot's window to unit u's weights (``gates`` ``(B, 5)``, rates in them)."""
-        _learn(self.cells.numpy(), profiles.numpy(), anchors.numpy(), gates.contiguous().numpy(), *self._sizes)
+        self._walk(profiles, anchors, gates.contiguous(), LEARN, torch.empty(1, 5))
