@@ -2,7 +2,7 @@
 
     python bench/rl.py                 # default, throughput and paper (about 15 minutes on 2 cores)
     python bench/rl.py --only ablation # or: paper, default, throughput; repeat --only for several
-    python bench/rl.py --only collapse [--preset lean] [--seeds 20] [--workers 2] [--set KEY=VALUE]
+    python bench/rl.py --only collapse [--preset lean] [--seeds 20] [--budget N] [--workers 2] [--set KEY=VALUE]
 
 Every figure is measured here, on the same 1000 seeded starts (``phase.eval.seed``) that
 ``python train.py`` evaluates on; the shortest paths come from :mod:`dockbot.world.shortest`.
@@ -170,9 +170,10 @@ def collapse_runs(name: str, seed: int, overrides: tuple[str, ...], budgets: tup
     return rows
 
 
-def collapse_bench(presets: list[str], seeds: int, overrides: tuple[str, ...], workers: int) -> list[dict]:
+def collapse_bench(presets: list[str], seeds: int, overrides: tuple[str, ...], workers: int,
+                   budgets: tuple[int, ...] = COLLAPSE_BUDGETS) -> list[dict]:  # fmt: skip
     """:func:`collapse_runs` for every preset and training seed 0..seeds-1, ``workers`` runs at a time."""
-    jobs = [(name, seed, overrides, COLLAPSE_BUDGETS) for name in presets for seed in range(seeds)]
+    jobs = [(name, seed, overrides, budgets) for name in presets for seed in range(seeds)]
     rows = []
     with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn")) as pool:
         for result in pool.map(collapse_runs, *zip(*jobs, strict=True)):
@@ -212,6 +213,8 @@ def main() -> None:
                         "default: default and lean)")  # fmt: skip
     parser.add_argument("--seeds", type=int, default=20, help="training seeds 0..N-1 of --only collapse")
     parser.add_argument("--workers", type=int, default=2, help="--only collapse's runs at a time, one thread each")
+    parser.add_argument("--budget", type=int, action="append", help="--only collapse's budgets in env steps "
+                        "(repeatable; default 200000, 500000, 1000000, 2000000)")  # fmt: skip
     parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                         help="a Hydra override for --only collapse, e.g. rl.learner.inverse_temperature=4")  # fmt: skip
     parser.add_argument("--threads", type=int, default=2)
@@ -224,7 +227,8 @@ def main() -> None:
     base = preset("default", f"seed={args.seed}")
     world = build_configs(base)[0]
     if "collapse" in parts:
-        rows = collapse_bench(args.preset or ["default", "lean"], args.seeds, tuple(args.set), args.workers)
+        budgets = tuple(sorted(args.budget or COLLAPSE_BUDGETS))
+        rows = collapse_bench(args.preset or ["default", "lean"], args.seeds, tuple(args.set), args.workers, budgets)
         print(f"{sum(r['collapsed'] for r in rows)} of {len(rows)} runs collapsed (no trial docked by "
               "phase.collapse_env_steps); greedy success on the validation starts, worst first:")  # fmt: skip
         summary = collapse_summary(rows)
