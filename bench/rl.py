@@ -229,7 +229,8 @@ def main() -> None:
     if "collapse" in parts:
         budgets = tuple(sorted(args.budget or COLLAPSE_BUDGETS))
         rows = collapse_bench(args.preset or ["default", "lean"], args.seeds, tuple(args.set), args.workers, budgets)
-        print(f"{sum(r['collapsed'] for r in rows)} of {len(rows)} runs collapsed (no trial docked by "
+        runs = {(r["preset"], r["seed"]): r["collapsed"] for r in rows}  # a run's rows share its verdict
+        print(f"{sum(runs.values())} of {len(runs)} runs collapsed (no trial docked by "
               "phase.collapse_env_steps); greedy success on the validation starts, worst first:")  # fmt: skip
         summary = collapse_summary(rows)
         for row in summary:
