@@ -4,15 +4,13 @@
 # - the 'advantage' actor rule: every motor unit learns delta * (m_i - P(m_i)) * f, not just the active one;
 # - a finer, wider heading code: one cell per 0.1 rad turn step over +-1 rad (the paper's 7 cells over
 #   +-45 deg alias nearby headings, and greedy robots that turned past 45 deg swung until timeout);
-# - exploration annealed: the inverse temperature beta of Eq. 3 rises from 2 to 8 over the first 1.5M env
+# - exploration annealed: the inverse temperature beta of Eq. 3 rises from 2 to 8 over the first 2M env
 #   steps, whatever the budget (a shorter budget stops on the same learning curve, not greedier sooner);
 # - the shortcut's Gaussian is moved by a per-trial offset (std 0.2 px), so the motor units also work
 #   with a real eye, whose reading is a little off (README, "The eye in the loop");
 # - a longer horizon: gamma 0.95, not the paper's 0.9. A start is about 25 steps from docking, where
 #   0.9^25 = 0.07 leaves the far field almost flat; with 0.95 the preset needs a third of the experience
 #   (2M env steps, not 6M). Chosen on the validation starts (phase.eval.seed=777, training seeds 0-7).
-# - a budget of 1.5M env steps with beta annealed over them: greedy 99.7-99.9% on the validation starts
-#   (training seeds 0-3), against 98.5-99.9% for 1M.
 name: default
 learner:
   num_robots: 256
@@ -23,7 +21,7 @@ learner:
   actor_rule: advantage
   inverse_temperature: 2.0
   final_inverse_temperature: 8.0
-  anneal_env_steps: 1500000  # beta reaches its final value after this many env steps (every robot's moves)
+  anneal_env_steps: 2000000  # beta reaches its final value after this many env steps (every robot's moves)
   rate_robots: 256           # the most robots whose changes add up at the full rates: with more, a step's
                              # summed change is scaled by rate_robots / num_robots (raise num_robots alone)
   window_tolerance: 0.01     # read and learn on the window of f above 1% of its peak (343 of 8064 entries,
@@ -40,5 +38,5 @@ percept:
   heading_max_deg: 57.29578
   heading_sigma_deg: 5.729578  # 0.1 rad: one turn step
 budget:
-  env_steps: 1500000
+  env_steps: 2000000
   trials: null
