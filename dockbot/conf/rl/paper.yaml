@@ -11,7 +11,7 @@ learner:
   inverse_temperature: 2.0
   final_inverse_temperature: null
   anneal_env_steps: null
-  rate_robots: 1            # the paper's rates are for one robot: more robots share one robot's change
+  rate_robots: null         # the paper has one robot; more (num_robots) add up their changes at these rates
   window_tolerance: null    # the dense products over all of f, as the paper
   where_offset_px: 0.0      # the paper: the exact position (its shortcut)
   replay_capacity: 0        # transitions remembered for replay (dockbot/phases/rl_replay.py); 0: none
