@@ -10,6 +10,11 @@ defaults:
   - override /hydra/sweeper: optuna
   - override /hydra/sweeper/sampler: tpe
 
+# The study searches eligibility traces too, which span all of f: the dense products, not the window.
+rl:
+  learner:
+    window_tolerance: null
+
 hydra:
   mode: MULTIRUN
   sweeper:
@@ -28,7 +33,7 @@ hydra:
       rl.learner.gamma: interval(0.8, 0.98)
       rl.learner.trace_decay: interval(0.0, 0.9)           # lambda of the eligibility traces
       rl.learner.inverse_temperature: interval(1.0, 4.0)   # beta at the start ...
-      rl.learner.final_inverse_temperature: interval(4.0, 16.0)  # ... and at the end of the budget
+      rl.learner.final_inverse_temperature: interval(4.0, 16.0)  # ... and after anneal_env_steps
   callbacks:
     multirun_config:   # Optuna's sweeper does not save multirun.yaml at the sweep root; this does
       _target_: dockbot.sweeps.SaveMultirunConfig
