@@ -91,7 +91,9 @@ def _walk(weights: np.ndarray, profiles: np.ndarray, anchors: np.ndarray, gates:
     for b in range(profiles.shape[0]):
         p = profiles[b]
         r0, c0, k0 = anchors[b, 0], anchors[b, 1], anchors[b, 2]
-        g0, g1, g2, g3, g4 = gates[b, 0], gates[b, 1], gates[b, 2], gates[b, 3], gates[b, 4]
+        g0 = g1 = g2 = g3 = g4 = np.float32(0.0)
+        if mode == LEARN:
+            g0, g1, g2, g3, g4 = gates[b, 0], gates[b, 1], gates[b, 2], gates[b, 3], gates[b, 4]
         a0 = a1 = a2 = a3 = a4 = np.float32(0.0)
         for dk in range(cell_window):
             heading = p[heading0 + k0 + dk]
@@ -118,6 +120,9 @@ def _walk(weights: np.ndarray, profiles: np.ndarray, anchors: np.ndarray, gates:
                         a0 += x * weights[cell, 0]
         if mode != LEARN:
             out[b, 0], out[b, 1], out[b, 2], out[b, 3], out[b, 4] = a0, a1, a2, a3, a4
+
+
+_NO_GATES = torch.zeros(1, 5)  # what a read passes for the gates it does not use
 
 
 class WindowedWeights:
@@ -164,8 +169,8 @@ class WindowedWeights:
         return self._read(profiles, anchors, 1)[:, 0]
 
     def _read(self, profiles: torch.Tensor, anchors: torch.Tensor, units: int) -> torch.Tensor:
-        out, unused = torch.empty(profiles.shape[0], 5), torch.zeros(profiles.shape[0], 5)
-        self._walk(profiles, anchors, unused, READ if units == 5 else VALUE, out)
+        out = torch.empty(profiles.shape[0], 5)
+        self._walk(profiles, anchors, _NO_GATES, READ if units == 5 else VALUE, out)
         return out
 
     def _walk(self, profiles: torch.Tensor, anchors: torch.Tensor, gates: torch.Tensor, mode: int,

@@ -78,8 +78,8 @@ class ActorCriticLearner:
         # Each robot applies the rule at the given rates; beyond rate_robots robots the summed change is scaled
         # to that of rate_robots robots, so more robots cannot add up to an unstable step.
         scale = min(1.0, (learner.rate_robots or learner.num_robots) / learner.num_robots)
-        motors = self._network.num_motors
-        self.rates = torch.tensor([learner.critic_rate * scale] + [learner.motor_rate * scale] * motors)
+        self.critic_rate, self.motor_rate = learner.critic_rate * scale, learner.motor_rate * scale
+        self.rates = torch.tensor([self.critic_rate] + [self.motor_rate] * self._network.num_motors)
         self.env_steps = 0  # every robot's moves so far: the clock of the exploration schedule
         self.where_offset = self._draw_offsets(learner.num_robots)
         self.where_dtype = torch.bfloat16 if matmul_precision() == "bf16" else torch.float32
@@ -129,9 +129,9 @@ class ActorCriticLearner:
     def learn(self, delta: torch.Tensor, factors: torch.Tensor, percept: tuple[torch.Tensor, ...]) -> None:
         """Steps 9-10 without traces: each unit's weights change by rate * delta * factor * f, summed."""
         if self.windowed is not None:
-            self.windowed.learn(*percept, (delta[:, None] * factors * self.rates).float())
+            self.windowed.learn(*percept, delta[:, None] * factors * self.rates)
         else:
-            self._network.learn_factored(delta, factors, *percept, float(self.rates[0]), float(self.rates[1]))
+            self._network.learn_factored(delta, factors, *percept, self.critic_rate, self.motor_rate)
 
     def _value_at(self, robots: torch.Tensor) -> torch.Tensor:
         """The critic value at the current poses of the robots indexed by ``robots``."""
@@ -187,7 +187,7 @@ class ActorCriticLearner:
             accumulate_traces(self.traces, factors, self.percept[0], cfg.gamma * cfg.trace_decay)
             change = trace_weight_change(delta, self.traces)
             self.traces[ended_at] = 0.0
-            network.learn(change, float(self.rates[0]), float(self.rates[1]))
+            network.learn(change, self.critic_rate, self.motor_rate)
         else:
             self.learn(delta, factors, self.percept)
         if self.memory is not None:
