@@ -159,8 +159,8 @@ def collapse_runs(name: str, seed: int, overrides: tuple[str, ...], budgets: tup
         started = time.perf_counter()
         while learner.env_steps < budget and not watch.collapsed:
             report = learner.step()
-            counters["env_steps"], counters["docked"] = learner.env_steps, counters["docked"] + int(
-                (report.outcome == Outcome.DOCKED).sum())  # fmt: skip
+            counters["env_steps"] = learner.env_steps
+            counters["docked"] += int((report.outcome == Outcome.DOCKED).sum())
             watch.observe(counters)
         seconds += time.perf_counter() - started
         episodes = evaluate(world, learner.encoder, learner.network, phase.eval.episodes, VALIDATION_SEED)
