@@ -147,21 +147,21 @@ def collapse_runs(name: str, seed: int, overrides: tuple[str, ...], budgets: tup
     The exploration schedule runs in env steps whatever the budget, so the run's state at a budget is that
     of a run with that budget (tests/test_rl_phase.py checks it). Evaluated on the validation starts
     (:data:`VALIDATION_SEED`); ``collapsed`` is train.py's verdict (``phase.collapse_env_steps``): no
-    trial docked by then, and that run would have stopped there.
+    trial docked in that many env steps in a row, and that run would have stopped there.
     """
     torch.set_num_threads(1)
     cfg = preset(name, f"seed={seed}", *overrides)
     world, percept, learner_cfg, _ = build_configs(cfg)
     phase = RlPhase.from_mapping(cfg.phase)
     learner = ActorCriticLearner(world, percept, learner_cfg, seed=seed)
-    watch, counters, seconds, rows = CollapseWatch(phase.collapse_env_steps), {"env_steps": 0, "docked": 0}, 0.0, []
+    watch, seconds, rows = CollapseWatch(phase.collapse_env_steps), 0.0, []
+    counters = {"env_steps": 0, "docked": 0, "docked_at": 0}
     for budget in budgets:
         started = time.perf_counter()
         while learner.env_steps < budget and not watch.collapsed:
             report = learner.step()
             counters["env_steps"] = learner.env_steps
-            counters["docked"] += int((report.outcome == Outcome.DOCKED).sum())
-            watch.observe(counters)
+            watch.observe(counters, report.outcome)
         seconds += time.perf_counter() - started
         episodes = evaluate(world, learner.encoder, learner.network, phase.eval.episodes, VALIDATION_SEED)
         rows.append({"preset": name, "seed": seed, "budget": budget, "env_steps": learner.env_steps,
@@ -274,6 +274,7 @@ def main() -> None:
             "paper heading code (7 cells, +-45 deg, sigma 15)": list(PAPER_HEADING),
             "paper actor rule (active unit only)": ["rl.learner.actor_rule=active"],
             "fixed beta = 2": ["rl.learner.final_inverse_temperature=null"],
+            "no near starts": ["rl.learner.near_start_share=0"],
             "exact shortcut (no where offset)": ["rl.learner.where_offset_px=0"],
             "paper discount (gamma = 0.9)": ["rl.learner.gamma=0.9"],
         }  # fmt: skip

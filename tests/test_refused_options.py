@@ -26,6 +26,7 @@ CASES = [
     ("rl", ["rl.learner.trace_decay=0.5"], "window_tolerance and trace_decay exclude each other"),
     ("rl", ["rl.learner.window_tolerance=1"], "window_tolerance must lie strictly between 0 and 1"),
     ("rl", ["rl.learner.anneal_env_steps=0"], "anneal_env_steps must be at least 1"),
+    ("rl", ["rl.learner.near_start_share=1.5"], r"near_start_share must lie in \[0, 1\]"),
     ("rl", ["rl.learner.rate_robots=0"], "rate_robots must be at least 1"),
     ("rl", ["phase.collapse_env_steps=0"], "phase.collapse_env_steps must be a whole number of at least 1"),
     ("vision", ["vision.network.transfer=softmax"], "vision.network.transfer must be one of"),

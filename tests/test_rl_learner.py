@@ -69,3 +69,22 @@ def test_the_learner_step_is_the_plain_algorithm(trace_decay):
     assert outcomes_ours == outcomes_plain and outcomes_ours.count(int(Outcome.TIMEOUT)) > 10
     assert torch.allclose(ours.network.weight, plain.network.weight, atol=1e-5)
     assert torch.equal(ours.world.x, plain.world.x) and torch.equal(ours.where_offset, plain.where_offset)
+
+
+def test_near_starts_fall_linearly_to_none_and_only_then_leave_the_random_stream_alone():
+    def learner(**options) -> ActorCriticLearner:
+        config = LearnerConfig(num_robots=400, near_start_env_steps=4000, **options)
+        return ActorCriticLearner(WORLD, PERCEPT, config, seed=3)
+
+    guided, plain = learner(near_start_share=0.5), learner()
+    near = (guided.world.y.abs() < WORLD.dock_max_abs_lat) & (guided.world.x < WORLD.dock_max_fwd + 3 * WORLD.speed)
+    assert 150 < int(near.sum()) < 250  # about half of the first trials start near the docking window
+    assert int(((plain.world.y.abs() < 1) & (plain.world.x < 4.2)).sum()) < 20  # the uniform starts: few there
+    shares = []
+    for env_steps in (0, 1000, 4000, 8000):
+        guided.env_steps = env_steps
+        shares.append(guided.near_start_share())
+    assert shares == pytest.approx([0.5, 0.375, 0.0, 0.0])
+    state = guided.generator.get_state()
+    guided._start_some_near(torch.arange(400))  # past the fade: nothing drawn, nothing moved
+    assert torch.equal(guided.generator.get_state(), state)

@@ -66,6 +66,19 @@ def test_a_run_in_which_no_trial_docks_says_it_collapsed_and_stops(tmp_path, cap
     assert "warning: rl collapsed" in capsys.readouterr().out
 
 
+def test_a_run_that_docked_early_and_then_never_again_has_collapsed_too():
+    from dockbot.phases.rl import CollapseWatch
+
+    watch, counters = CollapseWatch(100), {"env_steps": 0, "docked": 0, "docked_at": 0}
+    verdicts = []
+    for step, docks in enumerate([0, 1, 0, 0, 2, 0, 0, 0, 0, 0], start=1):  # steps of 30 env steps
+        counters["env_steps"] = 30 * step
+        verdicts.append(watch.observe(counters, torch.tensor([1] * docks + [2])))  # docks and one hit
+    assert counters["docked"] == 3 and counters["docked_at"] == 150
+    assert verdicts == [False] * 8 + [True, False]  # 100 env steps after the last dock (150), and only once
+    assert "in the 100 env steps after the last dock (at 150)" in watch.message()
+
+
 def test_a_run_that_ends_before_the_collapse_point_is_not_judged(tiny_run):
     summary = json.loads((tiny_run / "eval.json").read_text())  # 4000 env steps, none docked, the point 100 000
     assert summary["collapsed"] is None and summary["docked"] == 0 and summary["env_steps"] < 100_000

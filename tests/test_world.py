@@ -5,7 +5,17 @@ import pytest
 import torch
 
 from dockbot.errors import DockbotError
-from dockbot.world.docking import DockingWorld, Outcome, WorldConfig, classify, move, sample_starts, target_in_view
+from dockbot.world.docking import (
+    NEAR_START_MOVES,
+    DockingWorld,
+    Outcome,
+    WorldConfig,
+    classify,
+    move,
+    sample_near_starts,
+    sample_starts,
+    target_in_view,
+)
 
 CFG = WorldConfig()
 
@@ -88,6 +98,17 @@ def test_starts_with_heading_range_are_valid():
     turns = starts[:, 2] / 0.1
     assert torch.allclose(turns, turns.round(), atol=1e-4)  # whole turn steps: every start can dock
     assert set(turns.round().int().tolist()) == set(range(-5, 6))
+
+
+@pytest.mark.parametrize("cfg", [CFG, WorldConfig(field_height=4, dock_max_fwd=2.5, speed=2.0)])
+def test_near_starts_are_running_and_dock_within_a_few_forward_moves(cfg):
+    x, y, phi = sample_near_starts(cfg, 2000, torch.Generator().manual_seed(2))
+    assert (classify(cfg, x, y, phi) == Outcome.RUNNING).all()
+    world = DockingWorld(cfg, 2000, torch.Generator())
+    world.set_poses(x, y, phi)
+    outcomes = torch.stack([world.step(torch.zeros(2000, dtype=torch.int64))[1] for _ in range(NEAR_START_MOVES)])
+    first_end = outcomes[(outcomes != Outcome.RUNNING).int().argmax(0), torch.arange(2000)]
+    assert (first_end == Outcome.DOCKED).all()  # forward alone docks from every one, within the moves
 
 
 def test_heading_range_without_a_turn_step_is_a_clear_error():

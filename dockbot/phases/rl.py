@@ -66,29 +66,40 @@ class _Window:
 
 
 class CollapseWatch:
-    """Whether a run has collapsed: no trial docked by ``env_steps`` env steps (None: never checked).
+    """Whether a run has collapsed: no trial docked in ``env_steps`` env steps in a row (None: never checked).
 
-    A collapsed run's robots learnt to shun the table before any of them had docked; with nothing docked
-    there is no reward to learn from, and training on only ends at 0%.
+    A collapsed run's robots learnt to shun the table: with nothing docked there is no reward to learn
+    from, and training on only ends at 0%. The window slides, so a run that docked a few trials early and
+    then none is caught as well as one that never docked.
     """
 
     def __init__(self, env_steps: int | None) -> None:
-        """Watch the run's counters up to ``env_steps``."""
+        """Watch the run's counters with a window of ``env_steps``."""
         self.env_steps, self.collapsed = env_steps, False
+        self.last_dock: int | None = None
 
-    def observe(self, counters: dict[str, int]) -> bool:
-        """Look at the run's ``counters`` (``env_steps``, ``docked``); True when the run has just collapsed."""
-        if self.env_steps is None or self.collapsed or counters["docked"] or counters["env_steps"] < self.env_steps:
+    def observe(self, counters: dict[str, int], outcome: torch.Tensor) -> bool:
+        """Count a step's docks into ``counters``; True when the run has just collapsed.
+
+        ``outcome`` holds the step's ended trials, ``counters`` the run's ``env_steps`` after it, ``docked``
+        and ``docked_at`` (the env steps at the last dock), which this keeps.
+        """
+        docked = int((outcome == Outcome.DOCKED).sum())
+        counters["docked"] += docked
+        if docked:
+            counters["docked_at"] = counters["env_steps"]
+        if self.env_steps is None or self.collapsed or counters["env_steps"] - counters["docked_at"] < self.env_steps:
             return False
-        self.collapsed = True
+        self.collapsed, self.last_dock = True, counters["docked_at"] if counters["docked"] else None
         return True
 
     def message(self) -> str:
         """What a collapse is, for the log and ``eval.json``."""
+        when = f"in the first {self.env_steps} env steps" if self.last_dock is None else (
+            f"in the {self.env_steps} env steps after the last dock (at {self.last_dock})")  # fmt: skip
         return (
-            f"rl collapsed: no trial docked in the first {self.env_steps} env steps (the robots learnt to shun "
-            "the table), so training stopped there; try another seed or a lower "
-            "rl.learner.final_inverse_temperature"
+            f"rl collapsed: no trial docked {when}: the robots learnt to shun the table, so training stopped "
+            "there; try another seed or a higher rl.learner.near_start_share"
         )
 
 
@@ -105,8 +116,10 @@ def train_rl(options: TrainOptions, run_dir: str | Path) -> dict[str, Any]:
     """Train phase rl into ``run_dir`` (resuming from ``options.resume`` if set); return the eval summary."""
     run_dir = Path(run_dir)
     options, resumed = resume_config(options, PHASE, "env_steps")
-    start_counters = {"env_steps": 0, "trials": 0, "updates": 0, "docked": 0}
+    start_counters = {"env_steps": 0, "trials": 0, "updates": 0, "docked": 0, "docked_at": 0}
     start_counters.update(resumed["counters"] if resumed else {})
+    if resumed and "docked_at" not in resumed["counters"]:  # written before the window slid: it starts here
+        start_counters["docked_at"] = start_counters["env_steps"]
     world, percept, learner_cfg, budget = build_configs(options.config)
     phase = options.settings(RlPhase)
     eval_episodes, top_views, eval_seed = phase.eval.episodes, phase.eval.top_views, phase.eval.seed
@@ -138,8 +151,7 @@ def train_rl(options: TrainOptions, run_dir: str | Path) -> dict[str, Any]:
             counters["trials"] += int(report.outcome.numel())
             counters["updates"] += 1
             window.add(report.outcome, report.length, report.abs_delta)
-            counters["docked"] += int((report.outcome == Outcome.DOCKED).sum())
-            if watch.observe(counters):
+            if watch.observe(counters, report.outcome):
                 print(f"warning: {watch.message()}", flush=True)
             if loop.due("log"):
                 window.write(loop.writer, counters["env_steps"])

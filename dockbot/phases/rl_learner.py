@@ -27,7 +27,7 @@ from dockbot.networks.windowed import WindowedWeights, WindowShape
 from dockbot.perception import PerceptConfig, PerceptEncoder, perceptual_state
 from dockbot.phases.rl_replay import ReplayMemory
 from dockbot.runtime.policy import LearnerConfig
-from dockbot.world.docking import DockingWorld, Outcome, WorldConfig, target_in_view
+from dockbot.world.docking import DockingWorld, Outcome, WorldConfig, sample_near_starts, target_in_view
 
 
 def window_shape(encoder: PerceptEncoder, tolerance: float) -> WindowShape:
@@ -81,6 +81,7 @@ class ActorCriticLearner:
         self.critic_rate, self.motor_rate = learner.critic_rate * scale, learner.motor_rate * scale
         self.rates = torch.tensor([self.critic_rate] + [self.motor_rate] * self._network.num_motors)
         self.env_steps = 0  # every robot's moves so far: the clock of the exploration schedule
+        self._start_some_near(torch.arange(learner.num_robots))
         self.where_offset = self._draw_offsets(learner.num_robots)
         self.where_dtype = torch.bfloat16 if matmul_precision() == "bf16" else torch.float32
         self.percept = self._perceive(self.world.x, self.world.y, self.world.phi, self.where_offset)
@@ -92,6 +93,21 @@ class ActorCriticLearner:
         if self.windowed is not None:
             self.windowed.store(self._network.weight.data)
         return self._network
+
+    def near_start_share(self) -> float:
+        """The share of trials starting now that start near the docking window (linear to 0, in env steps)."""
+        share, steps = self.cfg.near_start_share, self.cfg.near_start_env_steps
+        return share * max(0.0, 1.0 - self.env_steps / steps)
+
+    def _start_some_near(self, robots: torch.Tensor) -> None:
+        """Move each of the just-started ``robots`` (indices) near the docking window with the share of now."""
+        share = self.near_start_share()
+        if share == 0.0:  # draws nothing, so runs without near starts keep their random stream
+            return
+        near = robots[torch.rand(robots.numel(), generator=self.generator) < share]
+        if near.numel():
+            x, y, phi = sample_near_starts(self.world_cfg, near.numel(), self.generator)
+            self.world.x[near], self.world.y[near], self.world.phi[near] = x, y, phi
 
     def _draw_offsets(self, count: int) -> torch.Tensor:
         """Fresh per-trial offsets (fwd, lat) of the perceived orange, ``(count, 2)`` (zero without them)."""
@@ -176,6 +192,7 @@ class ActorCriticLearner:
         lengths = self.world.steps[ended_at]  # a copy: restarting zeroes the steps
         if ended_at.numel():  # finished trials restart before f' is perceived, so one percept serves both
             self.world.restart(ended_at)
+            self._start_some_near(ended_at)
             self.where_offset[ended_at] = self._draw_offsets(ended_at.numel())
         percept_next = self._perceive(self.world.x, self.world.y, self.world.phi, self.where_offset)
         next_value = self.read_value(percept_next)  # a restarted robot's is unused: its trial ended

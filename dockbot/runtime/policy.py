@@ -45,6 +45,11 @@ class LearnerConfig:
     # read, next value and learning on the window of f whose left-out entries are all below this share of
     # its peak (dockbot/networks/windowed.py); None: the dense products over all of f (the reference)
     window_tolerance: float | None = None
+    # a share of the training trials starts a few forward moves short of the docking window
+    # (dockbot.world.docking.sample_near_starts), falling linearly to 0 over near_start_env_steps env steps:
+    # the first docks then need no luck, before the hits and losses have taught the robots to shun the table
+    near_start_share: float = 0.0
+    near_start_env_steps: int = 100_000
     # std (px) of a per-trial offset of the perceived orange: motor units for an eye with a systematic error
     where_offset_px: float = 0.0
     # replay (dockbot/phases/rl_replay.py): remember the last replay_capacity transitions (0: none) and
@@ -78,6 +83,9 @@ class LearnerConfig:
         if config.window_tolerance is not None and config.trace_decay > 0:
             raise DockbotError("rl.learner.window_tolerance and trace_decay exclude each other: eligibility traces "
                                "span all of f; set window_tolerance=null or trace_decay=0")  # fmt: skip
+        if not 0.0 <= config.near_start_share <= 1.0 or config.near_start_env_steps < 1:
+            raise DockbotError("rl.learner.near_start_share must lie in [0, 1] and near_start_env_steps be at least "
+                               f"1, got {config.near_start_share} and {config.near_start_env_steps}")  # fmt: skip
         if config.where_offset_px < 0:
             raise DockbotError(f"rl.learner.where_offset_px must not be negative, got {config.where_offset_px}")
         if min(config.replay_capacity, config.replay_start) < 0 or min(config.replay_batch, config.replay_updates) < 1:

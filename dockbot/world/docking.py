@@ -193,6 +193,24 @@ def sample_starts(
     return torch.cat(xs)[:count], torch.cat(ys)[:count], torch.cat(phis)[:count]
 
 
+NEAR_START_MOVES = 3  # a near start is at most this many forward moves short of the docking window
+
+
+def sample_near_starts(
+    cfg: WorldConfig, count: int, generator: torch.Generator, device: torch.device | str = "cpu"
+) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+    """Start poses facing the table just short of the docking window: a few forward moves from docking.
+
+    Heading 0, ``lat`` uniform inside the window's width and ``fwd`` uniform over the :data:`NEAR_START_MOVES`
+    forward moves before it, so even a random policy docks from some of them. Training draws a share of its
+    trials from here at first (``rl.learner.near_start_share``), so the first docks need no luck.
+    """
+    u = torch.rand(2, count, generator=generator, device=device)
+    x = cfg.dock_max_fwd + NEAR_START_MOVES * cfg.speed * cfg.dt * u[0]
+    y = cfg.dock_max_abs_lat * (2 * u[1] - 1)
+    return x.clamp(max=cfg.field_height * (1 - 1e-6)), y, torch.zeros_like(x)
+
+
 def stream_starts(cfg: WorldConfig, count: int, seed: int, chunk: int = 1 << 16) -> Iterator[torch.Tensor]:
     """The starts of :func:`sample_starts` with a generator seeded ``seed``, as ``(n, 3)`` blocks of x, y, phi.
 

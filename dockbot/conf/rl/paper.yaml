@@ -13,6 +13,8 @@ learner:
   anneal_env_steps: null
   rate_robots: null         # the paper has one robot; more (num_robots) add up their changes at these rates
   window_tolerance: null    # the dense products over all of f, as the paper
+  near_start_share: 0.0     # the paper: every trial starts from the uniform start distribution
+  near_start_env_steps: 100000
   where_offset_px: 0.0      # the paper: the exact position (its shortcut)
   replay_capacity: 0        # transitions remembered for replay (dockbot/phases/rl_replay.py); 0: none
   replay_batch: 256          # transitions a replay learns from
