@@ -79,6 +79,8 @@ def test_reading_changes_no_weight_and_a_wrong_shape_is_refused():
     assert torch.equal(windowed.cells, before)
     with pytest.raises(ValueError, match="5 units over"):
         WindowedWeights(torch.zeros(5, 10), window_shape(encoder, 0.01))
+    with pytest.raises(TypeError):  # the kernels' types are fixed: another one is refused, never compiled slow
+        windowed.read(profiles.double(), windowed.anchors(profiles))
 
 
 def test_a_windowed_learner_shows_its_current_weights_and_resumes_exactly():

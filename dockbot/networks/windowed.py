@@ -14,9 +14,11 @@ same as the dense products', over the window, in another order.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 import torch
 from numba import njit
@@ -75,26 +77,28 @@ def _anchors(profiles: np.ndarray, rows: int, cols: int, cells: int, row_window:
         out[b, 2] = _anchor(profiles[b], rows + cols, cells, cell_window)
 
 
-VALUE, READ, LEARN = 0, 1, 2  # what _walk does on each robot's window
+READ, LEARN = 0, 1  # what _walk does on each robot's window
 
 
 @njit(cache=True, nogil=True, boundscheck=False, fastmath=True)
 def _walk(weights: np.ndarray, profiles: np.ndarray, anchors: np.ndarray, gates: np.ndarray, rows: int, cols: int,
           row_window: int, col_window: int, cell_window: int, mode: int, out: np.ndarray) -> None:  # fmt: skip
-    """Walk each robot's window of f: its weighted sums into ``out`` (VALUE, READ) or its changes (LEARN).
+    """Walk each robot's window of f: its eight lanes' weighted sums into ``out`` (READ) or their changes (LEARN).
 
-    VALUE sums the critic's weights, READ all five units', LEARN adds gate_bu * f_b to unit u's weights.
-    One loop nest for all three: the compiler takes the mode's branch out of the inner loop, and the
-    window is never stored.
+    LEARN adds gate_bu * f_b to lane u's weights. A cell's eight lanes are written out one by one, every
+    load before any store, so that LLVM's SLP vectoriser packs them into one AVX operation (see
+    :func:`_compiled`). READ sums each window column into its own row of ``sums``, so that consecutive
+    cells add into different registers' worth of memory rather than wait on one chain of additions.
     """
     heading0 = rows + cols
+    sums = np.zeros(col_window * LANES, dtype=np.float32)
     for b in range(profiles.shape[0]):
         p = profiles[b]
         r0, c0, k0 = anchors[b, 0], anchors[b, 1], anchors[b, 2]
-        g0 = g1 = g2 = g3 = g4 = np.float32(0.0)
-        if mode == LEARN:
-            g0, g1, g2, g3, g4 = gates[b, 0], gates[b, 1], gates[b, 2], gates[b, 3], gates[b, 4]
-        a0 = a1 = a2 = a3 = a4 = np.float32(0.0)
+        g = gates[b if mode == LEARN else 0]
+        g0, g1, g2, g3, g4, g5, g6, g7 = g[0], g[1], g[2], g[3], g[4], g[5], g[6], g[7]
+        columns = p[rows + c0 : rows + c0 + col_window]  # slices, so that the inner loops index from 0 up
+        sums[:] = 0.0
         for dk in range(cell_window):
             heading = p[heading0 + k0 + dk]
             if heading == 0.0:  # a heading cell beyond the tail cut-off: its entries of f are exact zeros
@@ -102,27 +106,59 @@ def _walk(weights: np.ndarray, profiles: np.ndarray, anchors: np.ndarray, gates:
             for di in range(row_window):
                 scale = heading * p[r0 + di]
                 base = ((k0 + dk) * rows + r0 + di) * cols + c0
+                w = weights[base * LANES : (base + col_window) * LANES]  # flat: a cell's lanes 8 apart, known
                 for dj in range(col_window):
-                    x, cell = scale * p[rows + c0 + dj], base + dj
+                    x, at = scale * columns[dj], dj * LANES
                     if mode == LEARN:
-                        weights[cell, 0] += x * g0
-                        weights[cell, 1] += x * g1
-                        weights[cell, 2] += x * g2
-                        weights[cell, 3] += x * g3
-                        weights[cell, 4] += x * g4
-                    elif mode == READ:
-                        a0 += x * weights[cell, 0]
-                        a1 += x * weights[cell, 1]
-                        a2 += x * weights[cell, 2]
-                        a3 += x * weights[cell, 3]
-                        a4 += x * weights[cell, 4]
+                        w[at] += x * g0
+                        w[at + 1] += x * g1
+                        w[at + 2] += x * g2
+                        w[at + 3] += x * g3
+                        w[at + 4] += x * g4
+                        w[at + 5] += x * g5
+                        w[at + 6] += x * g6
+                        w[at + 7] += x * g7
                     else:
-                        a0 += x * weights[cell, 0]
+                        w0, w1, w2, w3 = w[at], w[at + 1], w[at + 2], w[at + 3]
+                        w4, w5, w6, w7 = w[at + 4], w[at + 5], w[at + 6], w[at + 7]
+                        sums[at] += x * w0
+                        sums[at + 1] += x * w1
+                        sums[at + 2] += x * w2
+                        sums[at + 3] += x * w3
+                        sums[at + 4] += x * w4
+                        sums[at + 5] += x * w5
+                        sums[at + 6] += x * w6
+                        sums[at + 7] += x * w7
         if mode != LEARN:
-            out[b, 0], out[b, 1], out[b, 2], out[b, 3], out[b, 4] = a0, a1, a2, a3, a4
+            o = out[b]
+            o[:] = 0.0
+            for dj in range(col_window):
+                for u in range(LANES):
+                    o[u] += sums[dj * LANES + u]
 
 
-_NO_GATES = torch.zeros(1, 5)  # what a read passes for the gates it does not use
+@functools.cache
+def _compiled() -> None:
+    """Compile the kernels (or load them from numba's disk cache) once, with LLVM's SLP vectoriser on.
+
+    numba leaves the SLP vectoriser off by default; it is what turns a cell's eight lanes into one AVX
+    operation. It is switched on for these kernels alone, and their types are fixed: an array of another
+    layout or type is a TypeError, never a slow second compile.
+    """
+    floats, index, i64 = numba.types.Array(numba.float32, 2, "C"), numba.types.Array(numba.int64, 2, "C"), numba.int64
+    previous = numba.config.SLP_VECTORIZE, numba.config.LOOP_VECTORIZE
+    numba.config.SLP_VECTORIZE, numba.config.LOOP_VECTORIZE = True, False
+    try:
+        _anchors.compile((floats, i64, i64, i64, i64, i64, i64, index))
+        flat = numba.types.Array(numba.float32, 1, "C")
+        _walk.compile((flat, floats, index, floats, i64, i64, i64, i64, i64, i64, floats))
+    finally:
+        numba.config.SLP_VECTORIZE, numba.config.LOOP_VECTORIZE = previous
+    _anchors.disable_compile()
+    _walk.disable_compile()
+
+
+_NO_GATES = torch.zeros(1, LANES)  # what a read passes for the gates it does not use
 
 
 class WindowedWeights:
@@ -139,6 +175,7 @@ class WindowedWeights:
         if units != 5 or size != shape.rows * shape.cols * shape.cells:
             raise ValueError(f"windowed weights need 5 units over {shape.rows * shape.cols * shape.cells} entries "
                              f"of f, got {tuple(weight.shape)}")  # fmt: skip
+        _compiled()
         self.shape = shape
         self.cells = torch.zeros(size, LANES)
         self.load(weight)
@@ -161,25 +198,27 @@ class WindowedWeights:
 
     def read(self, profiles: torch.Tensor, anchors: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """The critic value ``(B,)`` and the motor drives ``(B, 4)`` on each robot's window."""
-        out = self._read(profiles, anchors, 5)
-        return out[:, 0], out[:, 1:]
+        out = self._read(profiles, anchors)
+        return out[:, 0], out[:, 1:5]
 
     def value(self, profiles: torch.Tensor, anchors: torch.Tensor) -> torch.Tensor:
-        """The critic value alone ``(B,)``: a fifth of :meth:`read`'s sums."""
-        return self._read(profiles, anchors, 1)[:, 0]
+        """The critic value alone ``(B,)`` (one AVX operation a cell reads all lanes: no cheaper than :meth:`read`)."""
+        return self._read(profiles, anchors)[:, 0]
 
-    def _read(self, profiles: torch.Tensor, anchors: torch.Tensor, units: int) -> torch.Tensor:
-        out = torch.empty(profiles.shape[0], 5)
-        self._walk(profiles, anchors, _NO_GATES, READ if units == 5 else VALUE, out)
+    def _read(self, profiles: torch.Tensor, anchors: torch.Tensor) -> torch.Tensor:
+        out = torch.empty(profiles.shape[0], LANES)
+        self._walk(profiles, anchors, _NO_GATES, READ, out)
         return out
 
     def _walk(self, profiles: torch.Tensor, anchors: torch.Tensor, gates: torch.Tensor, mode: int,
               out: torch.Tensor) -> None:  # fmt: skip
         s = self.shape
-        _walk(self.cells.numpy(), profiles.numpy(), anchors.numpy(), gates.numpy(), s.rows, s.cols, s.row_window,
-              s.col_window, s.cell_window, mode, out.numpy())  # fmt: skip
+        _walk(self.cells.view(-1).numpy(), profiles.numpy(), anchors.numpy(), gates.numpy(), s.rows, s.cols,
+              s.row_window, s.col_window, s.cell_window, mode, out.numpy())  # fmt: skip
 
     @torch.no_grad()
     def learn(self, profiles: torch.Tensor, anchors: torch.Tensor, gates: torch.Tensor) -> None:
         """Add gate_bu * f_b over each robot's window to unit u's weights (``gates`` ``(B, 5)``, rates in them)."""
-        self._walk(profiles, anchors, gates.contiguous(), LEARN, torch.empty(1, 5))
+        lanes = torch.zeros(gates.shape[0], LANES)  # the pads' gates are 0: their weights stay 0
+        lanes[:, :5] = gates
+        self._walk(profiles, anchors, lanes, LEARN, _NO_GATES)
