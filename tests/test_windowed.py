@@ -70,6 +70,35 @@ def test_read_value_and_learning_are_the_dense_products_on_the_window():
     torch.testing.assert_close(windowed.store(torch.empty_like(weight)), weight + gates.T @ kept, atol=1e-5, rtol=1e-5)
 
 
+@pytest.mark.parametrize("actor_rule", ["active", "advantage"])
+def test_the_choice_and_the_td_learning_are_those_of_the_network(actor_rule):
+    from dockbot.networks.actor_critic import ActorCritic, postsynaptic_factors, td_error
+
+    encoder = PerceptEncoder(WORLD, PERCEPT)
+    generator = torch.Generator().manual_seed(4)
+    network = ActorCritic(encoder.size)
+    network.weight.data = torch.randn(5, encoder.size, generator=generator)
+    windowed = WindowedWeights(network.weight, window_shape(encoder, 0.01))
+    profiles, _ = percepts(encoder, 300, seed=6)
+    percept = (profiles, windowed.anchors(profiles))
+    value, drive = windowed.read(*percept)
+    draws = [torch.Generator().manual_seed(9) for _ in range(2)]
+    action, probabilities = windowed.choose(drive, 3.0, draws[0])
+    expected_action, expected_probabilities = network.choose(drive, generator=draws[1], inverse_temperature=3.0)
+    assert torch.equal(action, expected_action) and torch.equal(draws[0].get_state(), draws[1].get_state())
+    torch.testing.assert_close(probabilities, expected_probabilities)
+    reward = torch.randn(300, generator=generator)
+    next_value, terminal = torch.randn(300, generator=generator), torch.rand(300, generator=generator) < 0.3
+    delta = windowed.learn_td(percept, value, reward, next_value, terminal, action, probabilities, 0.9, (0.1, 0.05),
+                              actor_rule)  # fmt: skip
+    expected_delta = td_error(reward, value, next_value, terminal, 0.9)
+    torch.testing.assert_close(delta, expected_delta)
+    gates = expected_delta[:, None] * postsynaptic_factors(action, probabilities, 4, actor_rule)
+    expected = WindowedWeights(network.weight, window_shape(encoder, 0.01))
+    expected.learn(*percept, gates * torch.tensor([0.1, 0.05, 0.05, 0.05, 0.05]))
+    torch.testing.assert_close(windowed.cells, expected.cells)
+
+
 def test_reading_changes_no_weight_and_a_wrong_shape_is_refused():
     encoder = PerceptEncoder(WORLD, PERCEPT)
     windowed = WindowedWeights(torch.randn(5, encoder.size), window_shape(encoder, 0.01))

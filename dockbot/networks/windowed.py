@@ -137,6 +137,50 @@ def _walk(weights: np.ndarray, profiles: np.ndarray, anchors: np.ndarray, gates:
                     o[u] += sums[dj * LANES + u]
 
 
+@njit(cache=True, nogil=True, boundscheck=False)
+def _choose(drive: np.ndarray, beta: float, uniform: np.ndarray, probabilities: np.ndarray, action: np.ndarray) -> None:
+    """Eq. 3: the softmax of beta * a over each robot's four drives, and the unit its uniform number picks.
+
+    Unit i fires where P(m_0) + ... + P(m_(i-1)) <= u < P(m_0) + ... + P(m_i), as
+    :meth:`dockbot.networks.actor_critic.ActorCritic.choose` draws it.
+    """
+    beta = np.float32(beta)
+    for b in range(drive.shape[0]):
+        top = max(drive[b, 0], drive[b, 1], drive[b, 2], drive[b, 3])
+        total = np.float32(0.0)
+        for i in range(4):
+            probabilities[b, i] = math.exp(beta * (drive[b, i] - top))
+            total += probabilities[b, i]
+        chosen, boundary = 0, np.float32(0.0)
+        for i in range(4):
+            probabilities[b, i] /= total
+            if i < 3:
+                boundary += probabilities[b, i]
+                chosen += boundary <= uniform[b]
+        action[b] = chosen
+
+
+@njit(cache=True, nogil=True, boundscheck=False)
+def _gates(value: np.ndarray, reward: np.ndarray, next_value: np.ndarray, terminal: np.ndarray, action: np.ndarray,
+           probabilities: np.ndarray, gamma: float, critic_rate: float, motor_rate: float, advantage: bool,
+           delta: np.ndarray, gates: np.ndarray) -> None:  # fmt: skip
+    """Steps 8-10's factors: delta = R + gamma * c' - c (c' = 0 after a terminal move), and each lane's gate.
+
+    The gate of lane 0 is critic_rate * delta, of motor lane 1 + i motor_rate * delta * m_i, less P(m_i)
+    under the advantage rule (:func:`dockbot.networks.actor_critic.postsynaptic_factors`); pads stay 0.
+    """
+    gamma, critic_rate, motor_rate = np.float32(gamma), np.float32(critic_rate), np.float32(motor_rate)
+    for b in range(value.shape[0]):
+        d = reward[b] + (np.float32(0.0) if terminal[b] else gamma * next_value[b]) - value[b]
+        delta[b] = d
+        gates[b, 0] = d * critic_rate
+        for i in range(4):
+            factor = np.float32(1.0) if action[b] == i else np.float32(0.0)
+            if advantage:
+                factor -= probabilities[b, i]
+            gates[b, 1 + i] = d * factor * motor_rate
+
+
 @functools.cache
 def _compiled() -> None:
     """Compile the kernels (or load them from numba's disk cache) once, with LLVM's SLP vectoriser on.
@@ -195,6 +239,30 @@ class WindowedWeights:
         out = torch.empty(profiles.shape[0], 3, dtype=torch.int64)
         _anchors(profiles.numpy(), s.rows, s.cols, s.cells, s.row_window, s.col_window, s.cell_window, out.numpy())
         return out
+
+    def choose(self, drive: torch.Tensor, inverse_temperature: float,
+               generator: torch.Generator) -> tuple[torch.Tensor, torch.Tensor]:  # fmt: skip
+        """Step 3: ``(action, probabilities)`` drawn from Eq. 3.
+
+        The same uniform numbers as :meth:`dockbot.networks.actor_critic.ActorCritic.choose` draws, in one
+        kernel instead of a dozen tensor operations.
+        """
+        uniform = torch.rand(drive.shape[0], 1, generator=generator)
+        probabilities, action = torch.empty(drive.shape[0], 4), torch.empty(drive.shape[0], dtype=torch.int64)
+        _choose(drive.numpy(), inverse_temperature, uniform[:, 0].numpy(), probabilities.numpy(), action.numpy())
+        return action, probabilities
+
+    @torch.no_grad()
+    def learn_td(self, percept: tuple[torch.Tensor, torch.Tensor], value: torch.Tensor, reward: torch.Tensor,
+                 next_value: torch.Tensor, terminal: torch.Tensor, action: torch.Tensor, probabilities: torch.Tensor,
+                 gamma: float, rates: tuple[float, float], actor_rule: str) -> torch.Tensor:  # fmt: skip
+        """Steps 8-10 on each robot's window of ``percept``: the TD error, the gates and the learning; the TD error."""
+        delta, gates = torch.empty_like(value), torch.zeros(value.shape[0], LANES)
+        advantage = actor_rule == "advantage"
+        _gates(value.numpy(), reward.numpy(), next_value.numpy(), terminal.numpy(), action.numpy(),
+               probabilities.numpy(), gamma, *rates, advantage, delta.numpy(), gates.numpy())  # fmt: skip
+        self._walk(*percept, gates, LEARN, _NO_GATES)
+        return delta
 
     def read(self, profiles: torch.Tensor, anchors: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """The critic value ``(B,)`` and the motor drives ``(B, 4)`` on each robot's window."""

@@ -174,7 +174,10 @@ class ActorCriticLearner:
                 "rl.learner.motor_rate"
             )
         beta = self.inverse_temperature()
-        action, probabilities = network.choose(drive, generator=self.generator, inverse_temperature=beta)
+        if self.windowed is not None:
+            action, probabilities = self.windowed.choose(drive, beta, self.generator)
+        else:
+            action, probabilities = network.choose(drive, generator=self.generator, inverse_temperature=beta)
         pose = None if self.memory is None else torch.stack([self.world.x, self.world.y, self.world.phi], 1)
         reward, outcome = self.world.step(action)
         ended = outcome != Outcome.RUNNING
@@ -198,15 +201,19 @@ class ActorCriticLearner:
         next_value = self.read_value(percept_next)  # a restarted robot's is unused: its trial ended
         if timeout_value is not None:
             next_value[timed_out] = timeout_value
-        delta = td_error(reward, value, next_value, terminal, cfg.gamma)
-        factors = postsynaptic_factors(action, probabilities, network.num_motors, cfg.actor_rule)
-        if self.traces is not None:
-            accumulate_traces(self.traces, factors, self.percept[0], cfg.gamma * cfg.trace_decay)
-            change = trace_weight_change(delta, self.traces)
-            self.traces[ended_at] = 0.0
-            network.learn(change, self.critic_rate, self.motor_rate)
+        if self.windowed is not None:  # steps 8-10 in one kernel and one walk
+            delta = self.windowed.learn_td(self.percept, value, reward, next_value, terminal, action, probabilities,
+                                           cfg.gamma, (self.critic_rate, self.motor_rate), cfg.actor_rule)  # fmt: skip
         else:
-            self.learn(delta, factors, self.percept)
+            delta = td_error(reward, value, next_value, terminal, cfg.gamma)
+            factors = postsynaptic_factors(action, probabilities, network.num_motors, cfg.actor_rule)
+            if self.traces is not None:
+                accumulate_traces(self.traces, factors, self.percept[0], cfg.gamma * cfg.trace_decay)
+                change = trace_weight_change(delta, self.traces)
+                self.traces[ended_at] = 0.0
+                network.learn(change, self.critic_rate, self.motor_rate)
+            else:
+                self.learn(delta, factors, self.percept)
         if self.memory is not None:
             for _ in range(cfg.replay_updates if self.memory.size >= cfg.replay_start else 0):
                 self._replay(beta)
