@@ -79,6 +79,23 @@ def test_step_rewards_and_timeout():
     assert int(outcome[2]) == Outcome.TIMEOUT
 
 
+@pytest.mark.parametrize("cfg", [CFG, WorldConfig(start_phi_min_deg=-60, start_phi_max_deg=60, max_steps=7)])
+def test_the_compiled_step_is_the_tensor_operations_bit_for_bit(cfg):
+    worlds = [DockingWorld(cfg, 3000, torch.Generator().manual_seed(5)) for _ in range(2)]
+    actions = torch.Generator().manual_seed(6)
+    seen = set()
+    for _ in range(60):  # trials end and restart on the way
+        action = torch.randint(0, 4, (3000,), generator=actions)
+        compiled, tensors = worlds[0].step(action), worlds[1]._step_tensors(action)
+        assert all(torch.equal(a, b) for a, b in zip(compiled, tensors, strict=True))
+        seen |= set(compiled[1].tolist())
+        for world in worlds:
+            world.restart(compiled[1] != Outcome.RUNNING)
+    assert all(torch.equal(getattr(worlds[0], k), getattr(worlds[1], k)) for k in ("x", "y", "phi", "steps"))
+    assert seen >= {Outcome.RUNNING, Outcome.DOCKED, Outcome.HIT, Outcome.LOST}  # and timeouts with max_steps=7
+    assert Outcome.TIMEOUT in seen or cfg.max_steps > 60
+
+
 def test_starts_are_valid_uniform_and_seeded():
     starts = torch.stack(sample_starts(CFG, 4000, torch.Generator().manual_seed(3)), 1)
     again = torch.stack(sample_starts(CFG, 4000, torch.Generator().manual_seed(3)), 1)

@@ -20,7 +20,9 @@ from dataclasses import dataclass
 from enum import IntEnum
 from typing import Any
 
+import numpy as np
 import torch
+from numba import njit
 
 from dockbot.config import build_section
 from dockbot.errors import DockbotError
@@ -165,6 +167,52 @@ def _motor_tables(cfg: WorldConfig, device: torch.device) -> tuple[torch.Tensor,
 def _reward_table(cfg: WorldConfig, device: torch.device) -> torch.Tensor:
     """R indexed by :class:`Outcome`."""
     return torch.tensor([0.0, cfg.reward_docked, cfg.reward_hit, cfg.reward_lost, 0.0, 0.0], device=device)
+
+
+@njit(cache=True, nogil=True, boundscheck=False)
+def _move_kernel(x: np.ndarray, y: np.ndarray, phi: np.ndarray, cos_phi: np.ndarray, sin_phi: np.ndarray,
+                 action: np.ndarray, distance: np.ndarray, turn: np.ndarray, out: np.ndarray) -> None:  # fmt: skip
+    """:func:`move` into ``out`` ``(3, B)``, the same float32 operations in the same order (no fused ones)."""
+    for b in range(x.shape[0]):
+        d = distance[action[b]]
+        out[0, b] = x[b] - d * cos_phi[b]
+        out[1, b] = y[b] - d * sin_phi[b]
+        out[2, b] = phi[b] + turn[action[b]]
+
+
+@njit(cache=True, nogil=True, boundscheck=False)
+def _outcome_kernel(x: np.ndarray, y: np.ndarray, phi: np.ndarray, cos_phi: np.ndarray, sin_phi: np.ndarray,
+                    steps: np.ndarray, limits: np.ndarray, max_steps: int, rewards: np.ndarray, reward: np.ndarray,
+                    outcome: np.ndarray) -> None:  # fmt: skip
+    """One more step counted, then :func:`classify` with timeouts and :func:`reward_of`, as float32 throughout."""
+    dock_phi, dock_fwd, dock_lat, shoulder, height, half = (
+        limits[0],
+        limits[1],
+        limits[2],
+        limits[3],
+        limits[4],
+        limits[5],
+    )
+    for b in range(x.shape[0]):
+        steps[b] += 1
+        c, s = cos_phi[b], sin_phi[b]
+        fwd, lat = x[b] * c + y[b] * s, y[b] * c - x[b] * s
+        if abs(phi[b]) < dock_phi and fwd < dock_fwd and abs(lat) < dock_lat:
+            result = 1  # Outcome.DOCKED
+        elif x[b] < abs(s) * shoulder:
+            result = 2  # Outcome.HIT
+        elif fwd < 0 or fwd >= height or abs(lat) >= half:
+            result = 3  # Outcome.LOST
+        else:
+            result = 4 if steps[b] >= max_steps else 0  # Outcome.TIMEOUT, RUNNING
+        outcome[b], reward[b] = result, rewards[result]
+
+
+@functools.cache
+def _limits(cfg: WorldConfig) -> torch.Tensor:
+    """The bounds :func:`classify` compares with, as the float32 numbers torch compares a float32 tensor with."""
+    return torch.tensor([math.radians(cfg.dock_max_abs_phi_deg), cfg.dock_max_fwd, cfg.dock_max_abs_lat,
+                         cfg.shoulder_half_width, cfg.field_height, cfg.half_width])  # fmt: skip
 
 
 MAX_FRUITLESS_DRAWS = 1_000_000  # candidate poses without a valid one before a world is called startless
@@ -324,7 +372,29 @@ class DockingWorld:
         self.steps = torch.zeros_like(self.x, dtype=torch.int64)
 
     def step(self, action: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
-        """Move every robot by its motor unit; return ``(reward, outcome)`` with timeouts marked."""
+        """Move every robot by its motor unit; return ``(reward, outcome)`` with timeouts marked.
+
+        On the CPU in two compiled loops around torch's sines and cosines: bit for bit the tensor
+        operations of :func:`move` and :func:`classify` (which run on other devices), at a fraction of
+        their cost for a few hundred robots.
+        """
+        if self.device.type != "cpu":
+            return self._step_tensors(action)
+        distance, turn = _motor_tables(self.cfg, self.device)
+        pose = torch.empty(3, self.num_robots)
+        trig = torch.cos(self.phi).numpy(), torch.sin(self.phi).numpy()
+        _move_kernel(self.x.numpy(), self.y.numpy(), self.phi.numpy(), *trig, action.numpy(), distance.numpy(),
+                     turn.numpy(), pose.numpy())  # fmt: skip
+        self.x, self.y, self.phi = pose.unbind(0)
+        reward, outcome = torch.empty(self.num_robots), torch.empty(self.num_robots, dtype=torch.int64)
+        trig = torch.cos(self.phi).numpy(), torch.sin(self.phi).numpy()
+        _outcome_kernel(self.x.numpy(), self.y.numpy(), self.phi.numpy(), *trig, self.steps.numpy(),
+                        _limits(self.cfg).numpy(), self.cfg.max_steps,
+                        _reward_table(self.cfg, self.device).numpy(), reward.numpy(), outcome.numpy())  # fmt: skip
+        return reward, outcome
+
+    def _step_tensors(self, action: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """:meth:`step` in tensor operations, on any device."""
         self.x, self.y, self.phi = move(self.cfg, self.x, self.y, self.phi, action)
         self.steps += 1
         outcome = classify(self.cfg, self.x, self.y, self.phi)
