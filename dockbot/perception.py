@@ -50,7 +50,7 @@ class PerceptConfig:
 # otherwise be subnormal floats, which x86 CPUs handle tens of times slower in every product with f;
 # the value is 7.4 sigma out, far below anything that could change a decision.
 TAIL_CUTOFF = 1e-12
-_TAIL_EXPONENT = math.log(TAIL_CUTOFF) - 1.0
+TAIL_EXPONENT = math.log(TAIL_CUTOFF) - 1.0
 
 
 def gaussian(distance: torch.Tensor, sigma: float) -> torch.Tensor:
@@ -64,7 +64,7 @@ def _standard_gaussian_(z: torch.Tensor) -> torch.Tensor:
     The exponent is clamped just below ln(TAIL_CUTOFF) first: the far tail is zeroed all the same, and
     exp never returns a subnormal, which costs x86 CPUs many times a normal result.
     """
-    exponent = z.square_().mul_(-0.5).clamp_min_(_TAIL_EXPONENT)
+    exponent = z.square_().mul_(-0.5).clamp_min_(TAIL_EXPONENT)
     return torch.nn.functional.threshold_(exponent.exp_(), TAIL_CUTOFF, 0.0)
 
 
@@ -154,7 +154,7 @@ class PerceptEncoder:
         """Keep the field size from ``world`` and the code widths from ``percept``."""
         self.world, self.percept = world, percept
         self.centres = percept.heading_centres()
-        self._view_to_distances = _view_to_distances(world, percept, self.centres)
+        self.view_to_distances = _view_to_distances(world, percept, self.centres)  # (source, scale, shift)
 
     @property
     def shape(self) -> tuple[int, int, int]:
@@ -211,7 +211,7 @@ class PerceptEncoder:
         view = torch.stack([fwd, lat, phi], 1)
         if offset is not None:
             view[:, :2] += offset
-        source, scale, shift = (t.to(view.device) for t in self._view_to_distances)
+        source, scale, shift = (t.to(view.device) for t in self.view_to_distances)
         # Elementwise, not a matrix product: one this small costs 6x more through oneDNN (matmul_precision=bf16).
         distances = torch.addcmul(shift.to(view.dtype), view.index_select(1, source), scale.to(view.dtype))
         return _standard_gaussian_(distances)

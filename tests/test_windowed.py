@@ -3,7 +3,7 @@
 import pytest
 import torch
 
-from dockbot.networks.windowed import WindowedWeights, WindowShape, half_width
+from dockbot.networks.windowed import WindowedPercept, WindowedWeights, WindowShape, half_width
 from dockbot.perception import PerceptConfig, PerceptEncoder, perceptual_state
 from dockbot.phases.rl_learner import ActorCriticLearner, window_shape
 from dockbot.runtime.policy import LearnerConfig
@@ -16,13 +16,18 @@ PERCEPT = PerceptConfig(
 )  # fmt: skip  (the default preset's: sigma one cell)
 
 
-def percepts(encoder: PerceptEncoder, count: int, seed: int) -> tuple[torch.Tensor, torch.Tensor]:
-    """Profiles and dense f at seeded random starts, each with a random offset of the target."""
+Percept = tuple[tuple[torch.Tensor, torch.Tensor], torch.Tensor, torch.Tensor]
+
+
+def percepts(encoder: PerceptEncoder, count: int, seed: int, tolerance: float = 0.01) -> Percept:
+    """At seeded random starts, each with a random offset of the target: the windowed percept, dense f and
+    the full profiles of :meth:`PerceptEncoder.profiles_from_view`."""
     starts = fixed_starts(WORLD, count, seed)
     x, y, phi = starts[:, 0], starts[:, 1], starts[:, 2]
     offset = 2.0 * torch.randn(count, 2, generator=torch.Generator().manual_seed(seed))
     view = (*target_in_view(x, y, phi), phi, offset)
-    return encoder.profiles_from_view(*view), perceptual_state(*encoder.codes_from_view(*view))
+    windowed = WindowedPercept(encoder, window_shape(encoder, tolerance))(x, y, phi, offset)
+    return windowed, perceptual_state(*encoder.codes_from_view(*view)), encoder.profiles_from_view(*view)
 
 
 def window_mask(shape: WindowShape, anchors: torch.Tensor) -> torch.Tensor:
@@ -37,14 +42,29 @@ def window_mask(shape: WindowShape, anchors: torch.Tensor) -> torch.Tensor:
 def test_every_entry_of_f_left_out_is_below_the_tolerance(tolerance):
     encoder = PerceptEncoder(WORLD, PERCEPT)
     shape = window_shape(encoder, tolerance)
-    profiles, f = percepts(encoder, 500, seed=1)
-    weights = WindowedWeights(torch.zeros(5, encoder.size), shape)
-    outside = f * (1 - window_mask(shape, weights.anchors(profiles)))
+    (_, anchors), f, _ = percepts(encoder, 500, seed=1, tolerance=tolerance)
+    outside = f * (1 - window_mask(shape, anchors))
     assert float(outside.max()) < tolerance
     assert shape.size < f.shape[1] / 5  # and the window is a small part of f
     # The half width is the least that bounds it: one cell less and a cell half a cell from the peak's is kept out.
     h = half_width(1.0, tolerance)
     assert torch.exp(torch.tensor(-((h + 0.5) ** 2) / 2)) <= tolerance < torch.exp(torch.tensor(-((h - 0.5) ** 2) / 2))
+
+
+def test_the_windowed_percept_is_the_profiles_on_windows_centred_on_their_peaks():
+    encoder = PerceptEncoder(WORLD, PERCEPT)
+    shape = window_shape(encoder, 0.01)
+    (profiles, anchors), _, full = percepts(encoder, 400, seed=8)
+    starts, inside = 0, torch.zeros_like(full, dtype=torch.bool)
+    for axis, (length, window) in enumerate([(shape.rows, shape.row_window), (shape.cols, shape.col_window),
+                                             (shape.cells, shape.cell_window)]):  # fmt: skip
+        peak = full[:, starts : starts + length].argmax(1)
+        assert torch.equal(anchors[:, axis], (peak - window // 2).clamp(0, length - window))
+        for b, first in enumerate(anchors[:, axis].tolist()):
+            inside[b, starts + first : starts + first + window] = True
+        starts += length
+    torch.testing.assert_close(profiles[inside], full[inside])
+    assert not profiles[~inside].any()
 
 
 def test_the_default_tolerance_keeps_seven_cells_an_axis():
@@ -57,8 +77,7 @@ def test_read_value_and_learning_are_the_dense_products_on_the_window():
     generator = torch.Generator().manual_seed(0)
     weight = torch.randn(5, encoder.size, generator=generator)
     windowed = WindowedWeights(weight, shape)
-    profiles, f = percepts(encoder, 64, seed=2)
-    anchors = windowed.anchors(profiles)
+    (profiles, anchors), f, _ = percepts(encoder, 64, seed=2)
     kept = f * window_mask(shape, anchors)
     value, drive = windowed.read(profiles, anchors)
     dense = kept @ weight.T
@@ -79,8 +98,7 @@ def test_the_choice_and_the_td_learning_are_those_of_the_network(actor_rule):
     network = ActorCritic(encoder.size)
     network.weight.data = torch.randn(5, encoder.size, generator=generator)
     windowed = WindowedWeights(network.weight, window_shape(encoder, 0.01))
-    profiles, _ = percepts(encoder, 300, seed=6)
-    percept = (profiles, windowed.anchors(profiles))
+    percept, _, _ = percepts(encoder, 300, seed=6)
     value, drive = windowed.read(*percept)
     draws = [torch.Generator().manual_seed(9) for _ in range(2)]
     action, probabilities = windowed.choose(drive, 3.0, draws[0])
@@ -103,13 +121,13 @@ def test_reading_changes_no_weight_and_a_wrong_shape_is_refused():
     encoder = PerceptEncoder(WORLD, PERCEPT)
     windowed = WindowedWeights(torch.randn(5, encoder.size), window_shape(encoder, 0.01))
     before = windowed.cells.clone()
-    profiles, _ = percepts(encoder, 16, seed=3)
-    windowed.read(profiles, windowed.anchors(profiles))
+    (profiles, anchors), _, _ = percepts(encoder, 16, seed=3)
+    windowed.read(profiles, anchors)
     assert torch.equal(windowed.cells, before)
     with pytest.raises(ValueError, match="5 units over"):
         WindowedWeights(torch.zeros(5, 10), window_shape(encoder, 0.01))
     with pytest.raises(TypeError):  # the kernels' types are fixed: another one is refused, never compiled slow
-        windowed.read(profiles.double(), windowed.anchors(profiles))
+        windowed.read(profiles.double(), anchors)
 
 
 def test_a_windowed_learner_shows_its_current_weights_and_resumes_exactly():

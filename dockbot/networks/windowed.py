@@ -23,6 +23,8 @@ import numpy as np
 import torch
 from numba import njit
 
+from dockbot.perception import TAIL_CUTOFF, TAIL_EXPONENT, PerceptEncoder
+
 LANES = 8  # units padded to one AVX register of float32
 
 
@@ -59,22 +61,37 @@ class WindowShape:
 
 
 @njit(cache=True, nogil=True, boundscheck=False)
-def _anchor(profile: np.ndarray, start: int, length: int, window: int) -> int:
-    """The first cell of a ``window``-cell window centred on the peak of ``profile[start:start+length]``."""
-    best, value = 0, profile[start]
-    for i in range(1, length):
-        if profile[start + i] > value:
-            best, value = i, profile[start + i]
-    return min(max(best - window // 2, 0), length - window)
+def _window_percept(x: np.ndarray, y: np.ndarray, cos_phi: np.ndarray, sin_phi: np.ndarray, phi: np.ndarray,
+                    offset: np.ndarray, source: np.ndarray, scale: np.ndarray, shift: np.ndarray, lengths: np.ndarray,
+                    windows: np.ndarray, tail_exponent: float, tail_cutoff: float, profiles: np.ndarray,
+                    anchors: np.ndarray) -> None:  # fmt: skip
+    """Each robot's view, its distances from every row, column and heading centre, and the profiles on its windows.
 
-
-@njit(cache=True, nogil=True, boundscheck=False)
-def _anchors(profiles: np.ndarray, rows: int, cols: int, cells: int, row_window: int, col_window: int,
-             cell_window: int, out: np.ndarray) -> None:  # fmt: skip
-    for b in range(profiles.shape[0]):
-        out[b, 0] = _anchor(profiles[b], 0, rows, row_window)
-        out[b, 1] = _anchor(profiles[b], rows, cols, col_window)
-        out[b, 2] = _anchor(profiles[b], rows + cols, cells, cell_window)
+    As :meth:`dockbot.perception.PerceptEncoder.profiles_from_view` at the pose (``target_in_view`` with the
+    trial's offset), but exp only on each axis's window, centred on the centre nearest the view (the
+    profile's peak), whose first cell goes into ``anchors``; ``profiles`` must be zero outside the windows.
+    """
+    tail_exponent, tail_cutoff, half = np.float32(tail_exponent), np.float32(tail_cutoff), np.float32(-0.5)
+    distances, view = np.empty(source.shape[0], dtype=np.float32), np.empty(3, dtype=np.float32)
+    for b in range(x.shape[0]):
+        c, s = cos_phi[b], sin_phi[b]
+        view[0], view[1], view[2] = x[b] * c + y[b] * s + offset[b, 0], y[b] * c - x[b] * s + offset[b, 1], phi[b]
+        for j in range(source.shape[0]):
+            distances[j] = shift[j] + view[source[j]] * scale[j]
+        start = 0
+        for axis in range(3):
+            length, window = lengths[axis], windows[axis]
+            best = 0
+            for i in range(1, length):
+                if abs(distances[start + i]) < abs(distances[start + best]):
+                    best = i
+            first = min(max(best - window // 2, 0), length - window)
+            anchors[b, axis] = first
+            for i in range(first, first + window):
+                d = distances[start + i]
+                value = math.exp(max(d * d * half, tail_exponent))
+                profiles[b, start + i] = value if value > tail_cutoff else np.float32(0.0)
+            start += length
 
 
 READ, LEARN = 0, 1  # what _walk does on each robot's window
@@ -190,27 +207,50 @@ def _compiled() -> None:
     layout or type is a TypeError, never a slow second compile.
     """
     floats, index, i64 = numba.types.Array(numba.float32, 2, "C"), numba.types.Array(numba.int64, 2, "C"), numba.int64
+    flat = numba.types.Array(numba.float32, 1, "C")
     previous = numba.config.SLP_VECTORIZE, numba.config.LOOP_VECTORIZE
     numba.config.SLP_VECTORIZE, numba.config.LOOP_VECTORIZE = True, False
     try:
-        _anchors.compile((floats, i64, i64, i64, i64, i64, i64, index))
-        flat = numba.types.Array(numba.float32, 1, "C")
         _walk.compile((flat, floats, index, floats, i64, i64, i64, i64, i64, i64, floats))
     finally:
         numba.config.SLP_VECTORIZE, numba.config.LOOP_VECTORIZE = previous
-    _anchors.disable_compile()
     _walk.disable_compile()
 
 
 _NO_GATES = torch.zeros(1, LANES)  # what a read passes for the gates it does not use
 
 
+class WindowedPercept:
+    """The robots' percept for windowed weights, straight from their poses: ``(profiles, anchors)``.
+
+    ``profiles`` ``(B, H + W + K)`` holds the three Gaussian profiles of
+    :meth:`dockbot.perception.PerceptEncoder.profiles_from_view` on each robot's windows (zero elsewhere:
+    nothing reads them), ``anchors`` ``(B, 3)`` each window's first row, column and heading cell.
+    """
+
+    def __init__(self, encoder: PerceptEncoder, shape: WindowShape) -> None:
+        """For ``encoder``'s codes and windows of ``shape``."""
+        # numpy arrays once, not a conversion a call: with one robot, such overheads are most of a step
+        self.distances = tuple(t.numpy() for t in encoder.view_to_distances)
+        self.lengths = np.array([shape.rows, shape.cols, shape.cells])
+        self.windows = np.array([shape.row_window, shape.col_window, shape.cell_window])
+
+    def __call__(self, x: torch.Tensor, y: torch.Tensor, phi: torch.Tensor,
+                 offset: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:  # fmt: skip
+        """The percept at poses ``(B,)`` with the trials' offsets ``(B, 2)`` of the perceived target (px)."""
+        count = x.shape[0]
+        profiles, anchors = torch.zeros(count, int(self.lengths.sum())), torch.empty(count, 3, dtype=torch.int64)
+        _window_percept(x.numpy(), y.numpy(), torch.cos(phi).numpy(), torch.sin(phi).numpy(), phi.numpy(),
+                        offset.numpy(), *self.distances, self.lengths, self.windows, TAIL_EXPONENT, TAIL_CUTOFF,
+                        profiles.numpy(), anchors.numpy())  # fmt: skip
+        return profiles, anchors
+
+
 class WindowedWeights:
     """A cell-major copy ``(N, 8)`` of an actor-critic's weights ``(5, N)``, read and changed on windows.
 
-    The percept it reads is ``(profiles (B, H + W + K), anchors (B, 3))``: the three Gaussian profiles of
-    :meth:`dockbot.perception.PerceptEncoder.profiles_from_view` and each robot's window corners
-    (:meth:`anchors`). f is heading-major, ``f[k * H * W + row * W + col]``, as everywhere.
+    The percept it reads is :class:`WindowedPercept`'s ``(profiles, anchors)``. f is heading-major,
+    ``f[k * H * W + row * W + col]``, as everywhere.
     """
 
     def __init__(self, weight: torch.Tensor, shape: WindowShape) -> None:
@@ -222,6 +262,7 @@ class WindowedWeights:
         _compiled()
         self.shape = shape
         self.cells = torch.zeros(size, LANES)
+        self._flat = self.cells.view(-1).numpy()  # the kernels' view of the same memory
         self.load(weight)
 
     def load(self, weight: torch.Tensor) -> None:
@@ -232,13 +273,6 @@ class WindowedWeights:
         """Write the current values into ``weight`` ``(5, N)`` and return it."""
         weight.copy_(self.cells[:, :5].T)
         return weight
-
-    def anchors(self, profiles: torch.Tensor) -> torch.Tensor:
-        """Each robot's window corner ``(B, 3)``: its first row, column and heading cell."""
-        s = self.shape
-        out = torch.empty(profiles.shape[0], 3, dtype=torch.int64)
-        _anchors(profiles.numpy(), s.rows, s.cols, s.cells, s.row_window, s.col_window, s.cell_window, out.numpy())
-        return out
 
     def choose(self, drive: torch.Tensor, inverse_temperature: float,
                generator: torch.Generator) -> tuple[torch.Tensor, torch.Tensor]:  # fmt: skip
@@ -281,7 +315,7 @@ class WindowedWeights:
     def _walk(self, profiles: torch.Tensor, anchors: torch.Tensor, gates: torch.Tensor, mode: int,
               out: torch.Tensor) -> None:  # fmt: skip
         s = self.shape
-        _walk(self.cells.view(-1).numpy(), profiles.numpy(), anchors.numpy(), gates.numpy(), s.rows, s.cols,
+        _walk(self._flat, profiles.numpy(), anchors.numpy(), gates.numpy(), s.rows, s.cols,
               s.row_window, s.col_window, s.cell_window, mode, out.numpy())  # fmt: skip
 
     @torch.no_grad()

@@ -23,7 +23,7 @@ from dockbot.networks.actor_critic import (
     td_error,
     trace_weight_change,
 )
-from dockbot.networks.windowed import WindowedWeights, WindowShape
+from dockbot.networks.windowed import WindowedPercept, WindowedWeights, WindowShape
 from dockbot.perception import PerceptConfig, PerceptEncoder, perceptual_state
 from dockbot.phases.rl_replay import ReplayMemory
 from dockbot.runtime.policy import LearnerConfig
@@ -59,8 +59,9 @@ class ActorCriticLearner:
       K-fold larger f at every step. Under ``matmul_precision=bf16`` the where factor is kept in bfloat16
       (see :mod:`dockbot.compute`);
     - with ``window_tolerance``, ``(profiles (B, H + W + K), anchors (B, 3))``: the three Gaussian profiles
-      of f and each robot's window of f, read and learnt on alone (:mod:`dockbot.networks.windowed`) in a
-      cell-major copy of the weights, written back to :attr:`network` whenever it is asked for.
+      of f on each robot's window of f and the windows' corners (:class:`WindowedPercept`), read and learnt
+      on alone (:mod:`dockbot.networks.windowed`) in a cell-major copy of the weights, written back to
+      :attr:`network` whenever it is asked for.
     """
 
     def __init__(self, world: WorldConfig, percept: PerceptConfig, learner: LearnerConfig, seed: int) -> None:
@@ -72,9 +73,11 @@ class ActorCriticLearner:
         self.world = DockingWorld(world, learner.num_robots, self.generator)
         units = 1 + self._network.num_motors
         self.traces = torch.zeros(learner.num_robots, units, self.encoder.size) if learner.trace_decay > 0 else None
-        self.windowed = None
+        self.windowed = self.window_percept = None
         if learner.window_tolerance is not None:
-            self.windowed = WindowedWeights(self._network.weight, window_shape(self.encoder, learner.window_tolerance))
+            shape = window_shape(self.encoder, learner.window_tolerance)
+            self.windowed, self.window_percept = WindowedWeights(self._network.weight, shape), WindowedPercept(
+                self.encoder, shape)  # fmt: skip
         # Each robot applies the rule at the given rates; beyond rate_robots robots the summed change is scaled
         # to that of rate_robots robots, so more robots cannot add up to an unstable step.
         scale = min(1.0, (learner.rate_robots or learner.num_robots) / learner.num_robots)
@@ -118,12 +121,11 @@ class ActorCriticLearner:
     def _perceive(self, x: torch.Tensor, y: torch.Tensor, phi: torch.Tensor,
                   offset: torch.Tensor) -> tuple[torch.Tensor, ...]:  # fmt: skip
         """Step 1 at these poses, in the learner's form of the percept (see the class)."""
+        if self.window_percept is not None:
+            return self.window_percept(x, y, phi, offset)
         view = (*target_in_view(x, y, phi), phi, offset)
         if self.traces is not None:
             return (perceptual_state(*self.encoder.codes_from_view(*view)),)
-        if self.windowed is not None:
-            profiles = self.encoder.profiles_from_view(*view)
-            return profiles, self.windowed.anchors(profiles)
         return self.encoder.codes_from_view(*view, self.where_dtype)
 
     def read(self, percept: tuple[torch.Tensor, ...]) -> tuple[torch.Tensor, torch.Tensor]:

@@ -209,10 +209,16 @@ def _outcome_kernel(x: np.ndarray, y: np.ndarray, phi: np.ndarray, cos_phi: np.n
 
 
 @functools.cache
-def _limits(cfg: WorldConfig) -> torch.Tensor:
-    """The bounds :func:`classify` compares with, as the float32 numbers torch compares a float32 tensor with."""
-    return torch.tensor([math.radians(cfg.dock_max_abs_phi_deg), cfg.dock_max_fwd, cfg.dock_max_abs_lat,
-                         cfg.shoulder_half_width, cfg.field_height, cfg.half_width])  # fmt: skip
+def _kernel_tables(cfg: WorldConfig) -> tuple[np.ndarray, ...]:
+    """The compiled step's tables, once a world: each motor unit's distance and turn, the bounds and the rewards.
+
+    The bounds are those :func:`classify` compares with, as the float32 numbers torch compares a float32
+    tensor with.
+    """
+    limits = torch.tensor([math.radians(cfg.dock_max_abs_phi_deg), cfg.dock_max_fwd, cfg.dock_max_abs_lat,
+                           cfg.shoulder_half_width, cfg.field_height, cfg.half_width])  # fmt: skip
+    cpu = torch.device("cpu")
+    return (*(t.numpy() for t in _motor_tables(cfg, cpu)), limits.numpy(), _reward_table(cfg, cpu).numpy())
 
 
 MAX_FRUITLESS_DRAWS = 1_000_000  # candidate poses without a valid one before a world is called startless
@@ -380,17 +386,16 @@ class DockingWorld:
         """
         if self.device.type != "cpu":
             return self._step_tensors(action)
-        distance, turn = _motor_tables(self.cfg, self.device)
+        distance, turn, limits, rewards = _kernel_tables(self.cfg)
         pose = torch.empty(3, self.num_robots)
         trig = torch.cos(self.phi).numpy(), torch.sin(self.phi).numpy()
-        _move_kernel(self.x.numpy(), self.y.numpy(), self.phi.numpy(), *trig, action.numpy(), distance.numpy(),
-                     turn.numpy(), pose.numpy())  # fmt: skip
+        _move_kernel(self.x.numpy(), self.y.numpy(), self.phi.numpy(), *trig, action.numpy(), distance, turn,
+                     pose.numpy())  # fmt: skip
         self.x, self.y, self.phi = pose.unbind(0)
         reward, outcome = torch.empty(self.num_robots), torch.empty(self.num_robots, dtype=torch.int64)
         trig = torch.cos(self.phi).numpy(), torch.sin(self.phi).numpy()
-        _outcome_kernel(self.x.numpy(), self.y.numpy(), self.phi.numpy(), *trig, self.steps.numpy(),
-                        _limits(self.cfg).numpy(), self.cfg.max_steps,
-                        _reward_table(self.cfg, self.device).numpy(), reward.numpy(), outcome.numpy())  # fmt: skip
+        _outcome_kernel(self.x.numpy(), self.y.numpy(), self.phi.numpy(), *trig, self.steps.numpy(), limits,
+                        self.cfg.max_steps, rewards, reward.numpy(), outcome.numpy())  # fmt: skip
         return reward, outcome
 
     def _step_tensors(self, action: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
