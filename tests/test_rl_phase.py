@@ -79,9 +79,11 @@ def test_a_run_that_docked_early_and_then_never_again_has_collapsed_too():
     assert "in the 100 env steps after the last dock (at 150)" in watch.message()
 
 
-def test_a_run_that_ends_before_the_collapse_point_is_not_judged(tiny_run):
-    summary = json.loads((tiny_run / "eval.json").read_text())  # 4000 env steps, none docked, the point 100 000
-    assert summary["collapsed"] is None and summary["docked"] == 0 and summary["env_steps"] < 100_000
+def test_a_run_that_ends_before_the_collapse_point_is_not_judged(tmp_path):
+    options = train_options("rl.learner.near_start_share=0", "rl.budget.env_steps=400", "phase.eval.episodes=5")
+    summary = train_rl(options, tmp_path)
+    assert summary["docked"] == 0 and summary["env_steps"] < 100_000  # none docked, but the window is 100 000
+    assert summary["collapsed"] is None and summary["docked_at"] == 0
 
 
 def test_more_robots_than_the_rates_are_stated_for_share_them():

@@ -67,6 +67,15 @@ def test_the_windowed_percept_is_the_profiles_on_windows_centred_on_their_peaks(
     assert not profiles[~inside].any()
 
 
+def test_a_tolerance_at_the_codes_tail_cut_off_leaves_out_only_exact_zeros():
+    """rl=paper's window: every entry of f outside it is one the dense products multiply by exactly 0."""
+    from dockbot.perception import TAIL_CUTOFF
+
+    encoder = PerceptEncoder(WORLD, PERCEPT)
+    (_, anchors), f, _ = percepts(encoder, 500, seed=4, tolerance=TAIL_CUTOFF)
+    assert not (f * (1 - window_mask(window_shape(encoder, TAIL_CUTOFF), anchors))).any()
+
+
 def test_the_default_tolerance_keeps_seven_cells_an_axis():
     assert window_shape(PerceptEncoder(WORLD, PERCEPT), 0.01).size == 7 * 7 * 7
 
@@ -151,6 +160,53 @@ def test_windowed_and_dense_learners_choose_alike_from_the_same_start():
         LearnerConfig(num_robots=64, critic_rate=0.05, motor_rate=0.05, window_tolerance=tol) for tol in (None, 0.01)
     ]
     dense, windowed = (ActorCriticLearner(WORLD, PERCEPT, config, seed=0) for config in configs)
+    windowed.fused = False  # the stepwise path draws the dense path's random numbers
     for _ in range(30):
         dense.step(), windowed.step()
     torch.testing.assert_close(windowed.network.weight, dense.network.weight, atol=0.02, rtol=0.05)
+
+
+@pytest.mark.parametrize(("actor_rule", "tolerance"), [("advantage", 0.01), ("active", 1e-12)])
+def test_a_fused_step_is_the_stepwise_rules_on_its_draws(actor_rule, tolerance):
+    """One compiled step against the same step in tensor operations and the tested kernels, on its draws."""
+    from dockbot.world.docking import Outcome, classify, move
+
+    world_cfg = WorldConfig(max_steps=12)  # timeouts, which bootstrap, within the first steps
+    config = LearnerConfig(num_robots=64, critic_rate=0.05, motor_rate=0.05, actor_rule=actor_rule,
+                           where_offset_px=0.3, window_tolerance=tolerance, near_start_share=0.5,
+                           near_start_env_steps=10**6)  # fmt: skip
+    learner = ActorCriticLearner(world_cfg, PERCEPT, config, seed=0)
+    for _ in range(15):
+        learner.step()
+    world, b = learner.world, 64
+    pool = world.reserve_starts(b).clone()  # drawn now, so the step below draws only its own numbers
+    draws = torch.Generator()
+    draws.set_state(learner.generator.get_state())
+    uniform, normal = torch.rand(b, 4, generator=draws), torch.randn(b, 2, generator=draws)
+    expected = WindowedWeights(learner.network.weight, learner.windowed.shape)
+    value, drive = expected.read(*learner.percept)
+    probabilities = torch.softmax(learner.inverse_temperature() * drive, dim=1)
+    action = (probabilities.cumsum(1)[:, :3] <= uniform[:, :1]).sum(1)
+    x, y, phi = move(world_cfg, world.x, world.y, world.phi, action)
+    steps = world.steps + 1
+    outcome = classify(world_cfg, x, y, phi)
+    outcome = torch.where((outcome == Outcome.RUNNING) & (steps >= 12), int(Outcome.TIMEOUT), outcome)
+    offset = learner.where_offset.clone()
+    timeout_value = expected.value(*learner.window_percept(x, y, phi, offset))
+    ended = (outcome != Outcome.RUNNING).nonzero().squeeze(1)
+    x[ended], y[ended], phi[ended] = pool[: ended.numel()].unbind(1)
+    near = ended[uniform[ended, 1] < learner.near_start_share()]
+    x[near], y[near], phi[near] = 1.5 + 2.7 * uniform[near, 2], 2 * uniform[near, 3] - 1, 0.0
+    offset[ended] = 0.3 * normal[ended]
+    percept_next = learner.window_percept(x, y, phi, offset)
+    next_value = torch.where(outcome == Outcome.TIMEOUT, timeout_value, expected.value(*percept_next))
+    reward = torch.tensor([0.0, 1.0, -0.3, -0.3, 0.0])[outcome]
+    terminal = (outcome != Outcome.RUNNING) & (outcome != Outcome.TIMEOUT)
+    expected.learn_td(learner.percept, value, reward, next_value, terminal, action, probabilities, 0.9,
+                      (0.05, 0.05), actor_rule)  # fmt: skip
+    report = learner.step()
+    torch.testing.assert_close(torch.stack([world.x, world.y, world.phi]), torch.stack([x, y, phi]))
+    assert torch.equal(report.outcome, outcome[ended]) and torch.equal(learner.where_offset, offset)
+    assert ended.numel() > 0 and near.numel() > 0 and (outcome == Outcome.TIMEOUT).any()
+    torch.testing.assert_close(learner.percept[0], percept_next[0])
+    torch.testing.assert_close(learner.windowed.cells, expected.cells)

@@ -14,14 +14,16 @@ same as the dense products', over the window, in another order.
 
 from __future__ import annotations
 
-import functools
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import numba
 import numpy as np
 import torch
 from numba import njit
+from numba.core.dispatcher import Dispatcher
 
 from dockbot.perception import TAIL_CUTOFF, TAIL_EXPONENT, PerceptEncoder
 
@@ -61,162 +63,203 @@ class WindowShape:
 
 
 @njit(cache=True, nogil=True, boundscheck=False)
-def _window_percept(x: np.ndarray, y: np.ndarray, cos_phi: np.ndarray, sin_phi: np.ndarray, phi: np.ndarray,
-                    offset: np.ndarray, source: np.ndarray, scale: np.ndarray, shift: np.ndarray, lengths: np.ndarray,
-                    windows: np.ndarray, tail_exponent: float, tail_cutoff: float, profiles: np.ndarray,
-                    anchors: np.ndarray) -> None:  # fmt: skip
-    """Each robot's view, its distances from every row, column and heading centre, and the profiles on its windows.
+def percept_one(x: float, y: float, c: float, s: float, phi: float, offset: np.ndarray, distances: tuple,
+                lengths: np.ndarray, windows: np.ndarray, profile: np.ndarray, anchor: np.ndarray,
+                scratch: np.ndarray) -> None:  # fmt: skip
+    """One robot's view, its distances from every row, column and heading centre, and its profiles on its windows.
 
-    As :meth:`dockbot.perception.PerceptEncoder.profiles_from_view` at the pose (``target_in_view`` with the
-    trial's offset), but exp only on each axis's window, centred on the centre nearest the view (the
-    profile's peak), whose first cell goes into ``anchors``; ``profiles`` must be zero outside the windows.
+    As :meth:`dockbot.perception.PerceptEncoder.profiles_from_view` at the pose (``target_in_view`` from
+    the heading's cosine ``c`` and sine ``s``, with the trial's ``offset``), but exp only on each axis's
+    window, centred on the centre nearest the view (the profile's peak), whose first cell goes into
+    ``anchor``; ``profile`` must be zero outside the windows. ``distances`` is
+    :attr:`dockbot.perception.PerceptEncoder.view_to_distances` as numpy arrays, ``scratch`` a float32
+    array of its length + 3.
     """
-    tail_exponent, tail_cutoff, half = np.float32(tail_exponent), np.float32(tail_cutoff), np.float32(-0.5)
-    distances, view = np.empty(source.shape[0], dtype=np.float32), np.empty(3, dtype=np.float32)
-    for b in range(x.shape[0]):
-        c, s = cos_phi[b], sin_phi[b]
-        view[0], view[1], view[2] = x[b] * c + y[b] * s + offset[b, 0], y[b] * c - x[b] * s + offset[b, 1], phi[b]
-        for j in range(source.shape[0]):
-            distances[j] = shift[j] + view[source[j]] * scale[j]
-        start = 0
-        for axis in range(3):
-            length, window = lengths[axis], windows[axis]
-            best = 0
-            for i in range(1, length):
-                if abs(distances[start + i]) < abs(distances[start + best]):
-                    best = i
-            first = min(max(best - window // 2, 0), length - window)
-            anchors[b, axis] = first
-            for i in range(first, first + window):
-                d = distances[start + i]
-                value = math.exp(max(d * d * half, tail_exponent))
-                profiles[b, start + i] = value if value > tail_cutoff else np.float32(0.0)
-            start += length
-
-
-READ, LEARN = 0, 1  # what _walk does on each robot's window
-
-
-@njit(cache=True, nogil=True, boundscheck=False, fastmath=True)
-def _walk(weights: np.ndarray, profiles: np.ndarray, anchors: np.ndarray, gates: np.ndarray, rows: int, cols: int,
-          row_window: int, col_window: int, cell_window: int, mode: int, out: np.ndarray) -> None:  # fmt: skip
-    """Walk each robot's window of f: its eight lanes' weighted sums into ``out`` (READ) or their changes (LEARN).
-
-    LEARN adds gate_bu * f_b to lane u's weights. A cell's eight lanes are written out one by one, every
-    load before any store, so that LLVM's SLP vectoriser packs them into one AVX operation (see
-    :func:`_compiled`). READ sums each window column into its own row of ``sums``, so that consecutive
-    cells add into different registers' worth of memory rather than wait on one chain of additions.
-    """
-    heading0 = rows + cols
-    sums = np.zeros(col_window * LANES, dtype=np.float32)
-    for b in range(profiles.shape[0]):
-        p = profiles[b]
-        r0, c0, k0 = anchors[b, 0], anchors[b, 1], anchors[b, 2]
-        g = gates[b if mode == LEARN else 0]
-        g0, g1, g2, g3, g4, g5, g6, g7 = g[0], g[1], g[2], g[3], g[4], g[5], g[6], g[7]
-        columns = p[rows + c0 : rows + c0 + col_window]  # slices, so that the inner loops index from 0 up
-        sums[:] = 0.0
-        for dk in range(cell_window):
-            heading = p[heading0 + k0 + dk]
-            if heading == 0.0:  # a heading cell beyond the tail cut-off: its entries of f are exact zeros
-                continue
-            for di in range(row_window):
-                scale = heading * p[r0 + di]
-                base = ((k0 + dk) * rows + r0 + di) * cols + c0
-                w = weights[base * LANES : (base + col_window) * LANES]  # flat: a cell's lanes 8 apart, known
-                for dj in range(col_window):
-                    x, at = scale * columns[dj], dj * LANES
-                    if mode == LEARN:
-                        w[at] += x * g0
-                        w[at + 1] += x * g1
-                        w[at + 2] += x * g2
-                        w[at + 3] += x * g3
-                        w[at + 4] += x * g4
-                        w[at + 5] += x * g5
-                        w[at + 6] += x * g6
-                        w[at + 7] += x * g7
-                    else:
-                        w0, w1, w2, w3 = w[at], w[at + 1], w[at + 2], w[at + 3]
-                        w4, w5, w6, w7 = w[at + 4], w[at + 5], w[at + 6], w[at + 7]
-                        sums[at] += x * w0
-                        sums[at + 1] += x * w1
-                        sums[at + 2] += x * w2
-                        sums[at + 3] += x * w3
-                        sums[at + 4] += x * w4
-                        sums[at + 5] += x * w5
-                        sums[at + 6] += x * w6
-                        sums[at + 7] += x * w7
-        if mode != LEARN:
-            o = out[b]
-            o[:] = 0.0
-            for dj in range(col_window):
-                for u in range(LANES):
-                    o[u] += sums[dj * LANES + u]
+    source, scale, shift = distances
+    half, tail_exponent, tail_cutoff = np.float32(-0.5), np.float32(TAIL_EXPONENT), np.float32(TAIL_CUTOFF)
+    size = source.shape[0]
+    scratch[size], scratch[size + 1], scratch[size + 2] = x * c + y * s + offset[0], y * c - x * s + offset[1], phi
+    for j in range(size):
+        scratch[j] = shift[j] + scratch[size + source[j]] * scale[j]
+    start = 0
+    for axis in range(3):
+        length, window = lengths[axis], windows[axis]
+        best = 0
+        for i in range(1, length):
+            if abs(scratch[start + i]) < abs(scratch[start + best]):
+                best = i
+        first = min(max(best - window // 2, 0), length - window)
+        anchor[axis] = first
+        for i in range(first, first + window):
+            d = scratch[start + i]
+            value = math.exp(max(d * d * half, tail_exponent))
+            profile[start + i] = value if value > tail_cutoff else np.float32(0.0)
+        start += length
 
 
 @njit(cache=True, nogil=True, boundscheck=False)
-def _choose(drive: np.ndarray, beta: float, uniform: np.ndarray, probabilities: np.ndarray, action: np.ndarray) -> None:
-    """Eq. 3: the softmax of beta * a over each robot's four drives, and the unit its uniform number picks.
+def _window_percept(x: np.ndarray, y: np.ndarray, phi: np.ndarray, offset: np.ndarray, distances: tuple,
+                    lengths: np.ndarray, windows: np.ndarray, profiles: np.ndarray,
+                    anchors: np.ndarray) -> None:  # fmt: skip
+    """:func:`percept_one` for every robot, with numba's float32 cosine and sine (as the fused step's)."""
+    scratch = np.empty(distances[0].shape[0] + 3, dtype=np.float32)
+    for b in range(x.shape[0]):
+        c, s = np.float32(math.cos(phi[b])), np.float32(math.sin(phi[b]))
+        percept_one(x[b], y[b], c, s, phi[b], offset[b], distances, lengths, windows, profiles[b], anchors[b],
+                    scratch)  # fmt: skip
+
+
+READ, LEARN = 0, 1  # what walk_one does on a robot's window
+
+
+@njit(cache=True, nogil=True, boundscheck=False, fastmath=True)
+def walk_one(weights: np.ndarray, p: np.ndarray, anchor: np.ndarray, g: np.ndarray, shape: tuple, mode: int,
+             out: np.ndarray, sums: np.ndarray) -> None:  # fmt: skip
+    """Walk one robot's window of f: its eight lanes' weighted sums into ``out`` (READ) or their changes (LEARN).
+
+    ``p`` is the robot's profiles, ``anchor`` its window's corner, ``shape`` ``(rows, cols, row_window,
+    col_window, cell_window)``; LEARN adds g_u * f to lane u's weights. A cell's eight lanes are written out
+    one by one, every load before any store, so that LLVM's SLP vectoriser packs them into one AVX
+    operation (see :func:`_compiled`). READ sums each window column into its own row of ``sums`` (a
+    ``col_window * 8`` scratch), so that consecutive cells add into different memory rather than wait on
+    one chain of additions.
+    """
+    rows, cols, row_window, col_window, cell_window = shape
+    heading0 = rows + cols
+    r0, c0, k0 = anchor[0], anchor[1], anchor[2]
+    g0, g1, g2, g3, g4, g5, g6, g7 = g[0], g[1], g[2], g[3], g[4], g[5], g[6], g[7]
+    columns = p[rows + c0 : rows + c0 + col_window]  # slices, so that the inner loops index from 0 up
+    sums[:] = 0.0
+    for dk in range(cell_window):
+        heading = p[heading0 + k0 + dk]
+        if heading == 0.0:  # a heading cell beyond the tail cut-off: its entries of f are exact zeros
+            continue
+        for di in range(row_window):
+            scale = heading * p[r0 + di]
+            base = ((k0 + dk) * rows + r0 + di) * cols + c0
+            w = weights[base * LANES : (base + col_window) * LANES]  # flat: a cell's lanes 8 apart, known
+            for dj in range(col_window):
+                x, at = scale * columns[dj], dj * LANES
+                if mode == LEARN:
+                    w[at] += x * g0
+                    w[at + 1] += x * g1
+                    w[at + 2] += x * g2
+                    w[at + 3] += x * g3
+                    w[at + 4] += x * g4
+                    w[at + 5] += x * g5
+                    w[at + 6] += x * g6
+                    w[at + 7] += x * g7
+                else:
+                    w0, w1, w2, w3 = w[at], w[at + 1], w[at + 2], w[at + 3]
+                    w4, w5, w6, w7 = w[at + 4], w[at + 5], w[at + 6], w[at + 7]
+                    sums[at] += x * w0
+                    sums[at + 1] += x * w1
+                    sums[at + 2] += x * w2
+                    sums[at + 3] += x * w3
+                    sums[at + 4] += x * w4
+                    sums[at + 5] += x * w5
+                    sums[at + 6] += x * w6
+                    sums[at + 7] += x * w7
+    if mode != LEARN:
+        out[:] = 0.0
+        for dj in range(col_window):
+            for u in range(LANES):
+                out[u] += sums[dj * LANES + u]
+
+
+@njit(cache=True, nogil=True, boundscheck=False)
+def _walk(weights: np.ndarray, profiles: np.ndarray, anchors: np.ndarray, gates: np.ndarray, shape: tuple,
+          mode: int, out: np.ndarray) -> None:  # fmt: skip
+    """:func:`walk_one` for every robot: READ into ``out`` ``(B, 8)``, LEARN with ``gates`` ``(B, 8)``."""
+    sums = np.empty(shape[3] * LANES, dtype=np.float32)
+    for b in range(profiles.shape[0]):
+        walk_one(weights, profiles[b], anchors[b], gates[b if mode == LEARN else 0], shape, mode,
+                 out[0 if mode == LEARN else b], sums)  # fmt: skip
+
+
+@njit(cache=True, nogil=True, boundscheck=False)
+def choose_one(drive: np.ndarray, beta: float, uniform: float, probabilities: np.ndarray) -> int:
+    """Eq. 3: the softmax of beta * a over a robot's four drives, and the unit its uniform number picks.
 
     Unit i fires where P(m_0) + ... + P(m_(i-1)) <= u < P(m_0) + ... + P(m_i), as
     :meth:`dockbot.networks.actor_critic.ActorCritic.choose` draws it.
     """
     beta = np.float32(beta)
+    top = max(drive[0], drive[1], drive[2], drive[3])
+    total = np.float32(0.0)
+    for i in range(4):
+        probabilities[i] = math.exp(beta * (drive[i] - top))
+        total += probabilities[i]
+    chosen, boundary = 0, np.float32(0.0)
+    for i in range(4):
+        probabilities[i] /= total
+        if i < 3:
+            boundary += probabilities[i]
+            chosen += boundary <= uniform
+    return chosen
+
+
+@njit(cache=True, nogil=True, boundscheck=False)
+def _choose(drive: np.ndarray, beta: float, uniform: np.ndarray, probabilities: np.ndarray, action: np.ndarray) -> None:
+    """:func:`choose_one` for every robot."""
     for b in range(drive.shape[0]):
-        top = max(drive[b, 0], drive[b, 1], drive[b, 2], drive[b, 3])
-        total = np.float32(0.0)
-        for i in range(4):
-            probabilities[b, i] = math.exp(beta * (drive[b, i] - top))
-            total += probabilities[b, i]
-        chosen, boundary = 0, np.float32(0.0)
-        for i in range(4):
-            probabilities[b, i] /= total
-            if i < 3:
-                boundary += probabilities[b, i]
-                chosen += boundary <= uniform[b]
-        action[b] = chosen
+        action[b] = choose_one(drive[b], beta, uniform[b], probabilities[b])
+
+
+@njit(cache=True, nogil=True, boundscheck=False)
+def gates_one(value: float, reward: float, next_value: float, terminal: bool, action: int, probabilities: np.ndarray,
+              rule: tuple, gates: np.ndarray) -> float:  # fmt: skip
+    """Steps 8-10's factors: delta = R + gamma * c' - c (c' = 0 after a terminal move), and each lane's gate.
+
+    ``rule`` is ``(gamma, critic_rate, motor_rate, advantage)``. The gate of lane 0 is critic_rate * delta,
+    of motor lane 1 + i motor_rate * delta * m_i, less P(m_i) under the advantage rule
+    (:func:`dockbot.networks.actor_critic.postsynaptic_factors`); pads stay 0. Returns delta.
+    """
+    gamma, critic_rate, motor_rate, advantage = rule
+    gamma, critic_rate, motor_rate = np.float32(gamma), np.float32(critic_rate), np.float32(motor_rate)
+    d = reward + (np.float32(0.0) if terminal else gamma * next_value) - value
+    gates[0] = d * critic_rate
+    for i in range(4):
+        factor = np.float32(1.0) if action == i else np.float32(0.0)
+        if advantage:
+            factor -= probabilities[i]
+        gates[1 + i] = d * factor * motor_rate
+    return d
 
 
 @njit(cache=True, nogil=True, boundscheck=False)
 def _gates(value: np.ndarray, reward: np.ndarray, next_value: np.ndarray, terminal: np.ndarray, action: np.ndarray,
-           probabilities: np.ndarray, gamma: float, critic_rate: float, motor_rate: float, advantage: bool,
-           delta: np.ndarray, gates: np.ndarray) -> None:  # fmt: skip
-    """Steps 8-10's factors: delta = R + gamma * c' - c (c' = 0 after a terminal move), and each lane's gate.
-
-    The gate of lane 0 is critic_rate * delta, of motor lane 1 + i motor_rate * delta * m_i, less P(m_i)
-    under the advantage rule (:func:`dockbot.networks.actor_critic.postsynaptic_factors`); pads stay 0.
-    """
-    gamma, critic_rate, motor_rate = np.float32(gamma), np.float32(critic_rate), np.float32(motor_rate)
+           probabilities: np.ndarray, rule: tuple, delta: np.ndarray, gates: np.ndarray) -> None:  # fmt: skip
+    """:func:`gates_one` for every robot."""
     for b in range(value.shape[0]):
-        d = reward[b] + (np.float32(0.0) if terminal[b] else gamma * next_value[b]) - value[b]
-        delta[b] = d
-        gates[b, 0] = d * critic_rate
-        for i in range(4):
-            factor = np.float32(1.0) if action[b] == i else np.float32(0.0)
-            if advantage:
-                factor -= probabilities[b, i]
-            gates[b, 1 + i] = d * factor * motor_rate
+        delta[b] = gates_one(value[b], reward[b], next_value[b], terminal[b], action[b], probabilities[b], rule,
+                             gates[b])  # fmt: skip
 
 
-@functools.cache
-def _compiled() -> None:
-    """Compile the kernels (or load them from numba's disk cache) once, with LLVM's SLP vectoriser on.
+def vectorised(kernel: Dispatcher) -> Callable[..., Any]:
+    """``kernel`` compiled at its first call, for that call's types, with LLVM's SLP vectoriser on.
 
     numba leaves the SLP vectoriser off by default; it is what turns a cell's eight lanes into one AVX
-    operation. It is switched on for these kernels alone, and their types are fixed: an array of another
-    layout or type is a TypeError, never a slow second compile.
+    operation. It is switched on while this kernel compiles (or loads from numba's disk cache) alone, and
+    the kernel's types are then fixed: a call with another layout or type is a TypeError, never a slow
+    second compile.
     """
-    floats, index, i64 = numba.types.Array(numba.float32, 2, "C"), numba.types.Array(numba.int64, 2, "C"), numba.int64
-    flat = numba.types.Array(numba.float32, 1, "C")
-    previous = numba.config.SLP_VECTORIZE, numba.config.LOOP_VECTORIZE
-    numba.config.SLP_VECTORIZE, numba.config.LOOP_VECTORIZE = True, False
-    try:
-        _walk.compile((flat, floats, index, floats, i64, i64, i64, i64, i64, i64, floats))
-    finally:
-        numba.config.SLP_VECTORIZE, numba.config.LOOP_VECTORIZE = previous
-    _walk.disable_compile()
+
+    def call(*args: Any) -> Any:
+        if not kernel.signatures:
+            previous = numba.config.SLP_VECTORIZE, numba.config.LOOP_VECTORIZE
+            numba.config.SLP_VECTORIZE, numba.config.LOOP_VECTORIZE = True, False
+            try:
+                kernel.compile(tuple(numba.typeof(arg) for arg in args))
+            finally:
+                numba.config.SLP_VECTORIZE, numba.config.LOOP_VECTORIZE = previous
+            kernel.disable_compile()
+        return kernel(*args)
+
+    return call
 
 
+_walk_vectorised = vectorised(_walk)
 _NO_GATES = torch.zeros(1, LANES)  # what a read passes for the gates it does not use
 
 
@@ -240,8 +283,7 @@ class WindowedPercept:
         """The percept at poses ``(B,)`` with the trials' offsets ``(B, 2)`` of the perceived target (px)."""
         count = x.shape[0]
         profiles, anchors = torch.zeros(count, int(self.lengths.sum())), torch.empty(count, 3, dtype=torch.int64)
-        _window_percept(x.numpy(), y.numpy(), torch.cos(phi).numpy(), torch.sin(phi).numpy(), phi.numpy(),
-                        offset.numpy(), *self.distances, self.lengths, self.windows, TAIL_EXPONENT, TAIL_CUTOFF,
+        _window_percept(x.numpy(), y.numpy(), phi.numpy(), offset.numpy(), self.distances, self.lengths, self.windows,
                         profiles.numpy(), anchors.numpy())  # fmt: skip
         return profiles, anchors
 
@@ -259,10 +301,10 @@ class WindowedWeights:
         if units != 5 or size != shape.rows * shape.cols * shape.cells:
             raise ValueError(f"windowed weights need 5 units over {shape.rows * shape.cols * shape.cells} entries "
                              f"of f, got {tuple(weight.shape)}")  # fmt: skip
-        _compiled()
         self.shape = shape
+        self.walk_shape = (shape.rows, shape.cols, shape.row_window, shape.col_window, shape.cell_window)
         self.cells = torch.zeros(size, LANES)
-        self._flat = self.cells.view(-1).numpy()  # the kernels' view of the same memory
+        self.flat = self.cells.view(-1).numpy()  # the kernels' view of the same memory
         self.load(weight)
 
     def load(self, weight: torch.Tensor) -> None:
@@ -292,9 +334,9 @@ class WindowedWeights:
                  gamma: float, rates: tuple[float, float], actor_rule: str) -> torch.Tensor:  # fmt: skip
         """Steps 8-10 on each robot's window of ``percept``: the TD error, the gates and the learning; the TD error."""
         delta, gates = torch.empty_like(value), torch.zeros(value.shape[0], LANES)
-        advantage = actor_rule == "advantage"
+        rule = (gamma, *rates, actor_rule == "advantage")
         _gates(value.numpy(), reward.numpy(), next_value.numpy(), terminal.numpy(), action.numpy(),
-               probabilities.numpy(), gamma, *rates, advantage, delta.numpy(), gates.numpy())  # fmt: skip
+               probabilities.numpy(), rule, delta.numpy(), gates.numpy())  # fmt: skip
         self._walk(*percept, gates, LEARN, _NO_GATES)
         return delta
 
@@ -314,9 +356,8 @@ class WindowedWeights:
 
     def _walk(self, profiles: torch.Tensor, anchors: torch.Tensor, gates: torch.Tensor, mode: int,
               out: torch.Tensor) -> None:  # fmt: skip
-        s = self.shape
-        _walk(self._flat, profiles.numpy(), anchors.numpy(), gates.numpy(), s.rows, s.cols,
-              s.row_window, s.col_window, s.cell_window, mode, out.numpy())  # fmt: skip
+        _walk_vectorised(self.flat, profiles.numpy(), anchors.numpy(), gates.numpy(), self.walk_shape, mode,
+                         out.numpy())  # fmt: skip
 
     @torch.no_grad()
     def learn(self, profiles: torch.Tensor, anchors: torch.Tensor, gates: torch.Tensor) -> None:

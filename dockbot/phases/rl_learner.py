@@ -23,11 +23,29 @@ from dockbot.networks.actor_critic import (
     td_error,
     trace_weight_change,
 )
-from dockbot.networks.windowed import WindowedPercept, WindowedWeights, WindowShape
+from dockbot.networks.windowed import WindowedPercept, WindowedWeights, WindowShape, vectorised
 from dockbot.perception import PerceptConfig, PerceptEncoder, perceptual_state
+from dockbot.phases.rl_fused import fused_step
 from dockbot.phases.rl_replay import ReplayMemory
 from dockbot.runtime.policy import LearnerConfig
-from dockbot.world.docking import DockingWorld, Outcome, WorldConfig, sample_near_starts, target_in_view
+from dockbot.world.docking import (
+    NEAR_START_MOVES,
+    DockingWorld,
+    Outcome,
+    WorldConfig,
+    kernel_tables,
+    sample_near_starts,
+    target_in_view,
+)
+
+_fused = vectorised(fused_step)
+
+
+def _diverged() -> TrainingDiverged:
+    return TrainingDiverged(
+        "rl training diverged: the motor drives are no longer finite; lower rl.learner.critic_rate and "
+        "rl.learner.motor_rate"
+    )
 
 
 def window_shape(encoder: PerceptEncoder, tolerance: float) -> WindowShape:
@@ -89,6 +107,9 @@ class ActorCriticLearner:
         self.where_dtype = torch.bfloat16 if matmul_precision() == "bf16" else torch.float32
         self.percept = self._perceive(self.world.x, self.world.y, self.world.phi, self.where_offset)
         self.memory = ReplayMemory(learner.replay_capacity) if learner.replay_capacity else None
+        # Windowed without replay, a step is one compiled loop (dockbot/phases/rl_fused.py); replay learns from
+        # remembered poses between the robots' steps, so it takes the steps one kernel at a time.
+        self.fused = self.windowed is not None and self.memory is None
 
     @property
     def network(self) -> ActorCritic:
@@ -168,13 +189,12 @@ class ActorCriticLearner:
     @torch.inference_mode()  # no autograd bookkeeping: about a fifth of a one-robot step's overhead
     def step(self) -> StepReport:
         """Steps 1-10 for every robot; finished trials restart at once from fresh random starts."""
+        if self.fused:
+            return self._fused_step()
         network, cfg = self._network, self.cfg
         value, drive = self.read(self.percept)
         if not math.isfinite(float(drive.sum())):  # a NaN or infinity anywhere makes the sum one
-            raise TrainingDiverged(
-                "rl training diverged: the motor drives are no longer finite; lower rl.learner.critic_rate and "
-                "rl.learner.motor_rate"
-            )
+            raise _diverged()
         beta = self.inverse_temperature()
         if self.windowed is not None:
             action, probabilities = self.windowed.choose(drive, beta, self.generator)
@@ -222,6 +242,37 @@ class ActorCriticLearner:
         self.percept = percept_next
         self.env_steps += cfg.num_robots
         return StepReport(outcome=outcome[ended_at], length=lengths, abs_delta=float(delta.abs().mean()))
+
+    def _fused_step(self) -> StepReport:
+        """:meth:`step` as one compiled loop, with its random numbers drawn first (:mod:`dockbot.phases.rl_fused`)."""
+        cfg, world, count = self.cfg, self.world, self.cfg.num_robots
+        pool = world.reserve_starts(count).numpy()
+        uniform = torch.rand(count, 4, generator=self.generator)  # choice, near start, its fwd and lat
+        normal = torch.randn(count, 2, generator=self.generator)  # a restarted trial's offset
+        profiles, anchors = self.percept
+        percept_next = torch.zeros_like(profiles), torch.empty_like(anchors)
+        reads, probabilities, gates = torch.empty(count, 8), torch.empty(count, 4), torch.zeros(count, 8)
+        action, outcome, length = (torch.empty(count, dtype=torch.int64) for _ in range(3))
+        next_value = torch.empty(count)
+        w = self.world_cfg
+        starts = (self.near_start_share(), NEAR_START_MOVES * w.speed * w.dt, w.dock_max_fwd, w.dock_max_abs_lat,
+                  cfg.where_offset_px)  # fmt: skip
+        percept = self.window_percept
+        taken, total, finite = _fused(
+            self.windowed.flat, (profiles.numpy(), anchors.numpy()), tuple(t.numpy() for t in percept_next),
+            tuple(t.numpy() for t in (world.x, world.y, world.phi, world.steps, self.where_offset)), pool,
+            uniform.numpy(), normal.numpy(), (*kernel_tables(w), w.max_steps), starts,
+            (percept.distances, percept.lengths, percept.windows, self.windowed.walk_shape),
+            self.inverse_temperature(), (cfg.gamma, self.critic_rate, self.motor_rate, cfg.actor_rule == "advantage"),
+            tuple(t.numpy() for t in (reads, probabilities, action, outcome, length, next_value, gates)),
+        )  # fmt: skip
+        if not finite:
+            raise _diverged()
+        world.pool = world.pool[taken:]
+        self.percept = percept_next
+        self.env_steps += count
+        ended = outcome != Outcome.RUNNING
+        return StepReport(outcome=outcome[ended], length=length[ended], abs_delta=total / count)
 
     def _replay(self, inverse_temperature: float) -> None:
         """Learn from a batch of remembered transitions as from new ones (:mod:`dockbot.phases.rl_replay`)."""

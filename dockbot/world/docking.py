@@ -170,6 +170,24 @@ def _reward_table(cfg: WorldConfig, device: torch.device) -> torch.Tensor:
 
 
 @njit(cache=True, nogil=True, boundscheck=False)
+def outcome_one(x: float, y: float, phi: float, c: float, s: float, steps: int, limits: np.ndarray,
+                max_steps: int) -> int:  # fmt: skip
+    """:func:`classify` of one pose (heading cosine ``c`` and sine ``s``) with a timeout after ``max_steps``.
+
+    In float32 throughout, the operations of the tensor code in its order: ``limits`` is the last but one
+    of :func:`kernel_tables`.
+    """
+    fwd, lat = x * c + y * s, y * c - x * s
+    if abs(phi) < limits[0] and fwd < limits[1] and abs(lat) < limits[2]:
+        return 1  # Outcome.DOCKED
+    if x < abs(s) * limits[3]:
+        return 2  # Outcome.HIT
+    if fwd < 0 or fwd >= limits[4] or abs(lat) >= limits[5]:
+        return 3  # Outcome.LOST
+    return 4 if steps >= max_steps else 0  # Outcome.TIMEOUT, RUNNING
+
+
+@njit(cache=True, nogil=True, boundscheck=False)
 def _move_kernel(x: np.ndarray, y: np.ndarray, phi: np.ndarray, cos_phi: np.ndarray, sin_phi: np.ndarray,
                  action: np.ndarray, distance: np.ndarray, turn: np.ndarray, out: np.ndarray) -> None:  # fmt: skip
     """:func:`move` into ``out`` ``(3, B)``, the same float32 operations in the same order (no fused ones)."""
@@ -184,32 +202,15 @@ def _move_kernel(x: np.ndarray, y: np.ndarray, phi: np.ndarray, cos_phi: np.ndar
 def _outcome_kernel(x: np.ndarray, y: np.ndarray, phi: np.ndarray, cos_phi: np.ndarray, sin_phi: np.ndarray,
                     steps: np.ndarray, limits: np.ndarray, max_steps: int, rewards: np.ndarray, reward: np.ndarray,
                     outcome: np.ndarray) -> None:  # fmt: skip
-    """One more step counted, then :func:`classify` with timeouts and :func:`reward_of`, as float32 throughout."""
-    dock_phi, dock_fwd, dock_lat, shoulder, height, half = (
-        limits[0],
-        limits[1],
-        limits[2],
-        limits[3],
-        limits[4],
-        limits[5],
-    )
+    """One more step counted, then :func:`outcome_one` and :func:`reward_of` for every robot."""
     for b in range(x.shape[0]):
         steps[b] += 1
-        c, s = cos_phi[b], sin_phi[b]
-        fwd, lat = x[b] * c + y[b] * s, y[b] * c - x[b] * s
-        if abs(phi[b]) < dock_phi and fwd < dock_fwd and abs(lat) < dock_lat:
-            result = 1  # Outcome.DOCKED
-        elif x[b] < abs(s) * shoulder:
-            result = 2  # Outcome.HIT
-        elif fwd < 0 or fwd >= height or abs(lat) >= half:
-            result = 3  # Outcome.LOST
-        else:
-            result = 4 if steps[b] >= max_steps else 0  # Outcome.TIMEOUT, RUNNING
-        outcome[b], reward[b] = result, rewards[result]
+        outcome[b] = outcome_one(x[b], y[b], phi[b], cos_phi[b], sin_phi[b], steps[b], limits, max_steps)
+        reward[b] = rewards[outcome[b]]
 
 
 @functools.cache
-def _kernel_tables(cfg: WorldConfig) -> tuple[np.ndarray, ...]:
+def kernel_tables(cfg: WorldConfig) -> tuple[np.ndarray, ...]:
     """The compiled step's tables, once a world: each motor unit's distance and turn, the bounds and the rewards.
 
     The bounds are those :func:`classify` compares with, as the float32 numbers torch compares a float32
@@ -386,7 +387,7 @@ class DockingWorld:
         """
         if self.device.type != "cpu":
             return self._step_tensors(action)
-        distance, turn, limits, rewards = _kernel_tables(self.cfg)
+        distance, turn, limits, rewards = kernel_tables(self.cfg)
         pose = torch.empty(3, self.num_robots)
         trig = torch.cos(self.phi).numpy(), torch.sin(self.phi).numpy()
         _move_kernel(self.x.numpy(), self.y.numpy(), self.phi.numpy(), *trig, action.numpy(), distance, turn,
@@ -412,12 +413,19 @@ class DockingWorld:
         count = int(which.sum()) if which.dtype == torch.bool else which.numel()
         if count == 0:
             return
+        starts, self.pool = self.reserve_starts(count)[:count], self.pool[count:]
+        self.x[which], self.y[which], self.phi[which] = starts.unbind(1)
+        self.steps[which] = 0
+
+    def reserve_starts(self, count: int) -> torch.Tensor:
+        """The pool of pre-drawn starts ``(n, 3)``, drawn up to at least ``count`` rows first.
+
+        The next restarts take its rows in order; whoever takes them drops them from :attr:`pool`.
+        """
         if self.pool.shape[0] < count:
             fresh = sample_starts(self.cfg, max(self.pool_size, count), self.generator, self.device)
             self.pool = torch.cat([self.pool, torch.stack(fresh, dim=1)])
-        starts, self.pool = self.pool[:count], self.pool[count:]
-        self.x[which], self.y[which], self.phi[which] = starts.unbind(1)
-        self.steps[which] = 0
+        return self.pool
 
     def state_dict(self) -> dict[str, torch.Tensor]:
         """The robots' poses, step counts and unused pre-drawn starts, for checkpoints."""
