@@ -96,7 +96,8 @@ def throughput(cfg, robots: int, seconds: float = 10.0) -> dict:
     """Learner env steps per second (no evaluation) with ``robots`` robots learning at once.
 
     The preset's ``rate_robots`` keeps the summed change of more robots as stable as the preset's. ``path``
-    is the network's: ``windowed`` (the preset's ``window_tolerance``) or ``dense`` (every entry of f).
+    is the network's: ``windowed`` (the preset's ``window_tolerance``; ``fused`` where the whole step is one
+    compiled loop, :mod:`dockbot.phases.rl_fused`) or ``dense`` (every entry of f, tensor operations).
     ``network_us`` is the network's part of a step alone (:func:`network_seconds`): reading the percept, the
     next state's value and the learning. ``network_ceiling`` is the env steps/s those three alone would
     allow: the most that any change to the world or the percept could reach on this machine.
@@ -112,6 +113,7 @@ def throughput(cfg, robots: int, seconds: float = 10.0) -> dict:
     elapsed = time.perf_counter() - started
     network = network_seconds(learner, seconds / 4)
     path = "dense" if learner_cfg.window_tolerance is None else f"windowed {learner_cfg.window_tolerance:g}"
+    path += ", fused" if learner.fused else ""
     return {"preset": cfg.rl.name, "path": path, "heading_cells": percept.heading_cells, "robots": robots,
             "env_steps_per_s": round(steps / elapsed),
             "us_per_learner_step": round(1e6 * elapsed / (steps / robots), 1),
@@ -257,10 +259,11 @@ def main() -> None:
             rows += train_and_evaluate("default", label, cfg, marks, shortest)
         print(table(rows, columns))
     if "throughput" in parts:
-        # Each windowed row beside the dense path on the same robots; the last row is the default preset on the
-        # paper's heading code (7 cells).
-        runs = [("paper", 1, ()), ("default", 256, ()), ("default", 256, DENSE), ("default", 1024, ()),
-                ("default", 1024, DENSE), ("default", 4096, ()), ("default", 4096, PAPER_HEADING)]  # fmt: skip
+        # Each windowed row beside the dense path on the same robots; then the default preset on the paper's
+        # heading code (7 cells), and rl=lean (whose replay takes a step one kernel at a time).
+        runs = [("paper", 1, ()), ("paper", 1, DENSE), ("default", 256, ()), ("default", 256, DENSE),
+                ("default", 1024, ()), ("default", 1024, DENSE), ("default", 4096, ()),
+                ("default", 4096, PAPER_HEADING), ("lean", 16, ())]  # fmt: skip
         rows = [throughput(preset(name, *overrides), robots) for name, robots, overrides in runs]
         for row in rows:
             print(json.dumps(row), flush=True)
