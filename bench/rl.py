@@ -201,6 +201,20 @@ def collapse_summary(rows: list[dict]) -> list[dict]:
     return summary
 
 
+def compile_kernels() -> float:
+    """Step a few robots of every learner path once, so that no timed run compiles a kernel; the seconds taken.
+
+    numba compiles a kernel on its first use in a process and keeps it in a disk cache; a fresh checkout
+    compiles them all, which takes seconds.
+    """
+    started = time.perf_counter()
+    for name, overrides in (("default", ()), ("default", DENSE), ("lean", ("rl.learner.replay_start=0",))):
+        world, percept, learner_cfg, _ = build_configs(preset(name, *overrides))
+        learner = ActorCriticLearner(world, percept, replace(learner_cfg, num_robots=2, replay_batch=2), seed=0)
+        learner.step(), learner.step()
+    return time.perf_counter() - started
+
+
 def table(rows: list[dict], columns: list[str]) -> str:
     """A Markdown table of ``rows``."""
     lines = ["| " + " | ".join(columns) + " |", "|" + "---|" * len(columns)]
@@ -241,6 +255,7 @@ def main() -> None:
         if parts == ["collapse"]:
             return
     torch.set_num_threads(args.threads)
+    print(f"numba kernels compiled or loaded from the disk cache: {compile_kernels():.1f} s (not timed below)")
     if set(parts) & {"default", "ablation", "paper"}:  # the parts that evaluate against the shortest paths
         started = time.perf_counter()
         torch.set_num_threads(SEARCH_THREADS)
