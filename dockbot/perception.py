@@ -13,10 +13,13 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
+import numpy as np
 import torch
+from numba import njit
 
 from dockbot.config import build_section
 from dockbot.errors import DockbotError
+from dockbot.networks.windowed import WindowShape
 from dockbot.world.docking import WorldConfig, target_in_view
 
 
@@ -50,7 +53,7 @@ class PerceptConfig:
 # otherwise be subnormal floats, which x86 CPUs handle tens of times slower in every product with f;
 # the value is 7.4 sigma out, far below anything that could change a decision.
 TAIL_CUTOFF = 1e-12
-TAIL_EXPONENT = math.log(TAIL_CUTOFF) - 1.0
+_TAIL_EXPONENT = math.log(TAIL_CUTOFF) - 1.0
 
 
 def gaussian(distance: torch.Tensor, sigma: float) -> torch.Tensor:
@@ -64,7 +67,7 @@ def _standard_gaussian_(z: torch.Tensor) -> torch.Tensor:
     The exponent is clamped just below ln(TAIL_CUTOFF) first: the far tail is zeroed all the same, and
     exp never returns a subnormal, which costs x86 CPUs many times a normal result.
     """
-    exponent = z.square_().mul_(-0.5).clamp_min_(TAIL_EXPONENT)
+    exponent = z.square_().mul_(-0.5).clamp_min_(_TAIL_EXPONENT)
     return torch.nn.functional.threshold_(exponent.exp_(), TAIL_CUTOFF, 0.0)
 
 
@@ -246,3 +249,75 @@ def _view_to_distances(
     shift = torch.cat([(torch.arange(rows) + 0.5 - rows) / sigma, (torch.arange(cols) + 0.5 - cols / 2) / sigma,
                        -centres / heading_sigma])  # fmt: skip
     return source, scale, shift
+
+
+@njit(cache=True, nogil=True, boundscheck=False)
+def percept_one(x: float, y: float, c: float, s: float, phi: float, offset: np.ndarray, distances: tuple,
+                lengths: np.ndarray, windows: np.ndarray, profile: np.ndarray, anchor: np.ndarray,
+                scratch: np.ndarray) -> None:  # fmt: skip
+    """One robot's view, its distances from every row, column and heading centre, and its profiles on its windows.
+
+    As :meth:`dockbot.perception.PerceptEncoder.profiles_from_view` at the pose (``target_in_view`` from
+    the heading's cosine ``c`` and sine ``s``, with the trial's ``offset``), but exp only on each axis's
+    window, centred on the centre nearest the view (the profile's peak), whose first cell goes into
+    ``anchor``; ``profile`` must be zero outside the windows. ``distances`` is
+    :attr:`dockbot.perception.PerceptEncoder.view_to_distances` as numpy arrays, ``scratch`` a float32
+    array of its length + 3.
+    """
+    source, scale, shift = distances
+    half, tail_exponent, tail_cutoff = np.float32(-0.5), np.float32(_TAIL_EXPONENT), np.float32(TAIL_CUTOFF)
+    size = source.shape[0]
+    scratch[size], scratch[size + 1], scratch[size + 2] = x * c + y * s + offset[0], y * c - x * s + offset[1], phi
+    for j in range(size):
+        scratch[j] = shift[j] + scratch[size + source[j]] * scale[j]
+    start = 0
+    for axis in range(3):
+        length, window = lengths[axis], windows[axis]
+        best = 0
+        for i in range(1, length):
+            if abs(scratch[start + i]) < abs(scratch[start + best]):
+                best = i
+        first = min(max(best - window // 2, 0), length - window)
+        anchor[axis] = first
+        for i in range(first, first + window):
+            d = scratch[start + i]
+            value = math.exp(max(d * d * half, tail_exponent))
+            profile[start + i] = value if value > tail_cutoff else np.float32(0.0)
+        start += length
+
+
+@njit(cache=True, nogil=True, boundscheck=False)
+def _window_percept(x: np.ndarray, y: np.ndarray, phi: np.ndarray, offset: np.ndarray, distances: tuple,
+                    lengths: np.ndarray, windows: np.ndarray, profiles: np.ndarray,
+                    anchors: np.ndarray) -> None:  # fmt: skip
+    """:func:`percept_one` for every robot, with numba's float32 cosine and sine (as the fused step's)."""
+    scratch = np.empty(distances[0].shape[0] + 3, dtype=np.float32)
+    for b in range(x.shape[0]):
+        c, s = np.float32(math.cos(phi[b])), np.float32(math.sin(phi[b]))
+        percept_one(x[b], y[b], c, s, phi[b], offset[b], distances, lengths, windows, profiles[b], anchors[b],
+                    scratch)  # fmt: skip
+
+
+class WindowedPercept:
+    """The robots' percept for windowed weights, straight from their poses: ``(profiles, anchors)``.
+
+    ``profiles`` ``(B, H + W + K)`` holds the three Gaussian profiles of
+    :meth:`dockbot.perception.PerceptEncoder.profiles_from_view` on each robot's windows (zero elsewhere:
+    nothing reads them), ``anchors`` ``(B, 3)`` each window's first row, column and heading cell.
+    """
+
+    def __init__(self, encoder: PerceptEncoder, shape: WindowShape) -> None:
+        """For ``encoder``'s codes and windows of ``shape``."""
+        # numpy arrays once, not a conversion a call: with one robot, such overheads are most of a step
+        self.distances = tuple(t.numpy() for t in encoder.view_to_distances)
+        self.lengths = np.array([shape.rows, shape.cols, shape.cells])
+        self.windows = np.array([shape.row_window, shape.col_window, shape.cell_window])
+
+    def __call__(self, x: torch.Tensor, y: torch.Tensor, phi: torch.Tensor,
+                 offset: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:  # fmt: skip
+        """The percept at poses ``(B,)`` with the trials' offsets ``(B, 2)`` of the perceived target (px)."""
+        count = x.shape[0]
+        profiles, anchors = torch.zeros(count, int(self.lengths.sum())), torch.empty(count, 3, dtype=torch.int64)
+        _window_percept(x.numpy(), y.numpy(), phi.numpy(), offset.numpy(), self.distances, self.lengths, self.windows,
+                        profiles.numpy(), anchors.numpy())  # fmt: skip
+        return profiles, anchors

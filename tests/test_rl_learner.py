@@ -57,7 +57,7 @@ def reference_step(learner: ActorCriticLearner) -> list[int]:
 def test_the_learner_step_is_the_plain_algorithm(trace_decay):
     set_matmul_precision("ieee")  # exact float32 products on both sides
     learner_cfg = LearnerConfig(num_robots=32, critic_rate=0.05, motor_rate=0.05, actor_rule="advantage",
-                                where_offset_px=0.3, trace_decay=trace_decay)  # fmt: skip
+                                where_offset_px=0.3, trace_decay=trace_decay, window_tolerance=None)  # fmt: skip
     ours, plain = (ActorCriticLearner(WORLD, PERCEPT, learner_cfg, seed=4) for _ in range(2))
     with torch.no_grad():  # non-zero values from the start, so that every bootstrap counts
         ours.network.weight.normal_(std=0.3, generator=torch.Generator().manual_seed(5))
@@ -73,7 +73,7 @@ def test_the_learner_step_is_the_plain_algorithm(trace_decay):
 
 def test_near_starts_fall_linearly_to_none_and_only_then_leave_the_random_stream_alone():
     def learner(**options) -> ActorCriticLearner:
-        config = LearnerConfig(num_robots=400, near_start_env_steps=4000, **options)
+        config = LearnerConfig(num_robots=400, near_start_env_steps=4000, window_tolerance=None, **options)
         return ActorCriticLearner(WORLD, PERCEPT, config, seed=3)
 
     guided, plain = learner(near_start_share=0.5), learner()

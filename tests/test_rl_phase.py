@@ -175,7 +175,8 @@ def test_where_offset_is_drawn_per_trial_and_kept_within_it():
     from dockbot.world.docking import WorldConfig, target_in_view
 
     world = WorldConfig()
-    learner = ActorCriticLearner(world, PerceptConfig(), LearnerConfig(num_robots=64, where_offset_px=0.5), seed=0)
+    config = LearnerConfig(num_robots=64, where_offset_px=0.5, window_tolerance=None)  # the tensor percept: p itself
+    learner = ActorCriticLearner(world, PerceptConfig(), config, seed=0)
     assert 0.3 < float(learner.where_offset.std()) < 0.7
     for _ in range(30):
         before = learner.where_offset.clone()
@@ -189,7 +190,7 @@ def test_where_offset_is_drawn_per_trial_and_kept_within_it():
     inside = (fwd > 2) & (fwd < 14) & (lat.abs() < 10)
     assert torch.allclose(col[inside], (lat + learner.where_offset[:, 1] + 12)[inside], atol=1e-3)
     assert torch.allclose(row[inside], (16 - fwd - learner.where_offset[:, 0])[inside], atol=1e-3)
-    exact = ActorCriticLearner(world, PerceptConfig(), LearnerConfig(num_robots=8), seed=0)
+    exact = ActorCriticLearner(world, PerceptConfig(), LearnerConfig(num_robots=8, window_tolerance=None), seed=0)
     assert not exact.where_offset.any()
     assert torch.equal(exact.percept[0], exact.encoder.where_from_pose(exact.world.x, exact.world.y, exact.world.phi))
 

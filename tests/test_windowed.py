@@ -3,8 +3,8 @@
 import pytest
 import torch
 
-from dockbot.networks.windowed import WindowedPercept, WindowedWeights, WindowShape, half_width
-from dockbot.perception import PerceptConfig, PerceptEncoder, perceptual_state
+from dockbot.networks.windowed import WindowedWeights, WindowShape, half_width
+from dockbot.perception import PerceptConfig, PerceptEncoder, WindowedPercept, perceptual_state
 from dockbot.phases.rl_learner import ActorCriticLearner, window_shape
 from dockbot.runtime.policy import LearnerConfig
 from dockbot.world.docking import WorldConfig, target_in_view

@@ -25,8 +25,6 @@ import torch
 from numba import njit
 from numba.core.dispatcher import Dispatcher
 
-from dockbot.perception import TAIL_CUTOFF, TAIL_EXPONENT, PerceptEncoder
-
 LANES = 8  # units padded to one AVX register of float32
 
 
@@ -60,53 +58,6 @@ class WindowShape:
     def size(self) -> int:
         """Entries of f inside a window."""
         return self.row_window * self.col_window * self.cell_window
-
-
-@njit(cache=True, nogil=True, boundscheck=False)
-def percept_one(x: float, y: float, c: float, s: float, phi: float, offset: np.ndarray, distances: tuple,
-                lengths: np.ndarray, windows: np.ndarray, profile: np.ndarray, anchor: np.ndarray,
-                scratch: np.ndarray) -> None:  # fmt: skip
-    """One robot's view, its distances from every row, column and heading centre, and its profiles on its windows.
-
-    As :meth:`dockbot.perception.PerceptEncoder.profiles_from_view` at the pose (``target_in_view`` from
-    the heading's cosine ``c`` and sine ``s``, with the trial's ``offset``), but exp only on each axis's
-    window, centred on the centre nearest the view (the profile's peak), whose first cell goes into
-    ``anchor``; ``profile`` must be zero outside the windows. ``distances`` is
-    :attr:`dockbot.perception.PerceptEncoder.view_to_distances` as numpy arrays, ``scratch`` a float32
-    array of its length + 3.
-    """
-    source, scale, shift = distances
-    half, tail_exponent, tail_cutoff = np.float32(-0.5), np.float32(TAIL_EXPONENT), np.float32(TAIL_CUTOFF)
-    size = source.shape[0]
-    scratch[size], scratch[size + 1], scratch[size + 2] = x * c + y * s + offset[0], y * c - x * s + offset[1], phi
-    for j in range(size):
-        scratch[j] = shift[j] + scratch[size + source[j]] * scale[j]
-    start = 0
-    for axis in range(3):
-        length, window = lengths[axis], windows[axis]
-        best = 0
-        for i in range(1, length):
-            if abs(scratch[start + i]) < abs(scratch[start + best]):
-                best = i
-        first = min(max(best - window // 2, 0), length - window)
-        anchor[axis] = first
-        for i in range(first, first + window):
-            d = scratch[start + i]
-            value = math.exp(max(d * d * half, tail_exponent))
-            profile[start + i] = value if value > tail_cutoff else np.float32(0.0)
-        start += length
-
-
-@njit(cache=True, nogil=True, boundscheck=False)
-def _window_percept(x: np.ndarray, y: np.ndarray, phi: np.ndarray, offset: np.ndarray, distances: tuple,
-                    lengths: np.ndarray, windows: np.ndarray, profiles: np.ndarray,
-                    anchors: np.ndarray) -> None:  # fmt: skip
-    """:func:`percept_one` for every robot, with numba's float32 cosine and sine (as the fused step's)."""
-    scratch = np.empty(distances[0].shape[0] + 3, dtype=np.float32)
-    for b in range(x.shape[0]):
-        c, s = np.float32(math.cos(phi[b])), np.float32(math.sin(phi[b]))
-        percept_one(x[b], y[b], c, s, phi[b], offset[b], distances, lengths, windows, profiles[b], anchors[b],
-                    scratch)  # fmt: skip
 
 
 READ, LEARN = 0, 1  # what walk_one does on a robot's window
@@ -263,35 +214,10 @@ _walk_vectorised = vectorised(_walk)
 _NO_GATES = torch.zeros(1, LANES)  # what a read passes for the gates it does not use
 
 
-class WindowedPercept:
-    """The robots' percept for windowed weights, straight from their poses: ``(profiles, anchors)``.
-
-    ``profiles`` ``(B, H + W + K)`` holds the three Gaussian profiles of
-    :meth:`dockbot.perception.PerceptEncoder.profiles_from_view` on each robot's windows (zero elsewhere:
-    nothing reads them), ``anchors`` ``(B, 3)`` each window's first row, column and heading cell.
-    """
-
-    def __init__(self, encoder: PerceptEncoder, shape: WindowShape) -> None:
-        """For ``encoder``'s codes and windows of ``shape``."""
-        # numpy arrays once, not a conversion a call: with one robot, such overheads are most of a step
-        self.distances = tuple(t.numpy() for t in encoder.view_to_distances)
-        self.lengths = np.array([shape.rows, shape.cols, shape.cells])
-        self.windows = np.array([shape.row_window, shape.col_window, shape.cell_window])
-
-    def __call__(self, x: torch.Tensor, y: torch.Tensor, phi: torch.Tensor,
-                 offset: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:  # fmt: skip
-        """The percept at poses ``(B,)`` with the trials' offsets ``(B, 2)`` of the perceived target (px)."""
-        count = x.shape[0]
-        profiles, anchors = torch.zeros(count, int(self.lengths.sum())), torch.empty(count, 3, dtype=torch.int64)
-        _window_percept(x.numpy(), y.numpy(), phi.numpy(), offset.numpy(), self.distances, self.lengths, self.windows,
-                        profiles.numpy(), anchors.numpy())  # fmt: skip
-        return profiles, anchors
-
-
 class WindowedWeights:
     """A cell-major copy ``(N, 8)`` of an actor-critic's weights ``(5, N)``, read and changed on windows.
 
-    The percept it reads is :class:`WindowedPercept`'s ``(profiles, anchors)``. f is heading-major,
+    The percept it reads is :class:`dockbot.perception.WindowedPercept`'s ``(profiles, anchors)``. f is heading-major,
     ``f[k * H * W + row * W + col]``, as everywhere.
     """
 

@@ -17,7 +17,8 @@ import math
 import numpy as np
 from numba import njit
 
-from dockbot.networks.windowed import LANES, LEARN, READ, choose_one, gates_one, percept_one, walk_one
+from dockbot.networks.windowed import LANES, LEARN, READ, choose_one, gates_one, walk_one
+from dockbot.perception import percept_one
 from dockbot.world.docking import outcome_one
 
 NEAR, PLAIN = 0, 1  # rows of the draws: see fused_step

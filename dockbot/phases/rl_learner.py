@@ -23,8 +23,8 @@ from dockbot.networks.actor_critic import (
     td_error,
     trace_weight_change,
 )
-from dockbot.networks.windowed import WindowedPercept, WindowedWeights, WindowShape, vectorised
-from dockbot.perception import PerceptConfig, PerceptEncoder, perceptual_state
+from dockbot.networks.windowed import WindowedWeights, WindowShape, vectorised
+from dockbot.perception import PerceptConfig, PerceptEncoder, WindowedPercept, perceptual_state
 from dockbot.phases.rl_fused import fused_step
 from dockbot.phases.rl_replay import ReplayMemory
 from dockbot.runtime.policy import LearnerConfig

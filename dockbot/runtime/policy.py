@@ -43,8 +43,9 @@ class LearnerConfig:
     # scaled by rate_robots / num_robots (so num_robots can be raised alone); None: no limit
     rate_robots: int | None = None
     # read, next value and learning on the window of f whose left-out entries are all below this share of
-    # its peak (dockbot/networks/windowed.py); None: the dense products over all of f (the reference)
-    window_tolerance: float | None = None
+    # its peak (dockbot/networks/windowed.py); the default leaves out only exact zeros (the codes' tails
+    # below 1e-12), so its sums are the dense products'; None: the dense products in tensor operations
+    window_tolerance: float | None = 1e-12
     # a share of the training trials starts a few forward moves short of the docking window
     # (dockbot.world.docking.sample_near_starts), falling linearly to 0 over near_start_env_steps env steps:
     # the first docks then need no luck, before the hits and losses have taught the robots to shun the table
