@@ -246,8 +246,8 @@ def main() -> None:
         budgets = tuple(sorted(args.budget or COLLAPSE_BUDGETS))
         rows = collapse_bench(args.preset or ["default", "lean"], args.seeds, tuple(args.set), args.workers, budgets)
         runs = {(r["preset"], r["seed"]): r["collapsed"] for r in rows}  # a run's rows share its verdict
-        print(f"{sum(runs.values())} of {len(runs)} runs collapsed (no trial docked by "
-              "phase.collapse_env_steps); greedy success on the validation starts, worst first:")  # fmt: skip
+        print(f"{sum(runs.values())} of {len(runs)} runs collapsed (no trial docked in phase.collapse_env_steps "
+              "env steps in a row); greedy success on the validation starts, worst first:")  # fmt: skip
         summary = collapse_summary(rows)
         for row in summary:
             print(json.dumps(row), flush=True)

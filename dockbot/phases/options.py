@@ -97,7 +97,7 @@ class RlPhase:
     figure_every_env_steps: int
     checkpoint_every_env_steps: int
     eval: EvalSettings
-    collapse_env_steps: int | None = None  # no trial docked by then: the run has collapsed and stops
+    collapse_env_steps: int | None = None  # no trial docked in this many env steps in a row: collapsed, it stops
     resume_command: str | None = None
 
     @classmethod
