@@ -210,3 +210,13 @@ def test_a_fused_step_is_the_stepwise_rules_on_its_draws(actor_rule, tolerance):
     assert ended.numel() > 0 and near.numel() > 0 and (outcome == Outcome.TIMEOUT).any()
     torch.testing.assert_close(learner.percept[0], percept_next[0])
     torch.testing.assert_close(learner.windowed.cells, expected.cells)
+
+
+def test_a_fused_learner_whose_config_holds_ints_steps_beside_one_with_floats():
+    """The fused kernel's types are fixed at its first call in a process: a config's whole numbers are floats."""
+    floats = LearnerConfig(num_robots=4, gamma=0.9, where_offset_px=0.2, near_start_share=0.1)
+    ints = LearnerConfig(num_robots=4, gamma=1, where_offset_px=0, near_start_share=0, critic_rate=1, motor_rate=1)
+    for config in (floats, ints):
+        learner = ActorCriticLearner(WORLD, PERCEPT, config, seed=0)
+        assert learner.fused
+        learner.step()

@@ -255,15 +255,17 @@ class ActorCriticLearner:
         action, outcome, length = (torch.empty(count, dtype=torch.int64) for _ in range(3))
         next_value = torch.empty(count)
         w = self.world_cfg
-        starts = (self.near_start_share(), NEAR_START_MOVES * w.speed * w.dt, w.dock_max_fwd, w.dock_max_abs_lat,
-                  cfg.where_offset_px)  # fmt: skip
+        # Plain floats throughout: the kernel's types are fixed at its first call, and a config's 0 may be an int.
+        starts = tuple(map(float, (self.near_start_share(), NEAR_START_MOVES * w.speed * w.dt, w.dock_max_fwd,
+                                   w.dock_max_abs_lat, cfg.where_offset_px)))  # fmt: skip
+        rule = (float(cfg.gamma), float(self.critic_rate), float(self.motor_rate), cfg.actor_rule == "advantage")
         percept = self.window_percept
         taken, total, finite = _fused(
             self.windowed.flat, (profiles.numpy(), anchors.numpy()), tuple(t.numpy() for t in percept_next),
             tuple(t.numpy() for t in (world.x, world.y, world.phi, world.steps, self.where_offset)), pool,
             uniform.numpy(), normal.numpy(), (*kernel_tables(w), w.max_steps), starts,
             (percept.distances, percept.lengths, percept.windows, self.windowed.walk_shape),
-            self.inverse_temperature(), (cfg.gamma, self.critic_rate, self.motor_rate, cfg.actor_rule == "advantage"),
+            float(self.inverse_temperature()), rule,
             tuple(t.numpy() for t in (reads, probabilities, action, outcome, length, next_value, gates)),
         )  # fmt: skip
         if not finite:
