@@ -89,7 +89,19 @@ def train() -> None:
 
 
 def deploy() -> None:
-    """``dockbot-deploy robot=sim|video|ros2 [key=value ...]``: compose, run :func:`dockbot.tasks.deploy`."""
+    """``dockbot-deploy robot=sim|video|ros2 [key=value ...] [--ros-args ...]``: run :func:`dockbot.tasks.deploy`.
+
+    ROS arguments (robot=ros2's parameters and remappings) are cut off before Hydra reads the command line;
+    the driver reads them from the process's (:mod:`dockbot.robots.ros2_parameters`).
+    """
+    from dockbot.robots.ros2_parameters import split_ros_arguments
+
+    own, ros = split_ros_arguments(sys.argv[1:])
+    if ros and _option(own, "robot") != "ros2":
+        print("error: --ros-args configures the ROS 2 driver; add robot=ros2 (or leave the ROS arguments out)",
+              file=sys.stderr)  # fmt: skip
+        raise SystemExit(2)
+    sys.argv = [sys.argv[0], *own]
     check_overrides("deploy", sys.argv[1:])
     check_run_folder(sys.argv[1:], "outputs")
     _deploy()

@@ -289,7 +289,8 @@ def _phase_to_run(cfg: DictConfig) -> str:
 def deploy(cfg: DictConfig) -> float:
     """``python deploy.py``: run a trained network on the configured robot; its metric (sim: success rate).
 
-    video: the share of frames in which the eye saw the orange; ros2: 1.0 when docked, else it exits with
+    video: the share of frames in which the eye saw the orange (a replayed ROS 2 run: of its decisions taken
+    again the same); ros2: 1.0 when docked, else it exits with
     the outcome's status (:data:`dockbot.robots.ros2.EXIT_STATUS`).
     """
     set_compute(cfg)
@@ -303,7 +304,8 @@ def deploy(cfg: DictConfig) -> float:
     if options.robot.name == "video":
         from dockbot.robots.video import deploy_video
 
-        return float(deploy_video(options, run_dir())["seen"])
+        summary = deploy_video(options, run_dir())  # a replayed ROS 2 run: the share of decisions taken again
+        return float(summary["seen"] if "seen" in summary else summary["identical_share"])
     from dockbot.robots.ros2 import EXIT_STATUS, deploy_ros2
 
     outcome = deploy_ros2(options, run_dir())["outcome"]

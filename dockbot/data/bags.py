@@ -4,13 +4,15 @@ A bag (an ``.mcap`` file, or a rosbag2 folder with one in it) holds camera messa
 or ``CompressedImage``) and usually odometry (``nav_msgs/msg/Odometry``). :func:`read_bag` yields every
 camera frame as RGB with its time and the heading φ of the newest odometry before it (the yaw turned since
 the first odometry message, unwrapped), through the same converters as the ROS 2 driver
-(:mod:`dockbot.robots.messages`). :class:`BagRecorder` records frames and odometry as they come (the
-fake base's ``--record``), :func:`write_bag` a list of them (the tests). The ``mcap`` and
-``mcap-ros2-support`` packages do the work (extra ``[bags]``).
+(:mod:`dockbot.robots.messages`). :class:`BagRecorder` records messages as they come (the fake base's
+``--record``, the ROS 2 driver's ``robot.record``), :func:`write_bag` a list of frames (the tests);
+:func:`read_messages` reads any topic back, :func:`recorded_run` what a driver's bag says of its run. The
+``mcap`` and ``mcap-ros2-support`` packages do the work (extra ``[bags]``).
 """
 
 from __future__ import annotations
 
+import json
 import math
 from collections.abc import Iterable, Iterator
 from dataclasses import dataclass
@@ -25,11 +27,14 @@ from dockbot.robots.messages import HeadingTracker, compressed_to_rgb, image_to_
 
 IMAGE_TYPES = ("sensor_msgs/msg/Image", "sensor_msgs/msg/CompressedImage")
 ODOMETRY_TYPE = "nav_msgs/msg/Odometry"
+DECISION_TYPE = "std_msgs/msg/String"  # a driver's decisions: one JSON object each
+RUN_METADATA = "dockbot.run"  # the metadata record of a driver's bag: its settings and topics (recorded_run)
 
 _RULE = "=" * 80
 _TIME = "MSG: builtin_interfaces/Time\nint32 sec\nuint32 nanosec\n"
 _HEADER = f"MSG: std_msgs/Header\nbuiltin_interfaces/Time stamp\nstring frame_id\n{_RULE}\n{_TIME}"
 _VECTOR = "float64 x\nfloat64 y\nfloat64 z\n"
+_TWIST = "geometry_msgs/Vector3 linear\ngeometry_msgs/Vector3 angular\n"
 # ROS 2 message definitions as rosbag2 stores them (each type, then the types it uses).
 DEFINITIONS: dict[str, str] = {
     "sensor_msgs/msg/CompressedImage": f"std_msgs/Header header\nstring format\nuint8[] data\n{_RULE}\n{_HEADER}",
@@ -44,6 +49,11 @@ DEFINITIONS: dict[str, str] = {
     f"MSG: geometry_msgs/TwistWithCovariance\ngeometry_msgs/Twist twist\nfloat64[36] covariance\n{_RULE}\n"
     f"MSG: geometry_msgs/Twist\ngeometry_msgs/Vector3 linear\ngeometry_msgs/Vector3 angular\n{_RULE}\n"
     f"MSG: geometry_msgs/Vector3\n{_VECTOR}",
+    "geometry_msgs/msg/Twist": f"{_TWIST}{_RULE}\nMSG: geometry_msgs/Vector3\n{_VECTOR}",
+    "geometry_msgs/msg/TwistStamped": f"std_msgs/Header header\ngeometry_msgs/Twist twist\n{_RULE}\n{_HEADER}\n"
+    f"{_RULE}\nMSG: geometry_msgs/Twist\n{_TWIST}{_RULE}\nMSG: geometry_msgs/Vector3\n{_VECTOR}",
+    "std_msgs/msg/Bool": "bool data\n",
+    DECISION_TYPE: "string data\n",
 }
 
 
@@ -115,6 +125,34 @@ def choose_topic(topics: dict[str, str], types: tuple[str, ...], named: str | No
     return candidates[0] if candidates else None
 
 
+def read_messages(source: Any, topics: list[str]) -> Iterator[tuple[str, int, Any]]:
+    """``(topic, log time ns, decoded message)`` of ``topics`` in the bag ``source``, in recording order.
+
+    A damaged chunk or a message its schema does not describe is one clear error, naming how far it got.
+    """
+    path = bag_file(source)
+    make_reader, decoders = _mcap()
+    count = 0
+    with path.open("rb") as handle:
+        messages = make_reader(handle, decoder_factories=[decoders()]).iter_decoded_messages(topics)
+        try:
+            for _, channel, message, decoded in messages:
+                count += 1
+                yield channel.topic, message.log_time, decoded
+        except DockbotError:
+            raise
+        except Exception as error:  # the mcap library raises its own errors (and struct/value errors) on bad data
+            raise DockbotError(f"the bag {path} cannot be read after {count} messages "
+                               f"({type(error).__name__}: {error})") from None  # fmt: skip
+
+
+def frame_of(kind: str, decoded: Any) -> np.ndarray:
+    """The RGB ``uint8`` frame of a decoded camera message of type ``kind`` (:data:`IMAGE_TYPES`)."""
+    if kind.endswith("CompressedImage"):
+        return compressed_to_rgb(decoded.data)
+    return image_to_rgb(decoded.data, decoded.width, decoded.height, decoded.encoding, decoded.step)
+
+
 def read_bag(source: Any, image_topic: str | None = None, odom_topic: str | None = None) -> Iterator[BagFrame]:
     """Every camera frame of the bag ``source``, in recording order, with its heading (module docstring).
 
@@ -127,37 +165,40 @@ def read_bag(source: Any, image_topic: str | None = None, odom_topic: str | None
     if camera is None:
         raise DockbotError(f"the bag {path} has no camera topic ({' or '.join(IMAGE_TYPES)}); its topics: {topics}")
     odometry = choose_topic(topics, (ODOMETRY_TYPE,), odom_topic, "odometry", path)
-    make_reader, decoders = _mcap()
     heading, phi, first, count = HeadingTracker(), None, None, 0
-    wanted = [camera] if odometry is None else [camera, odometry]
-    with path.open("rb") as handle:
-        messages = make_reader(handle, decoder_factories=[decoders()]).iter_decoded_messages(wanted)
-        try:
-            for _, channel, message, decoded in messages:
-                if channel.topic == odometry:
-                    q = decoded.pose.pose.orientation
-                    phi = heading.update(yaw_from_quaternion(q.x, q.y, q.z, q.w))
-                    continue
-                first = message.log_time if first is None else first
-                if topics[camera].endswith("CompressedImage"):
-                    rgb = compressed_to_rgb(decoded.data)
-                else:
-                    rgb = image_to_rgb(decoded.data, decoded.width, decoded.height, decoded.encoding, decoded.step)
-                count += 1
-                yield BagFrame((message.log_time - first) * 1e-9, rgb, phi)
-        except DockbotError:
-            raise
-        except Exception as error:  # a damaged chunk or a message its schema does not describe
-            raise DockbotError(f"the bag {path} cannot be read after {count} frames "
-                               f"({type(error).__name__}: {error})") from None  # fmt: skip
+    for topic, log_time, decoded in read_messages(path, [camera] if odometry is None else [camera, odometry]):
+        if topic == odometry:
+            q = decoded.pose.pose.orientation
+            phi = heading.update(yaw_from_quaternion(q.x, q.y, q.z, q.w))
+            continue
+        first = log_time if first is None else first
+        count += 1
+        yield BagFrame((log_time - first) * 1e-9, frame_of(topics[camera], decoded), phi)
     if count == 0:
         raise DockbotError(f"the bag {path} has no messages on its camera topic {camera}")
 
 
-class BagRecorder:
-    """Writes camera frames (rgb8 ``Image``, or PNG ``CompressedImage``) and odometry to an MCAP bag as they come.
+def recorded_run(source: Any) -> dict | None:
+    """What a driver's bag (``robot.record``) says of its run: settings, checkpoints, topics; None: another bag."""
+    path = bag_file(source)
+    bag_topics(path)  # a bag that cannot be read is one clear error here
+    make_reader, _ = _mcap()
+    with path.open("rb") as handle:
+        for record in make_reader(handle).iter_metadata():
+            if record.name == RUN_METADATA:
+                try:
+                    return json.loads(record.metadata["run"])
+                except (KeyError, ValueError):
+                    raise DockbotError(f"the bag {path} has a damaged {RUN_METADATA} record") from None
+    return None
 
-    Use it as a context manager: the bag is finished (and readable) on every exit path.
+
+class BagRecorder:
+    """Writes messages to an MCAP bag as they come: any type of :data:`DEFINITIONS`, as dicts of their fields.
+
+    :meth:`image` and :meth:`odometry` write a camera frame (rgb8 ``Image``, or PNG ``CompressedImage``)
+    and a heading on the recorder's topics. Use it as a context manager: the bag is finished (and
+    readable) on every exit path.
     """
 
     def __init__(self, path: str | Path, image_topic: str = "/camera/image_raw", odom_topic: str = "/odom",
@@ -168,15 +209,25 @@ class BagRecorder:
         self.path, self.image_topic, self.odom_topic, self.compressed = Path(path), image_topic, odom_topic, compressed
         self._handle = self.path.open("wb")
         self._writer = Writer(self._handle)
-        image_type = IMAGE_TYPES[1] if compressed else IMAGE_TYPES[0]
-        self._image = self._writer.register_msgdef(image_type, DEFINITIONS[image_type])
-        self._odometry = self._writer.register_msgdef(ODOMETRY_TYPE, DEFINITIONS[ODOMETRY_TYPE])
+        self._schemas: dict[str, Any] = {}
 
     def __enter__(self) -> BagRecorder:
         return self
 
     def __exit__(self, *exc: object) -> None:
         self.close()
+
+    def write(self, topic: str, kind: str, time_ns: int, message: dict) -> None:
+        """One message of type ``kind`` (e.g. ``sensor_msgs/msg/Image``) on ``topic``, logged at ``time_ns``."""
+        if kind not in self._schemas:
+            if kind not in DEFINITIONS:
+                raise DockbotError(f"a bag cannot record {kind} messages; it records {sorted(DEFINITIONS)}")
+            self._schemas[kind] = self._writer.register_msgdef(kind, DEFINITIONS[kind])
+        self._writer.write_message(topic, self._schemas[kind], message, log_time=time_ns, publish_time=time_ns)
+
+    def metadata(self, name: str, data: dict[str, str]) -> None:
+        """A metadata record ``name`` of string keys and values (as :func:`recorded_run` reads)."""
+        self._writer.add_metadata(name, data)
 
     def image(self, time_ns: int, rgb: np.ndarray) -> None:
         """One camera frame (RGB uint8 ``(H, W, 3)``), stamped and logged at ``time_ns``."""
@@ -188,12 +239,11 @@ class BagRecorder:
         else:
             message = {"header": header, "height": rgb.shape[0], "width": rgb.shape[1], "encoding": "rgb8",
                        "is_bigendian": 0, "step": 3 * rgb.shape[1], "data": rgb.tobytes()}  # fmt: skip
-        self._writer.write_message(self.image_topic, self._image, message, log_time=time_ns)
+        self.write(self.image_topic, IMAGE_TYPES[int(self.compressed)], time_ns, message)
 
     def odometry(self, time_ns: int, yaw: float) -> None:
         """One odometry reading (a heading ``yaw``, radians), stamped and logged at ``time_ns``."""
-        message = _odometry_message(_header(time_ns, "odom"), yaw)
-        self._writer.write_message(self.odom_topic, self._odometry, message, log_time=time_ns)
+        self.write(self.odom_topic, ODOMETRY_TYPE, time_ns, _odometry_message(_header(time_ns, "odom"), yaw))
 
     def close(self) -> None:
         """Finish the bag and close the file (again: nothing)."""

@@ -99,12 +99,20 @@ class Decision:
     docked: bool
     linear: float
     angular: float
+    fresh: bool = False  # the target was seen in this frame, or in the one before the last move
+    probabilities: tuple[float, ...] | None = None  # the four motor units' P(m_i) (None: the network did not choose)
     activity: np.ndarray | None = None  # the eye's relaxed where activity, camera layout (for pictures)
+    eye_input: np.ndarray | None = None  # the 24x16 RGB input as the eye took it, (rows, cols, 3) in [0, 1]
 
-    def record(self) -> dict[str, Any]:
-        """A flat dict for a CSV row or a log line (without the activity)."""
-        return {key: (round(value, 5) if isinstance(value, float) else value)
-                for key, value in vars(self).items() if key != "activity"}  # fmt: skip
+    def record(self, digits: int | None = 5) -> dict[str, Any]:
+        """A flat dict for a CSV row or a log line (without the pictures); floats to ``digits`` (None: exact)."""
+
+        def rounded(value: Any) -> Any:
+            if isinstance(value, tuple):
+                return [rounded(v) for v in value]
+            return round(value, digits) if isinstance(value, float) and digits is not None else value
+
+        return {key: rounded(value) for key, value in vars(self).items() if key not in ("activity", "eye_input")}
 
 
 class DockingController:
@@ -140,9 +148,10 @@ class DockingController:
         if not math.isfinite(phi):
             raise DockbotError(f"heading {phi} is not a number")
         image = self.network.eye.resize(self.crop.apply(rgb))[None]
+        pictures = {"activity": None, "eye_input": image[0].permute(1, 2, 0).numpy()}
         heading = torch.tensor([phi], dtype=torch.float32)
         where, sighting, relaxed = self.network.look(image)
-        activity = relaxed[0].numpy()
+        pictures["activity"] = relaxed[0].numpy()
         found = bool(sighting.found[0])
         col, row = float(sighting.col[0]), float(sighting.row[0])
         if self.tracker is not None:
@@ -159,9 +168,9 @@ class DockingController:
                 self.tracker.moved(torch.tensor([BACKWARD]))
             linear, angular = self.drive.speeds(BACKWARD)
             return Decision(False, nan, nan, nan, nan, BACKWARD, ACTION_NAMES[BACKWARD], 1.0, False, linear, angular,
-                            activity)  # fmt: skip
+                            **pictures)  # fmt: skip
         if not known:
-            return Decision(False, nan, nan, nan, nan, -1, STOP, 1.0, False, 0.0, 0.0, activity)
+            return Decision(False, nan, nan, nan, nan, -1, STOP, 1.0, False, 0.0, 0.0, **pictures)
         if not found:
             col = row = nan
         world = self.network.encoder.world
@@ -170,7 +179,7 @@ class DockingController:
         fresh = found or (self.tracker is not None and int(self.tracker.age[0]) <= 1)
         docked = fresh and bool(docked_in_view(world, *torch.tensor([[fwd], [lat], [phi]]), self.dock_margin)[0])
         if docked:
-            return Decision(True, col, row, fwd, lat, -1, STOP, 1.0, True, 0.0, 0.0, activity)
+            return Decision(True, col, row, fwd, lat, -1, STOP, 1.0, True, 0.0, 0.0, fresh, **pictures)
         f = self.network.encoder.from_where(where, heading)
         action, probabilities, _ = self.network.motor.act(f, greedy=True)
         unit = int(action[0])
@@ -178,7 +187,7 @@ class DockingController:
             self.tracker.moved(action)
         linear, angular = self.drive.speeds(unit)
         return Decision(True, col, row, fwd, lat, unit, ACTION_NAMES[unit], float(probabilities[0, unit]), False,
-                        linear, angular, activity)  # fmt: skip
+                        linear, angular, fresh, tuple(float(p) for p in probabilities[0]), **pictures)  # fmt: skip
 
 
 class Watchdog:

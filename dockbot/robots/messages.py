@@ -4,10 +4,12 @@ Camera frames arrive as raw pixel buffers with an encoding (``sensor_msgs/Image`
 or as JPEG/PNG bytes (``sensor_msgs/CompressedImage``); headings arrive as orientation quaternions
 (``nav_msgs/Odometry``). These functions turn them into RGB ``uint8`` arrays and the heading φ of the
 paper (the yaw turned since the start, unwrapped), and cut a frame to the network's field of view.
+:func:`message_to_dict` turns any ROS message into plain fields, as a bag records it.
 """
 
 from __future__ import annotations
 
+import array
 import math
 from dataclasses import dataclass
 from typing import Any
@@ -59,6 +61,23 @@ class HeadingTracker:
             self._turns += 1
         self._last = yaw
         return yaw + 2 * math.pi * self._turns - self._start
+
+
+def message_to_dict(message: Any) -> Any:
+    """A ROS message (rclpy's generated classes) as a dict of its fields, nested messages as dicts too.
+
+    ``uint8[]`` buffers become ``bytes`` (one copy, no per-byte work), other arrays lists, so that a bag
+    records the message field for field (:class:`dockbot.data.bags.BagRecorder`).
+    """
+    if hasattr(message, "get_fields_and_field_types"):
+        return {name: message_to_dict(getattr(message, name)) for name in message.get_fields_and_field_types()}
+    if isinstance(message, array.array) and message.typecode == "B":
+        return message.tobytes()
+    if isinstance(message, np.ndarray):
+        return message.tolist()
+    if isinstance(message, list | tuple | array.array):
+        return [message_to_dict(item) for item in message]
+    return message
 
 
 def image_to_rgb(data: bytes, width: int, height: int, encoding: str, step: int | None = None) -> np.ndarray:

@@ -10,6 +10,7 @@ closed loop) starts from :func:`deploy_defaults`.
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
@@ -27,6 +28,8 @@ from dockbot.world.camera import CameraConfig
 PERCEPTIONS = ("oracle", "vision")
 DOCKED_BY = ("world", "perception")
 CALIBRATION_SCENES = ("validation", "camera")
+# A ROS 2 topic name: absolute (/a/b), relative (a/b) or private to the node (~/a/b); letters, digits, _.
+TOPIC_NAME = re.compile(r"^(~/|/)?[A-Za-z][A-Za-z0-9_]*(/[A-Za-z][A-Za-z0-9_]*)*$")
 
 
 def at_least(options: Any, section: str, **minimums: int) -> None:
@@ -85,14 +88,40 @@ class DriverRobot:
             raise DockbotError(f"robot must be a mapping of keys to values, got {values!r}") from None
         crop = FrameCrop.from_mapping(data.get("crop") or {}, "robot.crop")
         drive = DriveConfig.from_mapping(data.get("drive") or {})
-        robot = build_section(cls, data, "robot", crop=crop, drive=drive)
+        robot = build_section(cls, data, "robot", crop=crop, drive=drive, **cls.sections(data))
         at_least(robot, "robot.", track_steps=0, search_steps=0)
         dock_margin_value(robot.dock_margin, "robot.dock_margin")
         robot.check()
         return robot
 
+    @classmethod
+    def sections(cls, data: dict) -> dict[str, Any]:
+        """The robot's own nested sections, built (none here)."""
+        return {}
+
     def check(self) -> None:
         """The robot's own range checks (none here)."""
+
+
+@dataclass(frozen=True)
+class DebugTopics:
+    """What the ROS 2 driver shows while it drives (``robot.debug``): each a topic name, None: not published."""
+
+    eye_input_topic: str | None  # sensor_msgs/Image rgb8, 24x16: the cropped frame as the eye takes it
+    where_topic: str | None  # sensor_msgs/Image mono8, 24x16: the relaxed where activity
+    percept_topic: str | None  # std_msgs/Float32MultiArray: fwd, lat (px), seen, fresh, phi (rad)
+    decision_topic: str | None  # std_msgs/String: the decision as JSON (unit, P(m_i), command, why it stopped)
+    diagnostics_topic: str | None  # diagnostic_msgs/DiagnosticArray at 1 Hz: sensor ages, command rate, state
+
+    @classmethod
+    def from_mapping(cls, values: Any, section: str = "robot.debug") -> DebugTopics:
+        """Build from a config node; every name a ROS 2 topic name (or null)."""
+        topics = build_section(cls, values, section)
+        for key, name in vars(topics).items():
+            if name is not None and not TOPIC_NAME.match(name):
+                raise DockbotError(f"{section}.{key} must be a ROS 2 topic name (/a/b, a/b or ~/a/b) or null, "
+                                   f"got {name!r}")  # fmt: skip
+        return topics
 
 
 @dataclass(frozen=True)
@@ -135,6 +164,13 @@ class Ros2Robot(DriverRobot):
     sensor_timeout_s: float
     use_stamps: bool
     max_run_s: float
+    record: bool  # run.mcap in the run folder: what the driver received, decided and sent
+    debug: DebugTopics
+
+    @classmethod
+    def sections(cls, data: dict) -> dict[str, Any]:
+        """``robot.debug``."""
+        return {"debug": DebugTopics.from_mapping(data.get("debug") or {})}
 
     def check(self) -> None:
         """Rates and times are positive."""

@@ -13,23 +13,35 @@ odometry is silent for longer than ``sensor_timeout_s`` (and before both have sp
 ``max_run_s`` is over; speeds are limited in one place (:func:`~dockbot.robots.controller.limit_speeds`).
 Every decision goes to ``decisions.csv`` and TensorBoard, every stop and start to ``events.log``. The
 exit status says how the run ended (:data:`EXIT_STATUS`).
-rclpy is imported only here, so the core install needs no ROS (extra ``[ros2]``).
+
+While it drives, the node shows what the eye sees and what it decides on debug topics
+(:mod:`dockbot.robots.ros2_debug`); its ``robot.*`` options are ROS parameters of the node
+(:mod:`dockbot.robots.ros2_parameters`); with ``robot.record`` the run is a bag, ``run.mcap``: the
+camera and odometry messages received, each decision (with the index of its frame and its φ) and
+each command sent, which ``deploy.py robot=video robot.source=run.mcap`` replays
+(:mod:`dockbot.robots.replay`). rclpy is imported only here, so the core install needs no ROS (extra
+``[ros2]``).
 """
 
 from __future__ import annotations
 
 import csv
+import dataclasses
 import importlib
 import json
 import math
 import signal
+import statistics
+import sys
 import time
+from collections import deque
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 from torch.utils.tensorboard import SummaryWriter
 
+from dockbot.data.bags import DEFINITIONS as BAG_TYPES
 from dockbot.errors import DockbotError
 from dockbot.robots.common import load_controller
 from dockbot.robots.controller import Decision, DockingController, Watchdog
@@ -37,10 +49,13 @@ from dockbot.robots.messages import (
     HeadingTracker,
     compressed_to_rgb,
     image_to_rgb,
+    message_to_dict,
     yaw_from_quaternion,
 )
 from dockbot.robots.moves import MoveCycle, Odometry
 from dockbot.robots.options import DeployOptions, Ros2Robot
+from dockbot.robots.ros2_debug import DriverView, decision_message
+from dockbot.robots.ros2_parameters import declare_robot_parameters, split_ros_arguments
 
 COLUMNS = ("time_s", "phi", "found", "col", "row", "fwd", "lat", "action", "probability", "docked", "linear",
            "angular", "stopped_because")  # fmt: skip
@@ -48,6 +63,7 @@ ZERO_REPEATS = 3  # a stop is sent a few times: one lost message must not leave 
 # deploy.py robot=ros2's exit status for each outcome, so a supervising script knows whether the robot docked
 # (a bad input or option is 2, as everywhere in dockbot; any other failure 1).
 EXIT_STATUS: dict[str, int] = {"docked": 0, "timeout": 3, "SIGINT": 130, "SIGTERM": 143}
+BAG_NAME = "run.mcap"  # robot.record's bag in the run folder
 
 
 def import_rclpy() -> Any:
@@ -73,8 +89,12 @@ def message_type(name: str) -> type:
 class RosDriver:
     """The node's logic: sensor callbacks, one decision per command period, the stop on every path."""
 
-    def __init__(self, node: Any, robot: Ros2Robot, controller: DockingController, run_dir: Path) -> None:
-        """Create the subscriptions and publishers on ``node`` as ``robot`` configures them."""
+    def __init__(self, node: Any, robot: Ros2Robot, controller: DockingController, run_dir: Path,
+                 run: dict[str, Any] | None = None) -> None:  # fmt: skip
+        """Create the subscriptions and publishers on ``node`` as ``robot`` configures them.
+
+        ``run``: what the bag's metadata says of the run (with ``robot.record``): checkpoints and settings.
+        """
         from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
         self.node, self.robot, self.controller = node, robot, controller
@@ -98,11 +118,18 @@ class RosDriver:
         self.use_stamps = robot.use_stamps
         self.frame: np.ndarray | None = None
         self.frame_time = -math.inf  # when the newest frame was taken (ROS clock)
+        self.frame_stamp: Any = None  # its header stamp, for the debug pictures
+        self.frames = 0  # camera messages received: the newest frame's index is frames - 1
         self.odometry = Odometry()
         self.next_tick = self.start
         self.outcome: str | None = None
         self.stopped_because: str | None = None
         self.counts = {"decisions": 0, "commands": 0, "zero_commands": 0}
+        self.latencies: list[float] = []  # seconds from a decision's frame stamp to its command
+        self.sent_at: deque[float] = deque()  # monotonic times of the last second's commands (diagnostics)
+        self.view = DriverView(node, robot.debug, message_type)
+        self.decision_topic = f"{node.get_fully_qualified_name()}/decision"
+        self.recorder = self._open_bag(run_dir, run) if robot.record else None
         self.log = (run_dir / "decisions.csv").open("w", newline="")
         self.rows = csv.DictWriter(self.log, fieldnames=COLUMNS, extrasaction="ignore")
         self.rows.writeheader()
@@ -122,15 +149,33 @@ class RosDriver:
         seconds = stamp.sec + stamp.nanosec * 1e-9
         return seconds if self.use_stamps and seconds > 0 else self.clock()
 
+    def _open_bag(self, run_dir: Path, run: dict[str, Any] | None) -> Any:
+        from dockbot.data.bags import RUN_METADATA, BagRecorder
+
+        recorder = BagRecorder(run_dir / BAG_NAME)
+        topics = {"camera_topic": self.robot.camera_topic, "camera_type": self.robot.camera_type,
+                  "odom_topic": self.robot.odom_topic, "decision_topic": self.decision_topic}  # fmt: skip
+        recorder.metadata(RUN_METADATA, {"run": json.dumps({**(run or {}), **topics})})
+        return recorder
+
+    def _record(self, topic: str, kind: str, message: Any) -> None:
+        """One message (or a dict of its fields) into the bag (with ``robot.record``), logged at now (ROS clock)."""
+        if self.recorder is not None:
+            fields = message if isinstance(message, dict) else message_to_dict(message)
+            self.recorder.write(topic, kind, self.node.get_clock().now().nanoseconds, fields)
+
     def _on_camera(self, message: Any) -> None:
+        self._record(self.robot.camera_topic, self.robot.camera_type, message)
         if hasattr(message, "encoding"):
             self.frame = image_to_rgb(message.data, message.width, message.height, message.encoding, message.step)
         else:
             self.frame = compressed_to_rgb(message.data)
-        self.frame_time = self.taken_at(message)
+        self.frame_time, self.frame_stamp = self.taken_at(message), message.header.stamp
+        self.frames += 1
         self.watchdog.heard("camera", time.monotonic())
 
     def _on_odometry(self, message: Any) -> None:
+        self._record(self.robot.odom_topic, "nav_msgs/msg/Odometry", message)
         q, p = message.pose.pose.orientation, message.pose.pose.position
         yaw = yaw_from_quaternion(q.x, q.y, q.z, q.w)
         self.odometry = Odometry(self.taken_at(message), self.heading.update(yaw), float(p.x), float(p.y), yaw)
@@ -142,7 +187,7 @@ class RosDriver:
         self.events.flush()
 
     def tick(self, now: float) -> None:
-        """If a command period has passed: decide (or stop) and publish one command."""
+        """If a command period has passed: decide (or stop) and publish one command, then the debug view."""
         if now < self.next_tick:
             return
         self.next_tick = max(self.next_tick + self.period, now)
@@ -151,28 +196,50 @@ class RosDriver:
             kind = reason.split(" for ")[0]  # "camera silent for 0.52 s": log once, not every period
             if self.stopped_because is None or kind != self.stopped_because.split(" for ")[0]:
                 self.event("stop", reason=reason)
+                self.view.said(decision_message(None, None, self.odometry.phi, reason))
             self.stopped_because = reason
             self.send(0.0, 0.0)
             if reason.startswith("maximum run time"):
                 self.outcome = "timeout"
+            self.diagnose(now)
             return
         if self.stopped_because is not None:
             self.event("drive", after=self.stopped_because)
             self.stopped_because = None
+        frame, phi = self.frames - 1, self.odometry.phi
         step = self.cycle.tick(self.clock(), self.frame, self.frame_time, self.odometry)
         if step.event is not None:
             self.event(step.event, phi=self.odometry.phi, x=self.odometry.x, y=self.odometry.y)
+        self.send(step.linear, step.angular)
         decision = step.decision
         if decision is not None:
+            self.latencies.append(self.clock() - self.frame_time)
+            said = decision_message(decision, frame, phi, "docked" if decision.docked else "")
+            self._record(self.decision_topic, "std_msgs/msg/String", {"data": json.dumps(said)})
             self.record(now, decision)
-        self.send(step.linear, step.angular)
+            self.view.decided(decision, said, self.frame_stamp)
         if decision is not None and decision.docked:
             self.event("docked", fwd=decision.fwd, lat=decision.lat, phi=self.odometry.phi)
             self.halt()
             if self.gripper is not None:
-                self.gripper.publish(self._gripper_message())
+                gripper = self._gripper_message()
+                self.gripper.publish(gripper)
+                if self.robot.gripper_type in BAG_TYPES:
+                    self._record(self.robot.gripper_topic, self.robot.gripper_type, gripper)
                 self.event("gripper", topic=self.robot.gripper_topic)
             self.outcome = "docked"
+        self.diagnose(now)
+
+    def diagnose(self, now: float) -> None:
+        """The diagnostics topic, once a second: sensor ages, the command rate, the state."""
+        while self.sent_at and self.sent_at[0] < now - 1.0:
+            self.sent_at.popleft()
+        ages = {f"{sensor}_age_s": "never" if last is None else round(now - last, 3)
+                for sensor, last in self.watchdog.last.items()}  # fmt: skip
+        state = self.outcome or (f"standing: {self.stopped_because}" if self.stopped_because else "driving")
+        level = 1 if self.stopped_because else 0
+        self.view.diagnose(now, state, level, {**ages, "command_rate_hz": len(self.sent_at), **self.counts,
+                                               "phi": round(self.odometry.phi, 4)})  # fmt: skip
 
     def record(self, now: float, decision: Decision) -> None:
         """One decision to ``decisions.csv`` and TensorBoard."""
@@ -196,6 +263,8 @@ class RosDriver:
             message.header.stamp = self.node.get_clock().now().to_msg()
         twist.linear.x, twist.angular.z = float(linear), float(angular)
         self.commands.publish(message)
+        self._record(self.robot.command_topic, self.robot.command_type, message)
+        self.sent_at.append(time.monotonic())
         self.counts["commands"] += 1
         self.counts["zero_commands"] += int(linear == 0.0 and angular == 0.0)
 
@@ -218,31 +287,48 @@ class RosDriver:
             message.data = type(message.data)(self.robot.gripper_value)
         return message
 
+    def latency_ms(self) -> dict[str, float | None]:
+        """The median and the largest time from a decision's frame stamp to its command (ms)."""
+        if not self.latencies:
+            return {"median": None, "max": None}
+        return {"median": round(1e3 * statistics.median(self.latencies), 2),
+                "max": round(1e3 * max(self.latencies), 2)}  # fmt: skip
+
     def close(self) -> None:
-        """Close the logs."""
+        """Close the logs and finish the bag."""
         self.writer.close()
         self.log.close()
         self.events.close()
+        if self.recorder is not None:
+            self.recorder.close()
 
 
-def deploy_ros2(options: DeployOptions, run_dir: Path) -> dict[str, Any]:
-    """Drive the robot until docked, the run time is over, Ctrl-C/SIGTERM or an error; it stops on every path."""
+def deploy_ros2(options: DeployOptions, run_dir: Path, ros_args: list[str] | None = None) -> dict[str, Any]:
+    """Drive the robot until docked, the run time is over, Ctrl-C/SIGTERM or an error; it stops on every path.
+
+    ``ros_args``: the ROS arguments (``--ros-args ...``: parameters, remappings); None: those of this
+    process's command line (:data:`sys.orig_argv`).
+    """
     rclpy = import_rclpy()
     from rclpy.signals import SignalHandlerOptions
 
-    robot = options.robot
-    if not isinstance(robot, Ros2Robot):
-        raise DockbotError(f"deploy_ros2 needs robot=ros2, got robot={robot.name}")
-    controller, rl_path, eye_path = load_controller(options)
+    if not isinstance(options.robot, Ros2Robot):
+        raise DockbotError(f"deploy_ros2 needs robot=ros2, got robot={options.robot.name}")
+    ros_args = split_ros_arguments(list(sys.orig_argv))[1] if ros_args is None else ros_args
     requested: list[str] = []
     previous = {s: signal.signal(s, lambda n, _f: requested.append(signal.Signals(n).name))
                 for s in (signal.SIGINT, signal.SIGTERM)}  # fmt: skip
-    rclpy.init(signal_handler_options=SignalHandlerOptions.NO)
+    rclpy.init(args=["dockbot", *ros_args], signal_handler_options=SignalHandlerOptions.NO)
     node = driver = None
     error: str | None = None
     try:
-        node = rclpy.create_node(robot.node_name)
-        driver = RosDriver(node, robot, controller, run_dir)
+        node = rclpy.create_node(options.robot.node_name, automatically_declare_parameters_from_overrides=True)
+        robot = declare_robot_parameters(node, options.robot)
+        options = dataclasses.replace(options, robot=robot)
+        controller, rl_path, eye_path = load_controller(options)
+        run = {"checkpoint": str(rl_path), "eye": str(eye_path), "where_code": options.where_code,
+               "dock_margin": controller.dock_margin, "robot": dataclasses.asdict(robot)}  # fmt: skip
+        driver = RosDriver(node, robot, controller, run_dir, run)
         while driver.outcome is None and not requested:
             rclpy.spin_once(node, timeout_sec=min(0.02, driver.period / 4))
             driver.tick(time.monotonic())
@@ -262,8 +348,12 @@ def deploy_ros2(options: DeployOptions, run_dir: Path) -> dict[str, Any]:
         rclpy.try_shutdown()
         for number, handler in previous.items():
             signal.signal(number, handler)
-    summary = {"outcome": driver.outcome, **driver.counts, "seconds": round(time.monotonic() - driver.start, 2)}
-    record = {**summary, "checkpoint": str(rl_path), "eye": str(eye_path), "dock_margin": controller.dock_margin}
+    summary = {"outcome": driver.outcome, **driver.counts, "seconds": round(time.monotonic() - driver.start, 2),
+               "decision_latency_ms": driver.latency_ms()}  # fmt: skip
+    record = {**summary, "checkpoint": str(rl_path), "eye": str(eye_path), "dock_margin": controller.dock_margin,
+              "robot": dataclasses.asdict(robot)}  # fmt: skip
+    if robot.record:
+        record["bag"] = str(run_dir / BAG_NAME)
     (run_dir / "summary.json").write_text(json.dumps(record, indent=2) + "\n")
     print(json.dumps(summary))
     return summary

@@ -5,7 +5,9 @@ rosbag2 bag (:mod:`dockbot.data.bags`); the heading φ from an odometry log (a C
 seconds from the first frame, radians), else from the bag's odometry, else a fixed value. For every
 frame the run folder gets a row of ``decisions.csv`` (what the eye saw, the chosen motor unit and its
 probability, the command it would send) and, by default, a frame of ``annotated.mp4`` (the frame, the
-where activity, an arrow for the action). Nothing moves.
+where activity, an arrow for the action). Nothing moves. A bag the ROS 2 driver recorded
+(``robot.record``) is replayed instead: its decisions taken again, on their frames, and compared
+(:mod:`dockbot.robots.replay`).
 """
 
 from __future__ import annotations
@@ -14,6 +16,7 @@ import contextlib
 import csv
 import json
 import math
+import sys
 from collections import Counter
 from collections.abc import Iterator
 from pathlib import Path
@@ -22,7 +25,7 @@ from typing import Any
 import cv2
 import numpy as np
 
-from dockbot.data.bags import is_bag, read_bag
+from dockbot.data.bags import is_bag, read_bag, recorded_run
 from dockbot.data.tables import read_number_table
 from dockbot.errors import DockbotError
 from dockbot.movies import PANEL_ZOOM, MovieWriter, where_panel
@@ -117,6 +120,13 @@ def deploy_video(options: DeployOptions, run_dir: Path) -> dict[str, Any]:
     robot = options.robot
     if not isinstance(robot, VideoRobot):
         raise DockbotError(f"deploy_video needs robot=video, got robot={robot.name}")
+    run = recorded_run(robot.source) if is_bag(robot.source) else None
+    if run is not None:
+        from dockbot.robots.replay import deploy_replay
+
+        print(f"{robot.source} is a recorded run of the ROS 2 driver: replaying its decisions with its settings",
+              file=sys.stderr)  # fmt: skip
+        return deploy_replay(options, run_dir, run)
     controller, rl_path, eye_path = load_controller(options)
     limit = robot.max_frames
     frames, found, docked, actions = 0, 0, 0, Counter()
@@ -125,7 +135,7 @@ def deploy_video(options: DeployOptions, run_dir: Path) -> dict[str, Any]:
         Interrupt() as interrupt,
         contextlib.closing(source),
         published_text(run_dir / "decisions.csv", newline="") as handle,
-        _AnnotatedMovie(run_dir / "annotated.mp4", enabled=robot.video) as movie,
+        AnnotatedMovie(run_dir / "annotated.mp4", enabled=robot.video) as movie,
     ):
         writer = csv.DictWriter(handle, fieldnames=COLUMNS, extrasaction="ignore")
         writer.writeheader()
@@ -152,7 +162,7 @@ def deploy_video(options: DeployOptions, run_dir: Path) -> dict[str, Any]:
     return summary
 
 
-class _AnnotatedMovie:
+class AnnotatedMovie:
     """``annotated.mp4`` written as the frames come; its frame rate from the first :data:`RATE_FRAMES` frames' times."""
 
     def __init__(self, path: Path, enabled: bool) -> None:
@@ -160,7 +170,7 @@ class _AnnotatedMovie:
         self._held: list[tuple[float, np.ndarray]] = []  # the first frames, until the frame rate is known
         self._movie: MovieWriter | None = None
 
-    def __enter__(self) -> _AnnotatedMovie:
+    def __enter__(self) -> AnnotatedMovie:
         return self
 
     def __exit__(self, kind: type[BaseException] | None, *rest: object) -> None:

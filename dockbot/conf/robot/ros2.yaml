@@ -22,6 +22,15 @@ calibration: null                         # a calibration.json (deploy.py robot=
                                           # the eye's read-out mapped to the floor; null: the ideal camera
 dock_margin: auto                         # docked only where the read target lies this far (px) inside the
                                           # docking window; auto: robot.calibration's measured margin (else 0)
+record: false                             # run.mcap in the run folder: the camera and odometry received, the
+                                          # decisions and commands; deploy.py robot=video robot.source=<it> replays it
+debug:                                    # what the driver shows while it drives (~/: under the node's name); null: off
+  eye_input_topic: ~/eye_input            # sensor_msgs/Image rgb8 24x16: the cropped frame as the eye takes it
+  where_topic: ~/where                    # sensor_msgs/Image mono8 24x16: the relaxed where activity (1 = 255)
+  percept_topic: ~/percept                # std_msgs/Float32MultiArray: fwd, lat (px), seen, fresh, phi (rad)
+  decision_topic: ~/decision              # std_msgs/String, JSON: unit, action, P(m_i), command, why it stopped
+  diagnostics_topic: /diagnostics         # diagnostic_msgs/DiagnosticArray at 1 Hz: sensor ages, command rate,
+                                          # state (/diagnostics: where ROS's diagnostic tools look)
 crop:                                     # shares of the camera frame cut off before the 24x16 input
   top: 0.0
   bottom: 0.0
