@@ -50,11 +50,21 @@ def forward_motor(tiny_run, tmp_path_factory):
     return path
 
 
-def run_peers(ros_python, tmp_path, start, rl, eye, *base_args, driver_args=(), status=0):
+def peer_env(tmp_path):
     # Discovery stays on this host; a random domain keeps parallel runs apart; ROS logs go to the test's folder.
-    env = {**os.environ, "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST", "ROS_DOMAIN_ID": str(random.randint(1, 100)),
-           "ROS_LOG_DIR": str(tmp_path / "ros_log"), "PYTHONPATH": str(ROOT)}  # fmt: skip
-    result_file = tmp_path / "base.json"
+    return {**os.environ, "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST", "ROS_DOMAIN_ID": str(random.randint(1, 100)),
+            "ROS_LOG_DIR": str(tmp_path / "ros_log"), "PYTHONPATH": str(ROOT)}  # fmt: skip
+
+
+def run_peers(ros_python, tmp_path, start, rl, eye, *base_args, driver_args=(), status=0, listen=False):
+    """The fake base and the driver (and, with ``listen``, a listener to the debug topics, started first)."""
+    env = peer_env(tmp_path)
+    result_file, heard_file = tmp_path / "base.json", tmp_path / "heard.json"
+    listener = None
+    if listen:  # subscribed before the driver starts, so that it hears the driver's first messages
+        listen_to = [str(ros_python), str(ROOT / "tests" / "ros2_listener.py"), "--out", str(heard_file)]
+        listener = subprocess.Popen(listen_to, cwd=ROOT, env=env, stderr=subprocess.PIPE, text=True)
+        assert listener.stderr.readline().strip() == "listener: ready"
     base = subprocess.Popen([str(ros_python), "-m", "dockbot.robots.fake_base", "--start", start, "--out",
                              str(result_file), "--plain", "--duration", "40", *base_args],
                             cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)  # fmt: skip
@@ -63,16 +73,28 @@ def run_peers(ros_python, tmp_path, start, rl, eye, *base_args, driver_args=(), 
                                  f"eye={eye}", *DRIVE, *driver_args, f"hydra.run.dir={tmp_path / 'run'}"],
                                 cwd=ROOT, env=env, capture_output=True, text=True, timeout=120)  # fmt: skip
         base_output = base.communicate(timeout=60)[0]
+        if listener is not None:
+            listener.send_signal(signal.SIGINT)
+            assert listener.wait(timeout=30) == 0, listener.stderr.read()
     finally:
         base.kill()
+        if listener is not None:
+            listener.kill()
     assert driver.returncode == status, driver.stderr  # 0: docked, 3: its run time was over
     assert result_file.is_file(), base_output
-    return json.loads(driver.stdout.strip().splitlines()[-1]), json.loads(result_file.read_text()), tmp_path / "run"
+    heard = json.loads(heard_file.read_text()) if listen else None
+    return (
+        json.loads(driver.stdout.strip().splitlines()[-1]),
+        json.loads(result_file.read_text()),
+        tmp_path / "run",
+        heard,
+    )
 
 
 def test_the_robot_docks_through_ros2_and_closes_the_gripper(ros_python, forward_motor, where_run, tmp_path):
     bag = tmp_path / "drive.mcap"  # the fake base records what it publishes, as a rosbag2 MCAP file
-    driver, base, run = run_peers(ros_python, tmp_path, "4.0,0.3,0", forward_motor, where_run, "--record", str(bag))
+    driver, base, run, heard = run_peers(ros_python, tmp_path, "4.0,0.3,0", forward_motor, where_run, "--record",
+                                         str(bag), driver_args=["robot.record=true"], listen=True)  # fmt: skip
     assert driver["outcome"] == "docked" and base["outcome"] == "docked"
     # 4.0 -> 3.1 -> 2.2 -> 1.3 px from the edge, each step closed on odometry: docked (< 1.5), 0.2 px inside.
     assert base["gripper"] is True and base["final"][0] == pytest.approx(1.3, abs=3 * 0.05 * 0.9)
@@ -92,12 +114,65 @@ def test_the_robot_docks_through_ros2_and_closes_the_gripper(ros_python, forward
     assert len(recorded) >= driver["decisions"] and recorded[0].rgb.shape == (160, 240, 3)
     # It only drove forward (a frame before the first odometry reading has no heading).
     assert all(frame.phi == pytest.approx(0.0, abs=1e-9) for frame in recorded[1:])
+    # While it drove, the debug topics showed each decision: the eye's input and where activity as 24x16
+    # images, the percept, the decision, and the diagnostics.
+    # (A subscriber hears what is published once it is matched, each topic on its own: the first decisions
+    # may come before that, on a loaded host.)
+    decisions = heard["/dockbot/decision"]["all"]
+    assert 2 <= len(decisions) <= driver["decisions"]
+    assert [d["action"] for d in decisions] == ["forward"] * (len(decisions) - 1) + ["stop"]
+    assert decisions[-1]["docked"] and decisions[-1]["stopped_because"] == "docked"
+    assert all(len(d["probabilities"]) == 4 for d in decisions[:-1])
+    assert all(1 <= heard[f"/dockbot/{topic}"]["count"] <= driver["decisions"] for topic in ("eye_input", "where"))
+    assert {k: heard["/dockbot/eye_input"]["last"][k] for k in ("height", "width", "encoding", "bytes")} == {
+        "height": 16,
+        "width": 24,
+        "encoding": "rgb8",
+        "bytes": 16 * 24 * 3,
+    }
+    assert heard["/dockbot/where"]["last"]["encoding"] == "mono8"
+    percept = heard["/dockbot/percept"]["last"]
+    assert percept["label"] == "fwd,lat,seen,fresh,phi" and percept["values"][2:4] == [1.0, 1.0]
+    diagnostics = heard["/diagnostics"]
+    assert diagnostics["count"] >= 1 and diagnostics["last"]["name"] == "dockbot: driver"
+    assert {"camera_age_s", "odometry_age_s", "command_rate_hz"} <= set(diagnostics["last"]["keys"])
+    # The driver's own bag replays to the same decisions, frame for frame.
+    replay = subprocess.run([str(ros_python), str(ROOT / "deploy.py"), "robot=video",
+                             f"robot.source={run / 'run.mcap'}", f"hydra.run.dir={tmp_path / 'replay'}"], cwd=ROOT,
+                            env=peer_env(tmp_path), capture_output=True, text=True, timeout=120)  # fmt: skip
+    assert replay.returncode == 0, replay.stderr
+    assert json.loads(replay.stdout.strip().splitlines()[-1]) == {
+        "decisions": driver["decisions"], "identical": driver["decisions"], "identical_share": 1.0,
+        "first_difference": None}  # fmt: skip
+
+
+def test_ros_parameters_configure_the_driver_and_win_over_hydra(ros_python, forward_motor, where_run, tmp_path):
+    params = tmp_path / "dockbot.yaml"
+    params.write_text("dockbot:\n  ros__parameters:\n    drive:\n      linear_speed: 0.03\n"
+                      "    debug:\n      where_topic: ''\n")  # fmt: skip
+    env = peer_env(tmp_path)
+    # No base: it stands, waiting for sensors, until its run time (given to ROS) is over.
+    driver = subprocess.run([str(ros_python), str(ROOT / "deploy.py"), "robot=ros2", f"checkpoint={forward_motor}",
+                             f"eye={where_run}", "robot.rate_hz=10", "robot.max_run_s=60",
+                             f"hydra.run.dir={tmp_path / 'run'}", "--ros-args", "-p", "rate_hz:=4", "-p",
+                             "max_run_s:=1.5", "--params-file", str(params)],
+                            cwd=ROOT, env=env, capture_output=True, text=True, timeout=120)  # fmt: skip
+    assert driver.returncode == 3, driver.stderr  # its run time over
+    robot = json.loads((tmp_path / "run" / "summary.json").read_text())["robot"]
+    assert robot["rate_hz"] == 4 and robot["max_run_s"] == 1.5
+    assert robot["drive"]["linear_speed"] == 0.03 and robot["debug"]["where_topic"] is None
+    assert robot["debug"]["percept_topic"] == "~/percept"  # not given: the Hydra config's
+    wrong = subprocess.run([str(ros_python), str(ROOT / "deploy.py"), "robot=ros2", f"checkpoint={forward_motor}",
+                            f"eye={where_run}", f"hydra.run.dir={tmp_path / 'wrong'}", "--ros-args", "-p",
+                            "rate_hzz:=4"], cwd=ROOT, env=env, capture_output=True, text=True, timeout=120)  # fmt: skip
+    assert wrong.returncode == 2 and "unknown ROS parameter(s) ['rate_hzz']" in wrong.stderr
+    assert "Traceback" not in wrong.stderr
 
 
 def test_the_robot_stops_when_the_base_goes_silent(ros_python, forward_motor, where_run, tmp_path):
     # The run limit leaves room for slow discovery on a loaded machine: silence starts 0.3 s after the first move.
-    driver, base, run = run_peers(ros_python, tmp_path, "14,0.3,0", forward_motor, where_run, "--silent-after", "0.3",
-                                  driver_args=["robot.max_run_s=8"], status=3)  # fmt: skip
+    driver, base, run, _ = run_peers(ros_python, tmp_path, "14,0.3,0", forward_motor, where_run, "--silent-after",
+                                     "0.3", driver_args=["robot.max_run_s=8"], status=3)  # fmt: skip
     assert base["moves"] >= 1 and base["zero_after_silence_s"] is not None
     # The stop comes within the sensor timeout (0.5 s) and one command period (0.1 s), with some slack.
     assert base["zero_after_silence_s"] <= 0.5 + 0.1 + 0.15
@@ -106,8 +181,7 @@ def test_the_robot_stops_when_the_base_goes_silent(ros_python, forward_motor, wh
 
 
 def test_sigterm_stops_the_robot(ros_python, forward_motor, where_run, tmp_path):
-    env = {**os.environ, "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST", "ROS_DOMAIN_ID": str(random.randint(1, 100)),
-           "ROS_LOG_DIR": str(tmp_path / "ros_log"), "PYTHONPATH": str(ROOT)}  # fmt: skip
+    env = peer_env(tmp_path)
     result_file = tmp_path / "base.json"
     # 3 px to the side, a robot that only drives forward never docks: it would hit the table after 15 moves.
     base = subprocess.Popen([str(ros_python), "-m", "dockbot.robots.fake_base", "--start", "14,3,0", "--out",
@@ -143,8 +217,7 @@ def test_sigterm_stops_the_robot(ros_python, forward_motor, where_run, tmp_path)
 
 def test_the_fake_base_ends_cleanly_on_a_signal_at_any_moment_of_its_run(ros_python, tmp_path):
     """Ctrl-C or SIGTERM at random moments (seeded) while it spins: exit 130 / 143, its result, no traceback."""
-    env = {**os.environ, "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST", "ROS_DOMAIN_ID": str(random.randint(1, 100)),
-           "ROS_LOG_DIR": str(tmp_path / "ros_log"), "PYTHONPATH": str(ROOT)}  # fmt: skip
+    env = peer_env(tmp_path)
     moments = random.Random(0)
     for run in range(8):
         result_file = tmp_path / f"base_{run}.json"

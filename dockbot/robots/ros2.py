@@ -90,10 +90,11 @@ class RosDriver:
     """The node's logic: sensor callbacks, one decision per command period, the stop on every path."""
 
     def __init__(self, node: Any, robot: Ros2Robot, controller: DockingController, run_dir: Path,
-                 run: dict[str, Any] | None = None) -> None:  # fmt: skip
+                 run: dict[str, Any] | None = None, view: DriverView | None = None) -> None:  # fmt: skip
         """Create the subscriptions and publishers on ``node`` as ``robot`` configures them.
 
         ``run``: what the bag's metadata says of the run (with ``robot.record``): checkpoints and settings.
+        ``view``: the debug publishers, if made already (None: made here).
         """
         from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
@@ -127,7 +128,7 @@ class RosDriver:
         self.counts = {"decisions": 0, "commands": 0, "zero_commands": 0}
         self.latencies: list[float] = []  # seconds from a decision's frame stamp to its command
         self.sent_at: deque[float] = deque()  # monotonic times of the last second's commands (diagnostics)
-        self.view = DriverView(node, robot.debug, message_type)
+        self.view = view or DriverView(node, robot.debug, message_type)
         self.decision_topic = f"{node.get_fully_qualified_name()}/decision"
         self.recorder = self._open_bag(run_dir, run) if robot.record else None
         self.log = (run_dir / "decisions.csv").open("w", newline="")
@@ -325,10 +326,11 @@ def deploy_ros2(options: DeployOptions, run_dir: Path, ros_args: list[str] | Non
         node = rclpy.create_node(options.robot.node_name, automatically_declare_parameters_from_overrides=True)
         robot = declare_robot_parameters(node, options.robot)
         options = dataclasses.replace(options, robot=robot)
+        view = DriverView(node, robot.debug, message_type)  # first: rviz2 finds the topics while the networks load
         controller, rl_path, eye_path = load_controller(options)
         run = {"checkpoint": str(rl_path), "eye": str(eye_path), "where_code": options.where_code,
                "dock_margin": controller.dock_margin, "robot": dataclasses.asdict(robot)}  # fmt: skip
-        driver = RosDriver(node, robot, controller, run_dir, run)
+        driver = RosDriver(node, robot, controller, run_dir, run, view)
         while driver.outcome is None and not requested:
             rclpy.spin_once(node, timeout_sec=min(0.02, driver.period / 4))
             driver.tick(time.monotonic())
