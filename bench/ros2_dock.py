@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import signal
 import statistics
@@ -35,8 +36,11 @@ ROOT = Path(__file__).resolve().parents[1]
 # --drive fast: a quicker drive than the shipped defaults (conf/robot/ros2.yaml, --drive default), so that
 # hundreds of starts fit in a bench run; the moves are the same size either way.
 DRIVES = {"fast": ["robot.rate_hz=20", "robot.drive.linear_speed=0.09", "robot.drive.angular_speed=1.0",
-                   "robot.drive.max_angular=1.0"], "default": []}  # fmt: skip
+                   "robot.drive.max_angular=1.0"], "default": [], "custom": []}  # fmt: skip
+# (custom: the driver's arguments carry the whole drive)
 CAMERA_HZ = 30.0
+DEBUG_RATE_HZ = 10.0  # the debug topics' rows: the shipped command rate
+DEBUG_OFF = [f"robot.debug.{key}_topic=null" for key in ("eye_input", "where", "percept", "decision", "diagnostics")]
 
 
 def episode(start: list[float], rl: str, eye: str, folder: Path, domain: int, *base_args: str,
@@ -45,7 +49,7 @@ def episode(start: list[float], rl: str, eye: str, folder: Path, domain: int, *b
     env = {**os.environ, "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST", "ROS_DOMAIN_ID": str(domain),
            "ROS_LOG_DIR": str(folder / "ros_log"), "PYTHONPATH": str(ROOT)}  # fmt: skip
     result = folder / "base.json"
-    duration = 60 if drive == "fast" else 180  # an episode that has not ended by then is a timeout
+    duration = 180 if drive == "default" else 60  # an episode that has not ended by then is a timeout
     base = subprocess.Popen([sys.executable, "-m", "dockbot.robots.fake_base", "--start", ",".join(map(str, start)),
                              "--out", str(result), "--duration", str(duration), "--sensor-hz", str(CAMERA_HZ),
                              *base_args],
@@ -83,8 +87,24 @@ def outcomes(runs: list[dict]) -> dict:
             "median_seconds_docked": round(statistics.median(seconds), 1) if seconds else None}  # fmt: skip
 
 
+def debug_rows(runs: dict[str, list[dict]]) -> dict[str, dict]:
+    """Per debug setting: the runs, docked, the median command gap (ms) and its excess over the period, the latency."""
+    rows = {}
+    for setting, done in runs.items():
+        gaps = [1e3 / r["base"]["command_rate_hz"] for r in done if r["base"] and r["base"]["command_rate_hz"]]
+        latencies = [r["driver"]["decision_latency_ms"]["median"] for r in done
+                     if r["driver"].get("decision_latency_ms", {}).get("median") is not None]  # fmt: skip
+        gap = statistics.median(gaps) if gaps else math.nan
+        latency = statistics.median(latencies) if latencies else math.nan
+        rows[setting] = {"summary": "debug", "debug_topics": setting, "runs": len(done),
+                         "docked": outcomes(done)["docked"], "median_gap_ms": round(gap, 2),
+                         "gap_over_period_pct": round(100 * (gap * DEBUG_RATE_HZ / 1e3 - 1), 2),
+                         "median_latency_ms": round(latency, 2)}  # fmt: skip
+    return rows
+
+
 def main() -> None:
-    """Run the starts at each latency and the silence runs; print JSON lines and a summary table."""
+    """Run the starts at each latency, the silence runs and the debug runs; print JSON lines and a summary table."""
     import torch
     from omegaconf import OmegaConf
 
@@ -105,8 +125,9 @@ def main() -> None:
     parser.add_argument("--latency", default="0,0.033", help="camera latencies (s), one row each")
     parser.add_argument("--jitter", type=float, default=0.02, help="hold: commands take effect up to this late (s)")
     parser.add_argument("--parallel", type=int, default=2, help="pairs of peers at a time")
-    parser.add_argument("--drive", choices=sorted(DRIVES), default="fast", help="the driver's speeds (DRIVES)")
+    parser.add_argument("--drive", choices=["default", "fast"], default="fast", help="the driver's speeds (DRIVES)")
     parser.add_argument("--silence-runs", type=int, default=5)
+    parser.add_argument("--debug-runs", type=int, default=20, help="starts run with the debug topics off and on")
     parser.add_argument("--calibration", help="the driver's robot.calibration (a calibration.json of deploy.py "
                         "robot=sim); the simulator's row reads the eye the same way")  # fmt: skip
     args = parser.parse_args()
@@ -146,6 +167,21 @@ def main() -> None:
                              driver_args=("robot.max_run_s=4", *calibrated), drive=args.drive)  # fmt: skip
             silences.append(result["base"]["zero_after_silence_s"] if result["base"] else None)
             print(json.dumps({"silence": i, **result}), flush=True)
+        # Off and on in turn, one pair at a time, so that both see the same host.
+        rate = [arg for arg in DRIVES[args.drive] if not arg.startswith("robot.rate_hz=")] + [
+            f"robot.rate_hz={DEBUG_RATE_HZ:g}"]  # fmt: skip
+        debug_runs: dict[str, list[dict]] = {"off": [], "on": []}
+        base_args = ("--mode", args.mode, "--latency", "0", "--jitter", str(args.jitter), "--period",
+                     str(1 / DEBUG_RATE_HZ))  # fmt: skip
+        for i, start in enumerate(starts[: args.debug_runs]):
+            for setting, extra in (("off", DEBUG_OFF), ("on", [])):
+                folder = Path(scratch) / f"d{setting}{i}"
+                result = episode(start, args.rl, args.eye, folder, 111 + i % 50, *base_args, "--seed", str(i),
+                                 driver_args=(*calibrated, *rate, *extra), drive="custom")  # fmt: skip
+                debug_runs[setting].append(result)
+                print(json.dumps({"debug_topics": setting, "start": [round(v, 3) for v in start], **result}),
+                      flush=True)  # fmt: skip
+        debugs = debug_rows(debug_runs)
     drive = " ".join(DRIVES[args.drive]) or "the shipped defaults"
     print(f"\nfake base --mode {args.mode}, jitter {args.jitter} s, {CAMERA_HZ:g} Hz camera; driver: {drive}")
     print("| camera latency | docked | false docks | other ends | median command rate | median s to dock |")
@@ -160,6 +196,11 @@ def main() -> None:
               f"{args.episodes} docked, {summary['false_dock']} false docks")  # fmt: skip
     print(f"robot.dock_margin: {margin} px")
     print(f"stop after sensor silence (s): {', '.join(f'{s:.3f}' for s in silences if s is not None)}")
+    for row in debugs.values():
+        print(f"debug topics {row['debug_topics']} ({DEBUG_RATE_HZ:g} Hz, {row['runs']} starts): {row['docked']} "
+              "docked, "
+              f"median command gap {row['median_gap_ms']} ms ({row['gap_over_period_pct']:+}% of the period), "
+              f"median decision latency {row['median_latency_ms']} ms")  # fmt: skip
     # The table's rows as JSON lines too, for a record (bench/record.py).
     for latency, row in rows.items():
         print(json.dumps({"summary": "ros2", "robot": f"fake base, camera latency {latency:g} s", **row}))
@@ -171,6 +212,8 @@ def main() -> None:
     stops = [s for s in silences if s is not None]
     print(json.dumps({"summary": "silence", "runs": len(silences), "stopped": len(stops),
                       "max_zero_after_silence_s": round(max(stops), 3) if stops else None}))  # fmt: skip
+    for row in debugs.values():
+        print(json.dumps(row))
 
 
 if __name__ == "__main__":

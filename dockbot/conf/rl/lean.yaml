@@ -10,7 +10,10 @@
 #   (not 8) over the first 500k env steps, whatever the budget. From 4 it shunned the table for good on 2
 #   of 20 seeds (no robot had docked before the avoidance set in); from 3, on none; the faster rise to 12
 #   gives back the speed a start at 3 costs. Over 500k rather than 1M env steps: greedy success at 200k
-#   env steps 94.5-97.3% on training seeds 0-3, against 92.2% and 92.9% (seeds 0, 1) over 1M.
+#   env steps 94.5-97.3% on training seeds 0-3, against 92.2% and 92.9% (seeds 0, 1) over 1M;
+# - near starts twice as long as the default's (over the first 200k env steps, not 100k): greedy success at
+#   200k env steps on training seeds 20-39, validation starts, at least 90.5% (mean 94.5%), against 89.5%
+#   (mean 93.9%) over 100k and 85.4% (mean 93.2%) with a share of 0.2 over 100k.
 # Chosen on starts of another seed than the reported ones (phase.eval.seed=777; training seeds 0-3),
 # with the paper's gamma 0.9, which it keeps (the default's 0.95 came later).
 defaults:
@@ -31,6 +34,7 @@ learner:
   replay_batch: 512
   replay_updates: 1
   replay_start: 20000
+  near_start_env_steps: 200000
 budget:
   env_steps: 1000000
   trials: null
