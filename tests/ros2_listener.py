@@ -1,10 +1,11 @@
 """A ROS 2 peer for tests/test_ros2_peer.py: listens to the driver's debug topics, writes what it heard on a signal.
 
-    python tests/ros2_listener.py --out heard.json [--node /dockbot]
+    python tests/ros2_listener.py --out heard.json [--node /dockbot] [--set rate_hz=3.0]
 
 It says ``listener: ready`` on stderr once subscribed; on SIGINT or SIGTERM it writes, per topic, the number
 of messages and a summary of the last one (an image's size and encoding, the percept's layout, the
-decision's keys, the diagnostics' status and keys) to ``--out`` and ends with status 0.
+decision's keys, the diagnostics' status and keys) to ``--out`` and ends with status 0. ``--set``: once
+the node's parameter service is up, it asks to set that parameter (a float) and keeps the answer.
 """
 
 import argparse
@@ -47,6 +48,7 @@ def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--out", required=True)
     parser.add_argument("--node", default="/dockbot")
+    parser.add_argument("--set", help="NAME=FLOAT: a parameter of the node to try to set while it runs")
     args = parser.parse_args()
     stop: list[int] = []
     for sig in (signal.SIGINT, signal.SIGTERM):
@@ -73,9 +75,21 @@ def main() -> None:
 
     for topic, kind in topics.items():
         node.create_subscription(kind, topic, listener(topic), 50)
+    answer = None
+    if args.set:
+        from rclpy.parameter import Parameter
+        from rclpy.parameter_client import AsyncParameterClient
+
+        client = AsyncParameterClient(node, args.node)
+        name, value = args.set.split("=")
     print("listener: ready", file=sys.stderr, flush=True)
     while not stop:
         rclpy.spin_once(node, timeout_sec=0.05)
+        if args.set and answer is None and client.services_are_ready():
+            answer = client.set_parameters([Parameter(name, value=float(value))])
+    if answer is not None and answer.done():
+        result = answer.result().results[0]
+        heard["set"] = {"successful": result.successful, "reason": result.reason}
     with open(args.out, "w") as handle:
         json.dump(heard, handle)
     node.destroy_node()

@@ -151,15 +151,28 @@ def test_ros_parameters_configure_the_driver_and_win_over_hydra(ros_python, forw
     params.write_text("dockbot:\n  ros__parameters:\n    drive:\n      linear_speed: 0.03\n"
                       "    debug:\n      where_topic: ''\n")  # fmt: skip
     env = peer_env(tmp_path)
-    # No base: it stands, waiting for sensors, until its run time (given to ROS) is over.
-    driver = subprocess.run([str(ros_python), str(ROOT / "deploy.py"), "robot=ros2", f"checkpoint={forward_motor}",
-                             f"eye={where_run}", "robot.rate_hz=10", "robot.max_run_s=60",
-                             f"hydra.run.dir={tmp_path / 'run'}", "--ros-args", "-p", "rate_hz:=4", "-p",
-                             "max_run_s:=1.5", "--params-file", str(params)],
-                            cwd=ROOT, env=env, capture_output=True, text=True, timeout=120)  # fmt: skip
+    # A peer tries to change a parameter while the driver runs: refused, the options are read at the start.
+    heard_file = tmp_path / "heard.json"
+    listen_to = [str(ros_python), str(ROOT / "tests" / "ros2_listener.py"), "--out", str(heard_file), "--set",
+                 "drive.angular_speed=0.5"]  # fmt: skip
+    listener = subprocess.Popen(listen_to, cwd=ROOT, env=env, stderr=subprocess.PIPE, text=True)
+    try:
+        assert listener.stderr.readline().strip() == "listener: ready"
+        # No base: it stands, waiting for sensors, until its run time (given to ROS) is over.
+        driver = subprocess.run([str(ros_python), str(ROOT / "deploy.py"), "robot=ros2",
+                                 f"checkpoint={forward_motor}", f"eye={where_run}", "robot.rate_hz=10",
+                                 "robot.max_run_s=60", f"hydra.run.dir={tmp_path / 'run'}", "--ros-args", "-p",
+                                 "rate_hz:=4", "-p", "max_run_s:=3.0", "--params-file", str(params)],
+                                cwd=ROOT, env=env, capture_output=True, text=True, timeout=120)  # fmt: skip
+        listener.send_signal(signal.SIGINT)
+        assert listener.wait(timeout=30) == 0, listener.stderr.read()
+    finally:
+        listener.kill()
     assert driver.returncode == 3, driver.stderr  # its run time over
+    refused = json.loads(heard_file.read_text())["set"]
+    assert refused["successful"] is False and "reads ['drive.angular_speed'] once, at the start" in refused["reason"]
     robot = json.loads((tmp_path / "run" / "summary.json").read_text())["robot"]
-    assert robot["rate_hz"] == 4 and robot["max_run_s"] == 1.5
+    assert robot["rate_hz"] == 4 and robot["max_run_s"] == 3.0
     assert robot["drive"]["linear_speed"] == 0.03 and robot["debug"]["where_topic"] is None
     assert robot["debug"]["percept_topic"] == "~/percept"  # not given: the Hydra config's
     wrong = subprocess.run([str(ros_python), str(ROOT / "deploy.py"), "robot=ros2", f"checkpoint={forward_motor}",
