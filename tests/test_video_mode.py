@@ -167,8 +167,8 @@ def test_frames_are_written_as_they_come_not_held(tiny_run, where_run, tmp_path,
     from dockbot.robots import video
 
     held = []
-    add = video._AnnotatedMovie.add
-    monkeypatch.setattr(video._AnnotatedMovie, "add",
+    add = video.AnnotatedMovie.add
+    monkeypatch.setattr(video.AnnotatedMovie, "add",
                         lambda self, *args: add(self, *args) or held.append(len(self._held)))  # fmt: skip
     out = tmp_path / "run"
     out.mkdir()

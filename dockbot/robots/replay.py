@@ -12,8 +12,6 @@ whether it matched), ``summary.json`` the count and the first difference.
 
 from __future__ import annotations
 
-import contextlib
-import csv
 import dataclasses
 import json
 import math
@@ -25,14 +23,12 @@ import numpy as np
 
 from dockbot.data.bags import bag_topics, frame_of, read_messages
 from dockbot.errors import DockbotError
-from dockbot.outputs import published_text, write_json
 from dockbot.robots.common import load_controller
 from dockbot.robots.controller import DriveConfig
 from dockbot.robots.messages import FrameCrop
 from dockbot.robots.options import DeployOptions, VideoRobot
 from dockbot.robots.ros2_debug import decision_message
-from dockbot.robots.video import AnnotatedMovie
-from dockbot.signals import Interrupt
+from dockbot.robots.video import decision_outputs, end_run
 
 TOLERANCE = 1e-5  # numbers of a replayed decision may differ this much (another CPU may round differently)
 EXACT = ("found", "fresh", "unit", "action", "docked")  # what must be equal
@@ -100,15 +96,8 @@ def deploy_replay(options: DeployOptions, run_dir: Path, run: dict[str, Any]) ->
     robot = options.robot
     controller, rl_path, eye_path = load_controller(options)
     decisions, same, first_difference = 0, 0, None
-    source = recorded_decisions(robot.source, run)
-    with (
-        Interrupt() as interrupt,
-        contextlib.closing(source),
-        published_text(run_dir / "decisions.csv", newline="") as handle,
-        AnnotatedMovie(run_dir / "annotated.mp4", enabled=robot.video) as movie,
-    ):
-        writer = csv.DictWriter(handle, fieldnames=COLUMNS, extrasaction="ignore")
-        writer.writeheader()
+    recorded_run = recorded_decisions(robot.source, run)
+    with decision_outputs(run_dir, COLUMNS, robot.video, recorded_run) as (interrupt, source, writer, movie):
         for time_s, rgb, recorded in source:
             decision = controller.decide(rgb, recorded["phi"])
             again = decision_message(decision, recorded["frame"], recorded["phi"])
@@ -131,10 +120,4 @@ def deploy_replay(options: DeployOptions, run_dir: Path, run: dict[str, Any]) ->
                "first_difference": first_difference}  # fmt: skip
     record = {**summary, "checkpoint": str(rl_path), "eye": str(eye_path), "source": str(robot.source),
               "recorded_checkpoint": run["checkpoint"], "recorded_eye": run["eye"]}  # fmt: skip
-    if interrupt.requested:
-        record["interrupted"] = {"signal": interrupt.signal.name, "decisions": decisions}
-    write_json(run_dir / "summary.json", record)
-    print(json.dumps(summary))
-    if interrupt.requested:
-        interrupt.end(f"{interrupt.describe()} after {decisions} decisions; the files in {run_dir} hold them")
-    return summary
+    return end_run(run_dir, summary, record, interrupt, decisions, "decisions")

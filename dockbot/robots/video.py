@@ -130,15 +130,7 @@ def deploy_video(options: DeployOptions, run_dir: Path) -> dict[str, Any]:
     controller, rl_path, eye_path = load_controller(options)
     limit = robot.max_frames
     frames, found, docked, actions = 0, 0, 0, Counter()
-    source = video_frames(robot)
-    with (
-        Interrupt() as interrupt,
-        contextlib.closing(source),
-        published_text(run_dir / "decisions.csv", newline="") as handle,
-        AnnotatedMovie(run_dir / "annotated.mp4", enabled=robot.video) as movie,
-    ):
-        writer = csv.DictWriter(handle, fieldnames=COLUMNS, extrasaction="ignore")
-        writer.writeheader()
+    with decision_outputs(run_dir, COLUMNS, robot.video, video_frames(robot)) as (interrupt, source, writer, movie):
         for time_s, rgb, phi in source:
             decision = controller.decide(rgb, phi)
             writer.writerow({"frame": frames, "time_s": round(time_s, 4), "phi": round(phi, 5), **decision.record()})
@@ -153,12 +145,34 @@ def deploy_video(options: DeployOptions, run_dir: Path) -> dict[str, Any]:
                "actions": dict(sorted(actions.items()))}  # fmt: skip
     record = {**summary, "checkpoint": str(rl_path), "eye": str(eye_path), "source": str(robot.source),
               "dock_margin": controller.dock_margin}  # fmt: skip
+    return end_run(run_dir, summary, record, interrupt, frames, "frames")
+
+
+@contextlib.contextmanager
+def decision_outputs(
+    run_dir: Path, columns: tuple[str, ...], movie: bool, source: Iterator
+) -> Iterator[tuple[Interrupt, Iterator, csv.DictWriter, AnnotatedMovie]]:
+    """A run over frames: Ctrl-C and SIGTERM caught, ``source`` closed, decisions.csv and annotated.mp4 as they come."""
+    with (
+        Interrupt() as interrupt,
+        contextlib.closing(source),
+        published_text(run_dir / "decisions.csv", newline="") as handle,
+        AnnotatedMovie(run_dir / "annotated.mp4", enabled=movie) as annotated,
+    ):
+        writer = csv.DictWriter(handle, fieldnames=columns, extrasaction="ignore")
+        writer.writeheader()
+        yield interrupt, source, writer, annotated
+
+
+def end_run(run_dir: Path, summary: dict[str, Any], record: dict[str, Any], interrupt: Interrupt, count: int,
+            what: str) -> dict[str, Any]:  # fmt: skip
+    """Write ``record`` to summary.json, print ``summary``; after a stop signal, say so and end (``count`` ``what``)."""
     if interrupt.requested:
-        record["interrupted"] = {"signal": interrupt.signal.name, "frames": frames}
+        record["interrupted"] = {"signal": interrupt.signal.name, what: count}
     write_json(run_dir / "summary.json", record)
     print(json.dumps(summary))
     if interrupt.requested:
-        interrupt.end(f"{interrupt.describe()} after {frames} frames; the files in {run_dir} hold them")
+        interrupt.end(f"{interrupt.describe()} after {count} {what}; the files in {run_dir} hold them")
     return summary
 
 
