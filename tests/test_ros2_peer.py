@@ -118,7 +118,9 @@ def test_the_robot_docks_through_ros2_and_closes_the_gripper(ros_python, forward
     # images, the percept, the decision, and the diagnostics.
     # (A subscriber hears what is published once it is matched, each topic on its own: the first decisions
     # may come before that, on a loaded host.)
-    decisions = heard["/dockbot/decision"]["all"]
+    said = heard["/dockbot/decision"]["all"]
+    decisions = [d for d in said if d["frame"] is not None]  # the others: why it stood (waiting for sensors)
+    assert all(d["action"] == "stop" and d["stopped_because"] for d in said if d["frame"] is None)
     assert 2 <= len(decisions) <= driver["decisions"]
     assert [d["action"] for d in decisions] == ["forward"] * (len(decisions) - 1) + ["stop"]
     assert decisions[-1]["docked"] and decisions[-1]["stopped_because"] == "docked"
