@@ -94,12 +94,16 @@ def debug_rows(runs: dict[str, list[dict]]) -> dict[str, dict]:
         gaps = [1e3 / r["base"]["command_rate_hz"] for r in done if r["base"] and r["base"]["command_rate_hz"]]
         latencies = [r["driver"]["decision_latency_ms"]["median"] for r in done
                      if r["driver"].get("decision_latency_ms", {}).get("median") is not None]  # fmt: skip
+        views = [r["driver"]["debug_view_ms"]["median"] for r in done
+                 if r["driver"].get("debug_view_ms", {}).get("median") is not None]  # fmt: skip
         gap = statistics.median(gaps) if gaps else math.nan
         latency = statistics.median(latencies) if latencies else math.nan
         rows[setting] = {"summary": "debug", "debug_topics": setting, "runs": len(done),
                          "docked": outcomes(done)["docked"], "median_gap_ms": round(gap, 2),
                          "gap_over_period_pct": round(100 * (gap * DEBUG_RATE_HZ / 1e3 - 1), 2),
-                         "median_latency_ms": round(latency, 2)}  # fmt: skip
+                         "median_latency_ms": round(latency, 2),
+                         "latency_ms_runs": sorted(round(v, 1) for v in latencies),
+                         "median_debug_view_ms": round(statistics.median(views), 3) if views else None}  # fmt: skip
     return rows
 
 
@@ -200,7 +204,8 @@ def main() -> None:
         print(f"debug topics {row['debug_topics']} ({DEBUG_RATE_HZ:g} Hz, {row['runs']} starts): {row['docked']} "
               "docked, "
               f"median command gap {row['median_gap_ms']} ms ({row['gap_over_period_pct']:+}% of the period), "
-              f"median decision latency {row['median_latency_ms']} ms")  # fmt: skip
+              f"median decision latency {row['median_latency_ms']} ms, debug view {row['median_debug_view_ms']} ms "
+              "a decision")  # fmt: skip
     # The table's rows as JSON lines too, for a record (bench/record.py).
     for latency, row in rows.items():
         print(json.dumps({"summary": "ros2", "robot": f"fake base, camera latency {latency:g} s", **row}))

@@ -127,6 +127,7 @@ class RosDriver:
         self.stopped_because: str | None = None
         self.counts = {"decisions": 0, "commands": 0, "zero_commands": 0}
         self.latencies: list[float] = []  # seconds from a decision's frame stamp to its command
+        self.view_seconds: list[float] = []  # seconds each decision's debug view took to publish
         self.sent_at: deque[float] = deque()  # monotonic times of the last second's commands (diagnostics)
         self.view = view or DriverView(node, robot.debug, message_type)
         self.decision_topic = f"{node.get_fully_qualified_name()}/decision"
@@ -218,7 +219,9 @@ class RosDriver:
             said = decision_message(decision, frame, phi, "docked" if decision.docked else "")
             self._record(self.decision_topic, "std_msgs/msg/String", {"data": json.dumps(said)})
             self.record(now, decision)
+            started = time.perf_counter()
             self.view.decided(decision, said, self.frame_stamp)
+            self.view_seconds.append(time.perf_counter() - started)
         if decision is not None and decision.docked:
             self.event("docked", fwd=decision.fwd, lat=decision.lat, phi=self.odometry.phi)
             self.halt()
@@ -288,12 +291,15 @@ class RosDriver:
             message.data = type(message.data)(self.robot.gripper_value)
         return message
 
-    def latency_ms(self) -> dict[str, float | None]:
-        """The median and the largest time from a decision's frame stamp to its command (ms)."""
-        if not self.latencies:
-            return {"median": None, "max": None}
-        return {"median": round(1e3 * statistics.median(self.latencies), 2),
-                "max": round(1e3 * max(self.latencies), 2)}  # fmt: skip
+    def timings_ms(self) -> dict[str, dict[str, float | None]]:
+        """The median and the largest time from a decision's frame stamp to its command, and of its debug view (ms)."""
+
+        def spread(seconds: list[float]) -> dict[str, float | None]:
+            if not seconds:
+                return {"median": None, "max": None}
+            return {"median": round(1e3 * statistics.median(seconds), 2), "max": round(1e3 * max(seconds), 2)}
+
+        return {"decision_latency_ms": spread(self.latencies), "debug_view_ms": spread(self.view_seconds)}
 
     def close(self) -> None:
         """Close the logs and finish the bag."""
@@ -351,7 +357,7 @@ def deploy_ros2(options: DeployOptions, run_dir: Path, ros_args: list[str] | Non
         for number, handler in previous.items():
             signal.signal(number, handler)
     summary = {"outcome": driver.outcome, **driver.counts, "seconds": round(time.monotonic() - driver.start, 2),
-               "decision_latency_ms": driver.latency_ms()}  # fmt: skip
+               **driver.timings_ms()}  # fmt: skip
     record = {**summary, "checkpoint": str(rl_path), "eye": str(eye_path), "dock_margin": controller.dock_margin,
               "robot": dataclasses.asdict(robot)}  # fmt: skip
     if robot.record:
