@@ -13,7 +13,7 @@ are the first ``--episodes`` of the rl evaluation's seeded set (12345). Then ``-
 where the base goes silent 0.5 s after the first move measure the time from sensor silence to the first
 zero command (target: the 0.5 s timeout plus one command period). The same starts in the simulator with
 the same eye (read out as the driver reads it: the ideal camera, or ``--calibration``) are the reference row.
-It prints a JSON line per run, a table, and the table's rows as JSON lines (``"summary"``: ros2, simulator,
+It prints a short JSON line per run, a table, and the table's rows as JSON lines (``"summary"``: ros2, simulator,
 silence).
 """
 
@@ -74,6 +74,15 @@ def episode(start: list[float], rl: str, eye: str, folder: Path, domain: int, *b
     ended = driver.returncode in (0, 3, 130)  # docked, its run time over, or stopped (robots/ros2.py EXIT_STATUS)
     summary = json.loads(out.strip().splitlines()[-1]) if ended else {"error": err}
     return {"driver": summary, "base": json.loads(result.read_text()) if result.is_file() else None}
+
+
+def run_line(run: dict, **labels) -> str:
+    """One run as a short JSON line: how it ended, on both sides, the command rate and the decision latency."""
+    driver, base = run["driver"], run["base"] or {}
+    latency = (driver.get("decision_latency_ms") or {}).get("median")
+    return json.dumps({**labels, "base": base.get("outcome", "no result"), "driver": driver.get("outcome", "error"),
+                       "decisions": driver.get("decisions"), "seconds": driver.get("seconds"),
+                       "command_hz": base.get("command_rate_hz"), "latency_ms": latency})  # fmt: skip
 
 
 def outcomes(runs: list[dict]) -> dict:
@@ -162,7 +171,7 @@ def main() -> None:
             runs = []
             for start, job in zip(starts, jobs, strict=True):  # each printed as it is done: nothing lost on a crash
                 runs.append(job.result())
-                print(json.dumps({"latency": latency, "start": [round(v, 3) for v in start], **runs[-1]}), flush=True)
+                print(run_line(runs[-1], latency=latency, start=[round(v, 3) for v in start]), flush=True)
             rows[latency] = outcomes(runs)
         silences = []
         for i in range(args.silence_runs):
@@ -170,7 +179,8 @@ def main() -> None:
                              "--mode", args.mode, "--silent-after", "0.5",
                              driver_args=("robot.max_run_s=4", *calibrated), drive=args.drive)  # fmt: skip
             silences.append(result["base"]["zero_after_silence_s"] if result["base"] else None)
-            print(json.dumps({"silence": i, **result}), flush=True)
+            print(run_line(result, silence=i, zero_after_silence_s=(result["base"] or {}).get("zero_after_silence_s")),
+                  flush=True)  # fmt: skip
         # Off and on in turn, one pair at a time, so that both see the same host.
         rate = [arg for arg in DRIVES[args.drive] if not arg.startswith("robot.rate_hz=")] + [
             f"robot.rate_hz={DEBUG_RATE_HZ:g}"]  # fmt: skip
@@ -183,8 +193,7 @@ def main() -> None:
                 result = episode(start, args.rl, args.eye, folder, 111 + i % 50, *base_args, "--seed", str(i),
                                  driver_args=(*calibrated, *rate, *extra), drive="custom")  # fmt: skip
                 debug_runs[setting].append(result)
-                print(json.dumps({"debug_topics": setting, "start": [round(v, 3) for v in start], **result}),
-                      flush=True)  # fmt: skip
+                print(run_line(result, debug_topics=setting, start=[round(v, 3) for v in start]), flush=True)
         debugs = debug_rows(debug_runs)
     drive = " ".join(DRIVES[args.drive]) or "the shipped defaults"
     print(f"\nfake base --mode {args.mode}, jitter {args.jitter} s, {CAMERA_HZ:g} Hz camera; driver: {drive}")
