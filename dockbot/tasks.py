@@ -302,9 +302,9 @@ def deploy(cfg: DictConfig) -> float:
 
         return float(deploy_sim(options, run_dir())["success_rate"])
     if options.robot.name == "video":
-        from dockbot.robots.video import deploy_video
+        from dockbot.robots.replay import deploy_footage
 
-        summary = deploy_video(options, run_dir())  # a replayed ROS 2 run: the share of decisions taken again
+        summary = deploy_footage(options, run_dir())  # a replayed ROS 2 run: the share of decisions taken again
         return float(summary["seen"] if "seen" in summary else summary["identical_share"])
     from dockbot.robots.ros2 import EXIT_STATUS, deploy_ros2
 

@@ -14,11 +14,11 @@ import torch
 from conftest import compose_deploy, require_extra
 from test_pilot import PLAIN, WORLD
 
-from dockbot.data.bags import RUN_METADATA, BagRecorder
+from dockbot.data.bags import RUN_METADATA, BagRecorder, write_bag
 from dockbot.errors import DockbotError
 from dockbot.robots.common import load_controller
+from dockbot.robots.replay import deploy_footage
 from dockbot.robots.ros2_debug import decision_message
-from dockbot.robots.video import deploy_video
 from dockbot.world.camera import Camera, CameraConfig
 
 SECOND = 10**9
@@ -67,7 +67,7 @@ def test_a_recorded_run_replays_to_the_same_decisions(tiny_run, where_run, tmp_p
     bag = tmp_path / "run.mcap"
     said = record_run(bag, tiny_run, where_run, drive_frames())
     assert len({m["action"] for m in said}) >= 2  # not one answer for every frame
-    summary = deploy_video(compose_deploy("robot=video", f"robot.source={bag}", "robot.video=false"), tmp_path / "r")
+    summary = deploy_footage(compose_deploy("robot=video", f"robot.source={bag}", "robot.video=false"), tmp_path / "r")
     assert summary == {"decisions": len(said), "identical": len(said), "identical_share": 1.0,
                        "first_difference": None}  # fmt: skip
     with (tmp_path / "r" / "decisions.csv").open() as handle:
@@ -81,7 +81,7 @@ def test_a_recorded_run_replays_to_the_same_decisions(tiny_run, where_run, tmp_p
 def test_a_decision_that_differs_is_counted_and_the_first_one_named(tiny_run, where_run, tmp_path):
     bag = tmp_path / "run.mcap"
     said = record_run(bag, tiny_run, where_run, drive_frames(), tamper=2)
-    summary = deploy_video(compose_deploy("robot=video", f"robot.source={bag}", "robot.video=false"), tmp_path / "r")
+    summary = deploy_footage(compose_deploy("robot=video", f"robot.source={bag}", "robot.video=false"), tmp_path / "r")
     assert summary["identical"] == len(said) - 1
     assert summary["first_difference"]["decision"] == 2 and "action" in summary["first_difference"]["fields"]
 
@@ -99,7 +99,7 @@ def test_a_decision_on_a_frame_the_bag_lacks_is_a_clear_error(tiny_run, where_ru
         for _, time_ns, decoded in read_messages(bag, [DECISIONS]):
             writer.write(DECISIONS, "std_msgs/msg/String", time_ns, {"data": decoded.data})
     with pytest.raises(DockbotError, match="a decision on camera frame 1, which it does not hold"):
-        deploy_video(compose_deploy("robot=video", f"robot.source={broken}", "robot.video=false"), tmp_path / "b")
+        deploy_footage(compose_deploy("robot=video", f"robot.source={broken}", "robot.video=false"), tmp_path / "b")
 
 
 def test_a_decision_message_holds_every_number_exactly_and_nan_as_null(tiny_run, where_run):
@@ -116,3 +116,10 @@ def test_a_decision_message_holds_every_number_exactly_and_nan_as_null(tiny_run,
     assert blind["col"] is None and blind["fwd"] is None and blind["probabilities"] is None
     stood = decision_message(None, None, 0.0, "camera silent for 0.6 s")
     assert stood["action"] == "stop" and stood["stopped_because"] == "camera silent for 0.6 s"
+
+
+def test_a_bag_that_is_no_driver_run_plays_as_footage(tiny_run, where_run, tmp_path):
+    bag = write_bag(tmp_path / "drive.mcap", [(SECOND + i * SECOND // 10, f) for i, f in enumerate(drive_frames(3))])
+    options = compose_deploy("robot=video", f"robot.source={bag}", f"checkpoint={tiny_run}", f"eye={where_run}",
+                             "robot.video=false")  # fmt: skip
+    assert deploy_footage(options, tmp_path)["frames"] == 3  # a decision a frame, not a replay

@@ -15,26 +15,41 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+import sys
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from dockbot.data.bags import bag_topics, frame_of, read_messages
+from dockbot.data.bags import bag_topics, frame_of, is_bag, read_messages, recorded_run
 from dockbot.errors import DockbotError
 from dockbot.robots.common import load_controller
 from dockbot.robots.controller import DriveConfig
 from dockbot.robots.messages import FrameCrop
 from dockbot.robots.options import DeployOptions, VideoRobot
 from dockbot.robots.ros2_debug import decision_message
-from dockbot.robots.video import decision_outputs, end_run
+from dockbot.robots.video import decision_outputs, deploy_video, end_run
 
 TOLERANCE = 1e-5  # numbers of a replayed decision may differ this much (another CPU may round differently)
 EXACT = ("found", "fresh", "unit", "action", "docked")  # what must be equal
 KEPT_FRAMES = 64  # frames held back for the decisions still to come (a decision's frame is its newest)
 COLUMNS = ("frame", "time_s", "phi", "action", "recorded_action", "probability", "recorded_probability", "docked",
            "same")  # fmt: skip
+
+
+def deploy_footage(options: DeployOptions, run_dir: Path) -> dict[str, Any]:
+    """``deploy.py robot=video``: a ROS 2 driver's recorded run replayed (:func:`deploy_replay`), other footage played.
+
+    Returns the summary: a replay's counts of identical decisions, or the footage's (:func:`deploy_video`).
+    """
+    source = getattr(options.robot, "source", None)
+    run = recorded_run(source) if source is not None and is_bag(source) else None
+    if run is None:
+        return deploy_video(options, run_dir)
+    print(f"{source} is a recorded run of the ROS 2 driver: replaying its decisions with its settings",
+          file=sys.stderr)  # fmt: skip
+    return deploy_replay(options, run_dir, run)
 
 
 def replay_options(options: DeployOptions, run: dict[str, Any]) -> DeployOptions:

@@ -5,9 +5,9 @@ rosbag2 bag (:mod:`dockbot.data.bags`); the heading φ from an odometry log (a C
 seconds from the first frame, radians), else from the bag's odometry, else a fixed value. For every
 frame the run folder gets a row of ``decisions.csv`` (what the eye saw, the chosen motor unit and its
 probability, the command it would send) and, by default, a frame of ``annotated.mp4`` (the frame, the
-where activity, an arrow for the action). Nothing moves. A bag the ROS 2 driver recorded
-(``robot.record``) is replayed instead: its decisions taken again, on their frames, and compared
-(:mod:`dockbot.robots.replay`).
+where activity, an arrow for the action). Nothing moves. ``deploy.py`` replays a bag the ROS 2 driver
+recorded (``robot.record``) instead: its decisions taken again, on their frames, and compared
+(:func:`dockbot.robots.replay.deploy_footage`).
 """
 
 from __future__ import annotations
@@ -16,7 +16,6 @@ import contextlib
 import csv
 import json
 import math
-import sys
 from collections import Counter
 from collections.abc import Iterator
 from pathlib import Path
@@ -25,7 +24,7 @@ from typing import Any
 import cv2
 import numpy as np
 
-from dockbot.data.bags import is_bag, read_bag, recorded_run
+from dockbot.data.bags import is_bag, read_bag
 from dockbot.data.tables import read_number_table
 from dockbot.errors import DockbotError
 from dockbot.movies import PANEL_ZOOM, MovieWriter, where_panel
@@ -120,13 +119,6 @@ def deploy_video(options: DeployOptions, run_dir: Path) -> dict[str, Any]:
     robot = options.robot
     if not isinstance(robot, VideoRobot):
         raise DockbotError(f"deploy_video needs robot=video, got robot={robot.name}")
-    run = recorded_run(robot.source) if is_bag(robot.source) else None
-    if run is not None:
-        from dockbot.robots.replay import deploy_replay
-
-        print(f"{robot.source} is a recorded run of the ROS 2 driver: replaying its decisions with its settings",
-              file=sys.stderr)  # fmt: skip
-        return deploy_replay(options, run_dir, run)
     controller, rl_path, eye_path = load_controller(options)
     limit = robot.max_frames
     frames, found, docked, actions = 0, 0, 0, Counter()
