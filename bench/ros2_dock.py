@@ -67,7 +67,12 @@ def episode(start: list[float], rl: str, eye: str, folder: Path, domain: int, *b
             driver.wait(timeout=3)
         except subprocess.TimeoutExpired:  # it cannot know the episode ended: stop it as a user would
             driver.send_signal(signal.SIGINT)
-        out, err = driver.communicate(timeout=30)
+        try:
+            out, err = driver.communicate(timeout=30)
+        except subprocess.TimeoutExpired:  # a driver that has not ended 30 s after Ctrl-C: counted, not fatal
+            driver.kill()
+            out, err = driver.communicate()
+            err = f"the driver had not ended 30 s after SIGINT (killed)\n{err}"
     finally:
         base.kill()
         driver.kill()
@@ -135,7 +140,7 @@ def main() -> None:
     parser.add_argument("--eye", required=True)
     parser.add_argument("--episodes", type=int, default=200)
     parser.add_argument("--mode", choices=["hold", "step"], default="hold", help="the fake base's --mode")
-    parser.add_argument("--latency", default="0,0.033", help="camera latencies (s), one row each")
+    parser.add_argument("--latency", default="0,0.033", help="camera latencies (s), one row each; none: no rows")
     parser.add_argument("--jitter", type=float, default=0.02, help="hold: commands take effect up to this late (s)")
     parser.add_argument("--parallel", type=int, default=2, help="pairs of peers at a time")
     parser.add_argument("--drive", choices=["default", "fast"], default="fast", help="the driver's speeds (DRIVES)")
@@ -163,7 +168,7 @@ def main() -> None:
                                    search_steps=robot.search_steps, dock_margin=dock_margin)  # fmt: skip
     rows = {}
     with tempfile.TemporaryDirectory() as scratch, ThreadPoolExecutor(args.parallel) as pool:
-        for latency in (float(v) for v in args.latency.split(",")):
+        for latency in [] if args.latency == "none" else (float(v) for v in args.latency.split(",")):
             base_args = ("--mode", args.mode, "--latency", str(latency), "--jitter", str(args.jitter))
             jobs = [pool.submit(episode, start, args.rl, args.eye, Path(scratch) / f"l{latency}_e{i}", 1 + i % 100,
                                 *base_args, "--seed", str(i), driver_args=calibrated, drive=args.drive)
