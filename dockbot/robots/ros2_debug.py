@@ -76,14 +76,9 @@ class DriverView:
     def decided(self, decision: Decision, message: dict, frame_stamp: Any) -> None:
         """Publish a decision's pictures, percept and JSON (``message``: :func:`decision_message`)."""
         publish = self.publishers
-        if "eye_input_topic" in publish and decision.eye_input is not None:
-            pixels = as_bytes(decision.eye_input)
-            publish["eye_input_topic"].publish(image_message(self.types["eye_input_topic"], pixels, frame_stamp,
-                                                             "dockbot_eye"))  # fmt: skip
-        if "where_topic" in publish and decision.activity is not None:
-            pixels = as_bytes(decision.activity)
-            publish["where_topic"].publish(image_message(self.types["where_topic"], pixels, frame_stamp,
-                                                         "dockbot_eye"))  # fmt: skip
+        for key, picture in (("eye_input_topic", decision.eye_input), ("where_topic", decision.activity)):
+            if key in publish and picture is not None:
+                publish[key].publish(image_message(self.types[key], as_bytes(picture), frame_stamp, "dockbot_eye"))
         if "percept_topic" in publish:
             percept = self.types["percept_topic"]()
             percept.layout.dim = [self.dimension]
