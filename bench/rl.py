@@ -97,7 +97,7 @@ def throughput(cfg, robots: int, seconds: float = 10.0) -> dict:
 
     The preset's ``rate_robots`` keeps the summed change of more robots as stable as the preset's. ``path``
     is the network's: ``windowed`` (the preset's ``window_tolerance``; ``fused`` where the whole step is one
-    compiled loop, :mod:`dockbot.phases.rl_fused`) or ``dense`` (every entry of f, tensor operations).
+    compiled kernel, :mod:`dockbot.phases.rl_fused`) or ``dense`` (every entry of f, tensor operations).
     ``network_us`` is the network's part of a step alone (:func:`network_seconds`): reading the percept, the
     next state's value and the learning. ``network_ceiling`` is the env steps/s those three alone would
     allow: the most that any change to the world or the percept could reach on this machine.

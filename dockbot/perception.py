@@ -253,36 +253,34 @@ def _view_to_distances(
 
 @njit(cache=True, nogil=True, boundscheck=False)
 def percept_one(x: float, y: float, c: float, s: float, phi: float, offset: np.ndarray, distances: tuple,
-                lengths: np.ndarray, windows: np.ndarray, profile: np.ndarray, anchor: np.ndarray,
-                scratch: np.ndarray) -> None:  # fmt: skip
-    """One robot's view, its distances from every row, column and heading centre, and its profiles on its windows.
+                lengths: np.ndarray, windows: np.ndarray, profile: np.ndarray, anchor: np.ndarray) -> None:  # fmt: skip
+    """One robot's view and its profiles on its windows, each window placed by its profile's peak.
 
     As :meth:`dockbot.perception.PerceptEncoder.profiles_from_view` at the pose (``target_in_view`` from
-    the heading's cosine ``c`` and sine ``s``, with the trial's ``offset``), but exp only on each axis's
-    window, centred on the centre nearest the view (the profile's peak), whose first cell goes into
-    ``anchor``; ``profile`` must be zero outside the windows. ``distances`` is
-    :attr:`dockbot.perception.PerceptEncoder.view_to_distances` as numpy arrays, ``scratch`` a float32
-    array of its length + 3.
+    the heading's cosine ``c`` and sine ``s``, with the trial's ``offset``), but distances and exp only on
+    each axis's window of ``w`` cells, whose first cell goes into ``anchor``; ``profile`` must be zero
+    outside the windows. ``distances`` is :attr:`dockbot.perception.PerceptEncoder.view_to_distances` as
+    numpy arrays, with evenly spaced centres along each axis (:class:`WindowedPercept` checks it): the
+    peak lies at the fractional cell mu = -d_0 / spacing, and the window starts at ceil(mu - w / 2), so
+    that every cell left out is at least w / 2 cells from the peak (see
+    :func:`dockbot.networks.windowed.window_width`).
     """
     source, scale, shift = distances
     half, tail_exponent, tail_cutoff = np.float32(-0.5), np.float32(_TAIL_EXPONENT), np.float32(TAIL_CUTOFF)
-    size = source.shape[0]
-    scratch[size], scratch[size + 1], scratch[size + 2] = x * c + y * s + offset[0], y * c - x * s + offset[1], phi
-    for j in range(size):
-        scratch[j] = shift[j] + scratch[size + source[j]] * scale[j]
+    view = (x * c + y * s + offset[0], y * c - x * s + offset[1], phi)
     start = 0
     for axis in range(3):
         length, window = lengths[axis], windows[axis]
-        best = 0
-        for i in range(1, length):
-            if abs(scratch[start + i]) < abs(scratch[start + best]):
-                best = i
-        first = min(max(best - window // 2, 0), length - window)
+        v = view[source[start]]
+        first = 0
+        if length > window:
+            peak = -(shift[start] + v * scale[start]) / (shift[start + 1] - shift[start])
+            first = min(max(int(math.ceil(peak - np.float32(0.5) * window)), 0), length - window)
         anchor[axis] = first
-        for i in range(first, first + window):
-            d = scratch[start + i]
+        for i in range(start + first, start + first + window):
+            d = shift[i] + v * scale[i]
             value = math.exp(max(d * d * half, tail_exponent))
-            profile[start + i] = value if value > tail_cutoff else np.float32(0.0)
+            profile[i] = value if value > tail_cutoff else np.float32(0.0)
         start += length
 
 
@@ -291,11 +289,18 @@ def _window_percept(x: np.ndarray, y: np.ndarray, phi: np.ndarray, offset: np.nd
                     lengths: np.ndarray, windows: np.ndarray, profiles: np.ndarray,
                     anchors: np.ndarray) -> None:  # fmt: skip
     """:func:`percept_one` for every robot, with numba's float32 cosine and sine (as the fused step's)."""
-    scratch = np.empty(distances[0].shape[0] + 3, dtype=np.float32)
     for b in range(x.shape[0]):
         c, s = np.float32(math.cos(phi[b])), np.float32(math.sin(phi[b]))
-        percept_one(x[b], y[b], c, s, phi[b], offset[b], distances, lengths, windows, profiles[b], anchors[b],
-                    scratch)  # fmt: skip
+        percept_one(x[b], y[b], c, s, phi[b], offset[b], distances, lengths, windows, profiles[b], anchors[b])
+
+
+def _check_even_spacing(source: np.ndarray, scale: np.ndarray, shift: np.ndarray, lengths: np.ndarray) -> None:
+    """Raise ValueError unless each axis reads one view component, at one scale, from evenly spaced centres."""
+    for axis, (start, length) in enumerate(zip(np.cumsum(lengths) - lengths, lengths, strict=True)):
+        cells = slice(start, start + length)
+        steps = np.diff(shift[cells])
+        if len(set(source[cells])) != 1 or np.ptp(scale[cells]) != 0 or not np.allclose(steps, steps[:1], rtol=1e-5):
+            raise ValueError(f"windowed percept: axis {axis}'s centres are not evenly spaced at one scale")
 
 
 class WindowedPercept:
@@ -311,6 +316,7 @@ class WindowedPercept:
         # numpy arrays once, not a conversion a call: with one robot, such overheads are most of a step
         self.distances = tuple(t.numpy() for t in encoder.view_to_distances)
         self.lengths = np.array([shape.rows, shape.cols, shape.cells])
+        _check_even_spacing(*self.distances, self.lengths)
         self.windows = np.array([shape.row_window, shape.col_window, shape.cell_window])
 
     def __call__(self, x: torch.Tensor, y: torch.Tensor, phi: torch.Tensor,

@@ -1,12 +1,15 @@
 """The windowed read and learning of the actor-critic: the dense products over f's window, nothing else."""
 
+import math
+
 import pytest
 import torch
+from conftest import compose_train
 
-from dockbot.networks.windowed import WindowedWeights, WindowShape, half_width
+from dockbot.networks.windowed import FIXED_WINDOWS, WindowedWeights, WindowShape, window_width
 from dockbot.perception import PerceptConfig, PerceptEncoder, WindowedPercept, perceptual_state
 from dockbot.phases.rl_learner import ActorCriticLearner, window_shape
-from dockbot.runtime.policy import LearnerConfig
+from dockbot.runtime.policy import LearnerConfig, build_configs
 from dockbot.world.docking import WorldConfig, target_in_view
 from dockbot.world.starts import fixed_starts
 
@@ -38,7 +41,7 @@ def window_mask(shape: WindowShape, anchors: torch.Tensor) -> torch.Tensor:
     return mask.flatten(1)
 
 
-@pytest.mark.parametrize("tolerance", [0.1, 0.01, 1e-3])
+@pytest.mark.parametrize("tolerance", [0.1, 0.012, 0.01, 1e-3])  # odd and even widths: 5, 6, 7, 8
 def test_every_entry_of_f_left_out_is_below_the_tolerance(tolerance):
     encoder = PerceptEncoder(WORLD, PERCEPT)
     shape = window_shape(encoder, tolerance)
@@ -46,25 +49,42 @@ def test_every_entry_of_f_left_out_is_below_the_tolerance(tolerance):
     outside = f * (1 - window_mask(shape, anchors))
     assert float(outside.max()) < tolerance
     assert shape.size < f.shape[1] / 5  # and the window is a small part of f
-    # The half width is the least that bounds it: one cell less and a cell half a cell from the peak's is kept out.
-    h = half_width(1.0, tolerance)
-    assert torch.exp(torch.tensor(-((h + 0.5) ** 2) / 2)) <= tolerance < torch.exp(torch.tensor(-((h - 0.5) ** 2) / 2))
+    # The width is the least that bounds it: a window one cell narrower leaves out a cell (w - 1) / 2 cells
+    # from some peak, above the tolerance.
+    w = window_width(1.0, tolerance)
+    assert math.exp(-((w / 2) ** 2) / 2) <= tolerance < math.exp(-(((w - 1) / 2) ** 2) / 2)
 
 
-def test_the_windowed_percept_is_the_profiles_on_windows_centred_on_their_peaks():
+@pytest.mark.parametrize("tolerance", [0.012, 0.01])
+def test_the_windowed_percept_is_the_profiles_on_windows_placed_by_their_peaks(tolerance):
     encoder = PerceptEncoder(WORLD, PERCEPT)
-    shape = window_shape(encoder, 0.01)
-    (profiles, anchors), _, full = percepts(encoder, 400, seed=8)
+    shape = window_shape(encoder, tolerance)
+    (profiles, anchors), _, full = percepts(encoder, 400, seed=8, tolerance=tolerance)
     starts, inside = 0, torch.zeros_like(full, dtype=torch.bool)
     for axis, (length, window) in enumerate([(shape.rows, shape.row_window), (shape.cols, shape.col_window),
                                              (shape.cells, shape.cell_window)]):  # fmt: skip
-        peak = full[:, starts : starts + length].argmax(1)
-        assert torch.equal(anchors[:, axis], (peak - window // 2).clamp(0, length - window))
         for b, first in enumerate(anchors[:, axis].tolist()):
             inside[b, starts + first : starts + first + window] = True
+        # The window holds the peak, and no other placement of it would keep more of the profile.
+        axis_profile, axis_inside = full[:, starts : starts + length], inside[:, starts : starts + length]
+        assert torch.equal(axis_inside.gather(1, axis_profile.argmax(1, keepdim=True)).squeeze(1),
+                           torch.ones(len(full), dtype=torch.bool))  # fmt: skip
+        kept = (axis_profile * axis_inside).sum(1)
+        best = axis_profile.unfold(1, window, 1).sum(2).max(1).values
+        torch.testing.assert_close(kept, best)
         starts += length
     torch.testing.assert_close(profiles[inside], full[inside])
     assert not profiles[~inside].any()
+
+
+def test_a_percept_whose_centres_are_not_evenly_spaced_is_refused():
+    encoder = PerceptEncoder(WORLD, PERCEPT)
+    source, scale, shift = encoder.view_to_distances
+    shift = shift.clone()
+    shift[3] += 0.25  # a row centre moved by a quarter of sigma
+    encoder.view_to_distances = (source, scale, shift)
+    with pytest.raises(ValueError, match="axis 0's centres are not evenly spaced"):
+        WindowedPercept(encoder, window_shape(encoder, 0.01))
 
 
 def test_a_tolerance_at_the_codes_tail_cut_off_leaves_out_only_exact_zeros():
@@ -76,17 +96,28 @@ def test_a_tolerance_at_the_codes_tail_cut_off_leaves_out_only_exact_zeros():
     assert not (f * (1 - window_mask(window_shape(encoder, TAIL_CUTOFF), anchors))).any()
 
 
-def test_the_default_tolerance_keeps_seven_cells_an_axis():
-    assert window_shape(PerceptEncoder(WORLD, PERCEPT), 0.01).size == 7 * 7 * 7
-
-
-def test_read_value_and_learning_are_the_dense_products_on_the_window():
+def test_one_percent_keeps_seven_cells_an_axis_and_just_over_it_six():
     encoder = PerceptEncoder(WORLD, PERCEPT)
-    shape = window_shape(encoder, 0.01)
+    assert window_shape(encoder, 0.01).size == 7 * 7 * 7
+    assert window_shape(encoder, 0.012).size == 6 * 6 * 6
+
+
+@pytest.mark.parametrize("name", ["default", "lean"])
+def test_the_widths_compiled_as_constants_are_the_presets_windows(name):
+    world, percept, learner, _ = build_configs(compose_train("phase=rl", f"rl={name}", tiny=()))
+    shape = window_shape(PerceptEncoder(world, percept), learner.window_tolerance)
+    assert (shape.row_window, shape.col_window, shape.cell_window) == FIXED_WINDOWS
+
+
+# 0.1, 0.01 and 1e-3 run the kernel with the widths as variables; 0.012 its copy with the widths fixed.
+@pytest.mark.parametrize("tolerance", [0.1, 0.012, 0.01, 1e-3])
+def test_read_value_and_learning_are_the_dense_products_on_the_window(tolerance):
+    encoder = PerceptEncoder(WORLD, PERCEPT)
+    shape = window_shape(encoder, tolerance)
     generator = torch.Generator().manual_seed(0)
     weight = torch.randn(5, encoder.size, generator=generator)
     windowed = WindowedWeights(weight, shape)
-    (profiles, anchors), f, _ = percepts(encoder, 64, seed=2)
+    (profiles, anchors), f, _ = percepts(encoder, 64, seed=2, tolerance=tolerance)
     kept = f * window_mask(shape, anchors)
     value, drive = windowed.read(profiles, anchors)
     dense = kept @ weight.T

@@ -1,10 +1,11 @@
 """The actor-critic's products on the active window of f alone: read, next value and learning (numba).
 
 f = Phi (x) p, and p = rows (x) cols, so f is the product of three unit-peak Gaussian profiles: over the
-heading cells, the where area's rows and its columns. Along each axis only the cells within a half width
-of the profile's peak carry anything; outside that window every profile value is below ``tolerance``, so
-every entry of f left out is below ``tolerance`` of f's unit peak. With sigma one cell, a tolerance of
-0.01 keeps 7 cells an axis: 343 of the default preset's 8064 entries of f, about 4%.
+heading cells, the where area's rows and its columns. Along each axis only the cells near the profile's
+peak carry anything; outside a window of :func:`window_width` cells placed by the peak, every profile
+value is below ``tolerance``, so every entry of f left out is below ``tolerance`` of f's unit peak. With
+sigma one cell, the default preset's tolerance of 0.012 keeps 6 cells an axis (216 of its 8064 entries of
+f, under 3%); 0.01 would keep 7 (343).
 
 The weights are kept cell-major, ``(N, 8)``: the five units' weights of one entry of f side by side (three
 zero pads), so the read or the change of one entry is one 8-wide vector operation. The kernels run one
@@ -28,13 +29,14 @@ from numba.core.dispatcher import Dispatcher
 LANES = 8  # units padded to one AVX register of float32
 
 
-def half_width(sigma_cells: float, tolerance: float) -> int:
-    """Cells kept on each side of the peak's cell so that every cell left out is below ``tolerance``.
+def window_width(sigma_cells: float, tolerance: float) -> int:
+    """The fewest cells a window needs so that every cell left out is below ``tolerance`` of the peak.
 
-    The peak lies within half a cell of its cell's centre, so a cell h + 1 cells away is at least h + 0.5
-    sigma-scaled cells from it: exp(-(h + 0.5)^2 / (2 sigma^2)) <= tolerance.
+    A window of w cells placed by the peak's position (first cell ceil(mu - w / 2), mu the peak in cells)
+    leaves out only cells at least w / 2 cells from it, and for some peak position one at just that, so
+    w must satisfy exp(-(w / 2)^2 / (2 sigma^2)) <= tolerance: an even width where that is the least.
     """
-    return max(0, math.ceil(sigma_cells * math.sqrt(2.0 * math.log(1.0 / tolerance)) - 0.5))
+    return max(1, math.ceil(2.0 * sigma_cells * math.sqrt(2.0 * math.log(1.0 / tolerance))))
 
 
 @dataclass(frozen=True)
@@ -51,7 +53,7 @@ class WindowShape:
     @classmethod
     def of(cls, rows: int, cols: int, cells: int, sigmas: tuple[float, float, float], tolerance: float) -> WindowShape:
         """The windows for ``tolerance`` with each axis's sigma in cells ``(rows, cols, heading cells)``."""
-        widths = [min(2 * half_width(s, tolerance) + 1, n) for s, n in zip(sigmas, (rows, cols, cells), strict=True)]
+        widths = [min(window_width(s, tolerance), n) for s, n in zip(sigmas, (rows, cols, cells), strict=True)]
         return cls(rows, cols, cells, *widths)
 
     @property
@@ -61,26 +63,36 @@ class WindowShape:
 
 
 READ, LEARN = 0, 1  # what walk_one does on a robot's window
+FIXED_WINDOWS = (6, 6, 6)  # the default and lean presets' windows (sigma one cell, tolerance 0.012)
 
 
-@njit(cache=True, nogil=True, boundscheck=False, fastmath=True)
-def walk_one(weights: np.ndarray, p: np.ndarray, anchor: np.ndarray, g: np.ndarray, shape: tuple, mode: int,
-             out: np.ndarray, sums: np.ndarray) -> None:  # fmt: skip
-    """Walk one robot's window of f: its eight lanes' weighted sums into ``out`` (READ) or their changes (LEARN).
+@njit(cache=True, nogil=True, boundscheck=False, fastmath=True, inline="always")
+def _row_sums(w: np.ndarray, columns: np.ndarray, width: int) -> tuple:
+    """The eight lanes' sums of ``columns[j] * w[8 j + u]`` over one window row of ``width`` cells.
 
-    ``p`` is the robot's profiles, ``anchor`` its window's corner, ``shape`` ``(rows, cols, row_window,
-    col_window, cell_window)``; LEARN adds g_u * f to lane u's weights. A cell's eight lanes are written out
-    one by one, every load before any store, so that LLVM's SLP vectoriser packs them into one AVX
-    operation (see :func:`_compiled`). READ sums each window column into its own row of ``sums`` (a
-    ``col_window * 8`` scratch), so that consecutive cells add into different memory rather than wait on
-    one chain of additions.
+    Eight scalar accumulators, so that LLVM's SLP vectoriser keeps them in one AVX register (see
+    :func:`vectorised`); with ``width`` a constant the loop unrolls.
     """
-    rows, cols, row_window, col_window, cell_window = shape
+    s0 = s1 = s2 = s3 = s4 = s5 = s6 = s7 = np.float32(0.0)
+    for dj in range(width):
+        x, at = columns[dj], dj * LANES
+        s0, s1, s2, s3 = s0 + x * w[at], s1 + x * w[at + 1], s2 + x * w[at + 2], s3 + x * w[at + 3]
+        s4, s5, s6, s7 = s4 + x * w[at + 4], s5 + x * w[at + 5], s6 + x * w[at + 6], s7 + x * w[at + 7]
+    return s0, s1, s2, s3, s4, s5, s6, s7
+
+
+@njit(cache=True, nogil=True, boundscheck=False, fastmath=True, inline="always")
+def _walk_window(weights: np.ndarray, p: np.ndarray, anchor: np.ndarray, g: np.ndarray, rows: int, cols: int,
+                 row_window: int, col_window: int, cell_window: int, mode: int, out: np.ndarray) -> None:  # fmt: skip
+    """:func:`walk_one` on windows of the given widths.
+
+    READ sums each window row's cells, then adds the row scaled by its heading and row profile values.
+    """
     heading0 = rows + cols
     r0, c0, k0 = anchor[0], anchor[1], anchor[2]
     g0, g1, g2, g3, g4, g5, g6, g7 = g[0], g[1], g[2], g[3], g[4], g[5], g[6], g[7]
     columns = p[rows + c0 : rows + c0 + col_window]  # slices, so that the inner loops index from 0 up
-    sums[:] = 0.0
+    a0 = a1 = a2 = a3 = a4 = a5 = a6 = a7 = np.float32(0.0)
     for dk in range(cell_window):
         heading = p[heading0 + k0 + dk]
         if heading == 0.0:  # a heading cell beyond the tail cut-off: its entries of f are exact zeros
@@ -89,9 +101,9 @@ def walk_one(weights: np.ndarray, p: np.ndarray, anchor: np.ndarray, g: np.ndarr
             scale = heading * p[r0 + di]
             base = ((k0 + dk) * rows + r0 + di) * cols + c0
             w = weights[base * LANES : (base + col_window) * LANES]  # flat: a cell's lanes 8 apart, known
-            for dj in range(col_window):
-                x, at = scale * columns[dj], dj * LANES
-                if mode == LEARN:
+            if mode == LEARN:  # a cell's eight lanes side by side: one AVX operation
+                for dj in range(col_window):
+                    x, at = scale * columns[dj], dj * LANES
                     w[at] += x * g0
                     w[at + 1] += x * g1
                     w[at + 2] += x * g2
@@ -100,32 +112,43 @@ def walk_one(weights: np.ndarray, p: np.ndarray, anchor: np.ndarray, g: np.ndarr
                     w[at + 5] += x * g5
                     w[at + 6] += x * g6
                     w[at + 7] += x * g7
-                else:
-                    w0, w1, w2, w3 = w[at], w[at + 1], w[at + 2], w[at + 3]
-                    w4, w5, w6, w7 = w[at + 4], w[at + 5], w[at + 6], w[at + 7]
-                    sums[at] += x * w0
-                    sums[at + 1] += x * w1
-                    sums[at + 2] += x * w2
-                    sums[at + 3] += x * w3
-                    sums[at + 4] += x * w4
-                    sums[at + 5] += x * w5
-                    sums[at + 6] += x * w6
-                    sums[at + 7] += x * w7
+            else:
+                s0, s1, s2, s3, s4, s5, s6, s7 = _row_sums(w, columns, col_window)
+                a0, a1, a2, a3 = a0 + scale * s0, a1 + scale * s1, a2 + scale * s2, a3 + scale * s3
+                a4, a5, a6, a7 = a4 + scale * s4, a5 + scale * s5, a6 + scale * s6, a7 + scale * s7
     if mode != LEARN:
-        out[:] = 0.0
-        for dj in range(col_window):
-            for u in range(LANES):
-                out[u] += sums[dj * LANES + u]
+        out[0], out[1], out[2], out[3], out[4], out[5], out[6], out[7] = a0, a1, a2, a3, a4, a5, a6, a7
+
+
+@njit(cache=True, nogil=True, boundscheck=False, fastmath=True, inline="always")
+def walk_one(weights: np.ndarray, p: np.ndarray, anchor: np.ndarray, g: np.ndarray, shape: tuple, mode: int,
+             out: np.ndarray) -> None:  # fmt: skip
+    """Walk one robot's window of f: its eight lanes' weighted sums into ``out`` (READ) or their changes (LEARN).
+
+    ``p`` is the robot's profiles, ``anchor`` its window's corner, ``shape`` ``(rows, cols, row_window,
+    col_window, cell_window)``; LEARN adds g_u * f to lane u's weights. Windows of :data:`FIXED_WINDOWS`
+    run a copy of :func:`_walk_window` compiled with those widths as constants (its loops unrolled, about
+    1.5x as fast); the sums are the same, in the same order, either way. Inlined where it is called, so
+    that a call with a constant ``mode`` compiles that mode's loop alone.
+    """
+    rows, cols, row_window, col_window, cell_window = shape
+    if (row_window, col_window, cell_window) == FIXED_WINDOWS:
+        _walk_window(weights, p, anchor, g, rows, cols, FIXED_WINDOWS[0], FIXED_WINDOWS[1], FIXED_WINDOWS[2], mode,
+                     out)  # fmt: skip
+    else:
+        _walk_window(weights, p, anchor, g, rows, cols, row_window, col_window, cell_window, mode, out)
 
 
 @njit(cache=True, nogil=True, boundscheck=False)
 def _walk(weights: np.ndarray, profiles: np.ndarray, anchors: np.ndarray, gates: np.ndarray, shape: tuple,
           mode: int, out: np.ndarray) -> None:  # fmt: skip
     """:func:`walk_one` for every robot: READ into ``out`` ``(B, 8)``, LEARN with ``gates`` ``(B, 8)``."""
-    sums = np.empty(shape[3] * LANES, dtype=np.float32)
-    for b in range(profiles.shape[0]):
-        walk_one(weights, profiles[b], anchors[b], gates[b if mode == LEARN else 0], shape, mode,
-                 out[0 if mode == LEARN else b], sums)  # fmt: skip
+    if mode == LEARN:  # each loop with its mode a constant (see walk_one)
+        for b in range(profiles.shape[0]):
+            walk_one(weights, profiles[b], anchors[b], gates[b], shape, LEARN, out[0])
+    else:
+        for b in range(profiles.shape[0]):
+            walk_one(weights, profiles[b], anchors[b], gates[0], shape, READ, out[b])
 
 
 @njit(cache=True, nogil=True, boundscheck=False)
@@ -195,16 +218,20 @@ def vectorised(kernel: Dispatcher) -> Callable[..., Any]:
     the kernel's types are then fixed: a call with another layout or type is a TypeError, never a slow
     second compile.
     """
+    ready = False  # a flag, not ``kernel.signatures``: that hashes every nested type, ~70 us a call
 
     def call(*args: Any) -> Any:
-        if not kernel.signatures:
-            previous = numba.config.SLP_VECTORIZE, numba.config.LOOP_VECTORIZE
-            numba.config.SLP_VECTORIZE, numba.config.LOOP_VECTORIZE = True, False
-            try:
-                kernel.compile(tuple(numba.typeof(arg) for arg in args))
-            finally:
-                numba.config.SLP_VECTORIZE, numba.config.LOOP_VECTORIZE = previous
-            kernel.disable_compile()
+        nonlocal ready
+        if not ready:
+            if not kernel.signatures:
+                previous = numba.config.SLP_VECTORIZE, numba.config.LOOP_VECTORIZE
+                numba.config.SLP_VECTORIZE, numba.config.LOOP_VECTORIZE = True, False
+                try:
+                    kernel.compile(tuple(numba.typeof(arg) for arg in args))
+                finally:
+                    numba.config.SLP_VECTORIZE, numba.config.LOOP_VECTORIZE = previous
+                kernel.disable_compile()
+            ready = True
         return kernel(*args)
 
     return call

@@ -1,4 +1,4 @@
-"""The windowed learner's whole step as one compiled loop over the robots (numba).
+"""The windowed learner's whole step as one compiled kernel over the robots (numba).
 
 Steps 1-10 of the paper for every robot, as :meth:`dockbot.phases.rl_learner.ActorCriticLearner.step`
 takes them on the windowed path (read, choose, move, judge, restart, perceive, next value; then the TD
@@ -7,7 +7,8 @@ robot for its choice, three for a near start and two normal ones for a fresh off
 trial restarts). Its pieces are the kernels the stepwise path calls one at a time (:mod:`dockbot.networks.windowed`,
 :func:`dockbot.world.docking.outcome_one`); only the world's sines and cosines are numba's here, not torch's,
 so a fused run follows its own random stream. With a few hundred robots, the stepwise path spends about
-half its time between kernels; a fused step spends none.
+half its time between kernels; a fused step spends none. It goes phase by phase over the robots (all
+reads, then every move and percept, then the next values, then the learning), not robot by robot.
 """
 
 from __future__ import annotations
@@ -48,21 +49,25 @@ def fused_step(weights: np.ndarray, percept: tuple, next_percept: tuple, robots:
     offset_px = np.float32(offset_px)
     distances, lengths, windows, shape = code
     reads, probabilities, action, outcome, length, next_value, gates = out
-    sums = np.empty(shape[3] * LANES, dtype=np.float32)
-    scratch = np.empty(distances[0].shape[0] + 3, dtype=np.float32)
     spare_profile, spare_anchor, spare_read = (
         np.zeros(profiles.shape[1], np.float32),
         anchors[0].copy(),
         reads[0].copy(),
     )
     no_gates = np.zeros(LANES, dtype=np.float32)
-    taken, finite = 0, True
+    # Phase by phase over all robots, not robot by robot: a robot's read, choice, move and percept form one
+    # chain of dependent operations, while the same phase of different robots is independent work that
+    # the CPU overlaps. The weights change only in the last loop, so the order is the stepwise path's.
+    finite = True
     for b in range(x.shape[0]):
-        read = reads[b]
-        walk_one(weights, profiles[b], anchors[b], no_gates, shape, READ, read, sums)
+        walk_one(weights, profiles[b], anchors[b], no_gates, shape, READ, reads[b])
         for i in range(1, 5):
-            finite &= math.isfinite(read[i])
-        action[b] = choose_one(read[1:5], beta, uniform[b, 0], probabilities[b])
+            finite &= math.isfinite(reads[b, i])
+    if not finite:
+        return 0, 0.0, False
+    taken = 0
+    for b in range(x.shape[0]):
+        action[b] = choose_one(reads[b, 1:5], beta, uniform[b, 0], probabilities[b])
         d = distance[action[b]]
         c, s = np.float32(math.cos(phi[b])), np.float32(math.sin(phi[b]))
         x[b], y[b], phi[b] = x[b] - d * c, y[b] - d * s, phi[b] + turn[action[b]]
@@ -71,9 +76,8 @@ def fused_step(weights: np.ndarray, percept: tuple, next_percept: tuple, robots:
         result = outcome_one(x[b], y[b], phi[b], c, s, steps[b], limits, max_steps)
         outcome[b], length[b] = result, steps[b]
         if result == 4:  # a timeout ends the trial but no task: bootstrap from the pose it ended on
-            percept_one(x[b], y[b], c, s, phi[b], offset[b], distances, lengths, windows, spare_profile,
-                        spare_anchor, scratch)  # fmt: skip
-            walk_one(weights, spare_profile, spare_anchor, no_gates, shape, READ, spare_read, sums)
+            percept_one(x[b], y[b], c, s, phi[b], offset[b], distances, lengths, windows, spare_profile, spare_anchor)
+            walk_one(weights, spare_profile, spare_anchor, no_gates, shape, READ, spare_read)
             next_value[b] = spare_read[0]
         if result != 0:  # restart from the pool's next start, or near the docking window
             x[b], y[b], phi[b] = pool[taken, 0], pool[taken, 1], pool[taken, 2]
@@ -87,18 +91,16 @@ def fused_step(weights: np.ndarray, percept: tuple, next_percept: tuple, robots:
             steps[b] = 0
             offset[b, 0], offset[b, 1] = offset_px * normal[b, 0], offset_px * normal[b, 1]
             c, s = np.float32(math.cos(phi[b])), np.float32(math.sin(phi[b]))
-        percept_one(x[b], y[b], c, s, phi[b], offset[b], distances, lengths, windows, next_profiles[b],
-                    next_anchors[b], scratch)  # fmt: skip
-        if result == 0:  # a restarted robot's next value is unused: its trial ended
-            walk_one(weights, next_profiles[b], next_anchors[b], no_gates, shape, READ, spare_read, sums)
+        percept_one(x[b], y[b], c, s, phi[b], offset[b], distances, lengths, windows, next_profiles[b], next_anchors[b])
+    for b in range(x.shape[0]):
+        if outcome[b] == 0:  # a restarted robot's next value is unused: its trial ended
+            walk_one(weights, next_profiles[b], next_anchors[b], no_gates, shape, READ, spare_read)
             next_value[b] = spare_read[0]
-    if not finite:
-        return taken, 0.0, False
     total = 0.0
     for b in range(x.shape[0]):
         terminal = 1 <= outcome[b] <= 3  # docked, hit or lost: no value after it
         delta = gates_one(reads[b, 0], rewards[outcome[b]], next_value[b], terminal, action[b], probabilities[b],
                           rule, gates[b])  # fmt: skip
         total += abs(delta)
-        walk_one(weights, profiles[b], anchors[b], gates[b], shape, LEARN, spare_read, sums)
+        walk_one(weights, profiles[b], anchors[b], gates[b], shape, LEARN, spare_read)
     return taken, total, True

@@ -107,9 +107,10 @@ class ActorCriticLearner:
         self.where_dtype = torch.bfloat16 if matmul_precision() == "bf16" else torch.float32
         self.percept = self._perceive(self.world.x, self.world.y, self.world.phi, self.where_offset)
         self.memory = ReplayMemory(learner.replay_capacity) if learner.replay_capacity else None
-        # Windowed without replay, a step is one compiled loop (dockbot/phases/rl_fused.py); replay learns from
+        # Windowed without replay, a step is one compiled kernel (dockbot/phases/rl_fused.py); replay learns from
         # remembered poses between the robots' steps, so it takes the steps one kernel at a time.
         self.fused = self.windowed is not None and self.memory is None
+        self._fused_args: tuple | None = None  # built at the first fused step (see _fused_constants)
 
     @property
     def network(self) -> ActorCritic:
@@ -244,29 +245,24 @@ class ActorCriticLearner:
         return StepReport(outcome=outcome[ended_at], length=lengths, abs_delta=float(delta.abs().mean()))
 
     def _fused_step(self) -> StepReport:
-        """:meth:`step` as one compiled loop, with its random numbers drawn first (:mod:`dockbot.phases.rl_fused`)."""
+        """:meth:`step` as one compiled kernel, with its random numbers drawn first (:mod:`dockbot.phases.rl_fused`)."""
         cfg, world, count = self.cfg, self.world, self.cfg.num_robots
+        if self._fused_args is None:
+            self._fused_args = self._fused_constants()
+        tables, code, rule, out, (outcome, length) = self._fused_args
         pool = world.reserve_starts(count).numpy()
         uniform = torch.rand(count, 4, generator=self.generator)  # choice, near start, its fwd and lat
         normal = torch.randn(count, 2, generator=self.generator)  # a restarted trial's offset
         profiles, anchors = self.percept
         percept_next = torch.zeros_like(profiles), torch.empty_like(anchors)
-        reads, probabilities, gates = torch.empty(count, 8), torch.empty(count, 4), torch.zeros(count, 8)
-        action, outcome, length = (torch.empty(count, dtype=torch.int64) for _ in range(3))
-        next_value = torch.empty(count)
         w = self.world_cfg
         # Plain floats throughout: the kernel's types are fixed at its first call, and a config's 0 may be an int.
         starts = tuple(map(float, (self.near_start_share(), NEAR_START_MOVES * w.speed * w.dt, w.dock_max_fwd,
                                    w.dock_max_abs_lat, cfg.where_offset_px)))  # fmt: skip
-        rule = (float(cfg.gamma), float(self.critic_rate), float(self.motor_rate), cfg.actor_rule == "advantage")
-        percept = self.window_percept
         taken, total, finite = _fused(
-            self.windowed.flat, (profiles.numpy(), anchors.numpy()), tuple(t.numpy() for t in percept_next),
-            tuple(t.numpy() for t in (world.x, world.y, world.phi, world.steps, self.where_offset)), pool,
-            uniform.numpy(), normal.numpy(), (*kernel_tables(w), w.max_steps), starts,
-            (percept.distances, percept.lengths, percept.windows, self.windowed.walk_shape),
-            float(self.inverse_temperature()), rule,
-            tuple(t.numpy() for t in (reads, probabilities, action, outcome, length, next_value, gates)),
+            self.windowed.flat, (profiles.numpy(), anchors.numpy()), (percept_next[0].numpy(), percept_next[1].numpy()),
+            (world.x.numpy(), world.y.numpy(), world.phi.numpy(), world.steps.numpy(), self.where_offset.numpy()),
+            pool, uniform.numpy(), normal.numpy(), tables, starts, code, float(self.inverse_temperature()), rule, out,
         )  # fmt: skip
         if not finite:
             raise _diverged()
@@ -275,6 +271,22 @@ class ActorCriticLearner:
         self.env_steps += count
         ended = outcome != Outcome.RUNNING
         return StepReport(outcome=outcome[ended], length=length[ended], abs_delta=total / count)
+
+    def _fused_constants(self) -> tuple:
+        """The fused kernel's arguments that stay the same from step to step: tables, code, rule, outputs.
+
+        Built once: with a few robots, building them a step took most of its time. The outputs are
+        overwritten each step (the pads of the gates stay 0); last, the outcome and length tensors among
+        them, the only outputs read after a step (copied into its report).
+        """
+        count, w, cfg, percept = self.cfg.num_robots, self.world_cfg, self.cfg, self.window_percept
+        tables = (*kernel_tables(w), w.max_steps)
+        code = (percept.distances, percept.lengths, percept.windows, self.windowed.walk_shape)
+        rule = (float(cfg.gamma), float(self.critic_rate), float(self.motor_rate), cfg.actor_rule == "advantage")
+        reads, probabilities, gates = torch.empty(count, 8), torch.empty(count, 4), torch.zeros(count, 8)
+        action, outcome, length = (torch.empty(count, dtype=torch.int64) for _ in range(3))
+        out = tuple(t.numpy() for t in (reads, probabilities, action, outcome, length, torch.empty(count), gates))
+        return tables, code, rule, out, (outcome, length)
 
     def _replay(self, inverse_temperature: float) -> None:
         """Learn from a batch of remembered transitions as from new ones (:mod:`dockbot.phases.rl_replay`)."""

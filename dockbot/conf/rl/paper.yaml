@@ -13,7 +13,7 @@ learner:
   anneal_env_steps: null
   rate_robots: null         # the paper has one robot; more (num_robots) add up their changes at these rates
   window_tolerance: 1.0e-12 # the paper's products: the window leaves out only entries of f that are exactly 0
-                            # (the codes zero their tails below 1e-12), in one compiled loop a step; null: the
+                            # (the codes zero their tails below 1e-12), in one compiled kernel a step; null: the
                             # same products as tensor operations
   near_start_share: 0.0     # the paper: every trial starts from the uniform start distribution
   near_start_env_steps: 100000
