@@ -57,7 +57,8 @@ def fused_step(weights: np.ndarray, percept: tuple, next_percept: tuple, robots:
     no_gates = np.zeros(LANES, dtype=np.float32)
     # Phase by phase over all robots, not robot by robot: a robot's read, choice, move and percept form one
     # chain of dependent operations, while the same phase of different robots is independent work that
-    # the CPU overlaps. The weights change only in the last loop, so the order is the stepwise path's.
+    # the CPU overlaps (each loop short enough for its reorder window). The weights change only in the last
+    # loop, so the order is the stepwise path's.
     finite = True
     for b in range(x.shape[0]):
         walk_one(weights, profiles[b], anchors[b], no_gates, shape, READ, reads[b])
@@ -90,7 +91,8 @@ def fused_step(weights: np.ndarray, percept: tuple, next_percept: tuple, robots:
                 )  # float32, as torch
             steps[b] = 0
             offset[b, 0], offset[b, 1] = offset_px * normal[b, 0], offset_px * normal[b, 1]
-            c, s = np.float32(math.cos(phi[b])), np.float32(math.sin(phi[b]))
+    for b in range(x.shape[0]):
+        c, s = np.float32(math.cos(phi[b])), np.float32(math.sin(phi[b]))
         percept_one(x[b], y[b], c, s, phi[b], offset[b], distances, lengths, windows, next_profiles[b], next_anchors[b])
     for b in range(x.shape[0]):
         if outcome[b] == 0:  # a restarted robot's next value is unused: its trial ended
