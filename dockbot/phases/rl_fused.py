@@ -29,7 +29,7 @@ NEAR, PLAIN = 0, 1  # rows of the draws: see fused_step
 def fused_step(weights: np.ndarray, percept: tuple, next_percept: tuple, robots: tuple, pool: np.ndarray,
                uniform: np.ndarray, normal: np.ndarray, world: tuple, starts: tuple, code: tuple, beta: float,
                rule: tuple, out: tuple) -> tuple:  # fmt: skip
-    """One step of every robot; returns ``(pool rows taken, sum of |delta|, whether every drive was finite)``.
+    """One step of every robot; returns ``(trials ended, sum of |delta|, whether every drive was finite)``.
 
     ``percept`` and ``next_percept`` are ``(profiles, anchors)`` (the next one's profiles zero), ``robots``
     ``(x, y, phi, steps, offset)`` changed in place, ``pool`` the world's pre-drawn starts (at least one a
@@ -37,8 +37,9 @@ def fused_step(weights: np.ndarray, percept: tuple, next_percept: tuple, robots:
     draws; ``world`` ``(distance, turn, limits, rewards, max_steps)``, ``starts`` ``(near share, near reach
     px, dock_max_fwd, dock_max_abs_lat, where_offset_px)``, ``code`` ``(distances, lengths, windows, walk
     shape)``, ``rule`` :func:`gates_one`'s. ``out`` is ``(reads (B, 8), probabilities (B, 4), action (B,),
-    outcome (B,), length (B,), next_value (B,), gates (B, 8))``; a step with a drive that is not finite stops before any
-    learning.
+    outcome (B,), ended (2, B), next_value (B,), gates (B, 8))``: the first columns of ``ended`` are the
+    outcome and length of each trial that ended, in the robots' order (each took one pool row); a step
+    with a drive that is not finite stops before any learning.
     """
     profiles, anchors = percept
     next_profiles, next_anchors = next_percept
@@ -48,7 +49,7 @@ def fused_step(weights: np.ndarray, percept: tuple, next_percept: tuple, robots:
     near_reach, dock_fwd, dock_lat = np.float32(near_reach), np.float32(dock_fwd), np.float32(dock_lat)
     offset_px = np.float32(offset_px)
     distances, lengths, windows, shape = code
-    reads, probabilities, action, outcome, length, next_value, gates = out
+    reads, probabilities, action, outcome, ended, next_value, gates = out
     spare_profile, spare_anchor, spare_read = (
         np.zeros(profiles.shape[1], np.float32),
         anchors[0].copy(),
@@ -75,12 +76,13 @@ def fused_step(weights: np.ndarray, percept: tuple, next_percept: tuple, robots:
         steps[b] += 1
         c, s = np.float32(math.cos(phi[b])), np.float32(math.sin(phi[b]))
         result = outcome_one(x[b], y[b], phi[b], c, s, steps[b], limits, max_steps)
-        outcome[b], length[b] = result, steps[b]
+        outcome[b] = result
         if result == 4:  # a timeout ends the trial but no task: bootstrap from the pose it ended on
             percept_one(x[b], y[b], c, s, phi[b], offset[b], distances, lengths, windows, spare_profile, spare_anchor)
             walk_one(weights, spare_profile, spare_anchor, no_gates, shape, READ, spare_read)
             next_value[b] = spare_read[0]
         if result != 0:  # restart from the pool's next start, or near the docking window
+            ended[0, taken], ended[1, taken] = result, steps[b]
             x[b], y[b], phi[b] = pool[taken, 0], pool[taken, 1], pool[taken, 2]
             taken += 1
             if uniform[b, 1] < near_share:

@@ -111,6 +111,7 @@ class ActorCriticLearner:
         # remembered poses between the robots' steps, so it takes the steps one kernel at a time.
         self.fused = self.windowed is not None and self.memory is None
         self._fused_args: tuple | None = None  # built at the first fused step (see _fused_constants)
+        self._fused_robots: tuple | None = None  # the world's tensors and their numpy views
 
     @property
     def network(self) -> ActorCritic:
@@ -249,7 +250,7 @@ class ActorCriticLearner:
         cfg, world, count = self.cfg, self.world, self.cfg.num_robots
         if self._fused_args is None:
             self._fused_args = self._fused_constants()
-        tables, code, rule, out, (outcome, length) = self._fused_args
+        tables, code, rule, out, ended = self._fused_args
         pool = world.reserve_starts(count).numpy()
         uniform = torch.rand(count, 4, generator=self.generator)  # choice, near start, its fwd and lat
         normal = torch.randn(count, 2, generator=self.generator)  # a restarted trial's offset
@@ -259,34 +260,37 @@ class ActorCriticLearner:
         # Plain floats throughout: the kernel's types are fixed at its first call, and a config's 0 may be an int.
         starts = tuple(map(float, (self.near_start_share(), NEAR_START_MOVES * w.speed * w.dt, w.dock_max_fwd,
                                    w.dock_max_abs_lat, cfg.where_offset_px)))  # fmt: skip
+        robots = (world.x, world.y, world.phi, world.steps, self.where_offset)
+        if self._fused_robots is None or any(a is not b for a, b in zip(robots, self._fused_robots[0], strict=True)):
+            self._fused_robots = robots, tuple(t.numpy() for t in robots)  # numpy views, again if a tensor is new
         taken, total, finite = _fused(
             self.windowed.flat, (profiles.numpy(), anchors.numpy()), (percept_next[0].numpy(), percept_next[1].numpy()),
-            (world.x.numpy(), world.y.numpy(), world.phi.numpy(), world.steps.numpy(), self.where_offset.numpy()),
-            pool, uniform.numpy(), normal.numpy(), tables, starts, code, float(self.inverse_temperature()), rule, out,
+            self._fused_robots[1], pool, uniform.numpy(), normal.numpy(), tables, starts, code,
+            float(self.inverse_temperature()), rule, out,
         )  # fmt: skip
         if not finite:
             raise _diverged()
         world.pool = world.pool[taken:]
         self.percept = percept_next
         self.env_steps += count
-        ended = outcome != Outcome.RUNNING
-        return StepReport(outcome=outcome[ended], length=length[ended], abs_delta=total / count)
+        return StepReport(outcome=ended[0, :taken].clone(), length=ended[1, :taken].clone(), abs_delta=total / count)
 
     def _fused_constants(self) -> tuple:
         """The fused kernel's arguments that stay the same from step to step: tables, code, rule, outputs.
 
         Built once: with a few robots, building them a step took most of its time. The outputs are
-        overwritten each step (the pads of the gates stay 0); last, the outcome and length tensors among
-        them, the only outputs read after a step (copied into its report).
+        overwritten each step (the pads of the gates stay 0); last, the ended trials' outcomes and lengths
+        among them, the only output read after a step (copied into its report).
         """
         count, w, cfg, percept = self.cfg.num_robots, self.world_cfg, self.cfg, self.window_percept
         tables = (*kernel_tables(w), w.max_steps)
         code = (percept.distances, percept.lengths, percept.windows, self.windowed.walk_shape)
         rule = (float(cfg.gamma), float(self.critic_rate), float(self.motor_rate), cfg.actor_rule == "advantage")
         reads, probabilities, gates = torch.empty(count, 8), torch.empty(count, 4), torch.zeros(count, 8)
-        action, outcome, length = (torch.empty(count, dtype=torch.int64) for _ in range(3))
-        out = tuple(t.numpy() for t in (reads, probabilities, action, outcome, length, torch.empty(count), gates))
-        return tables, code, rule, out, (outcome, length)
+        action, outcome = torch.empty(count, dtype=torch.int64), torch.empty(count, dtype=torch.int64)
+        ended = torch.empty(2, count, dtype=torch.int64)
+        out = tuple(t.numpy() for t in (reads, probabilities, action, outcome, ended, torch.empty(count), gates))
+        return tables, code, rule, out, ended
 
     def _replay(self, inverse_temperature: float) -> None:
         """Learn from a batch of remembered transitions as from new ones (:mod:`dockbot.phases.rl_replay`)."""
