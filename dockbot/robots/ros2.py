@@ -25,8 +25,10 @@ each command sent, which ``deploy.py robot=video robot.source=run.mcap`` replays
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import dataclasses
+import faulthandler
 import importlib
 import json
 import math
@@ -35,6 +37,7 @@ import statistics
 import sys
 import time
 from collections import deque
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -63,6 +66,7 @@ ZERO_REPEATS = 3  # a stop is sent a few times: one lost message must not leave 
 # deploy.py robot=ros2's exit status for each outcome, so a supervising script knows whether the robot docked
 # (a bad input or option is 2, as everywhere in dockbot; any other failure 1).
 EXIT_STATUS: dict[str, int] = {"docked": 0, "timeout": 3, "SIGINT": 130, "SIGTERM": 143}
+TEARDOWN_SECONDS = 10.0  # the ROS node's destruction and shutdown, at most (see bounded)
 BAG_NAME = "run.mcap"  # robot.record's bag in the run folder
 
 
@@ -310,6 +314,22 @@ class RosDriver:
             self.recorder.close()
 
 
+@contextlib.contextmanager
+def bounded(seconds: float) -> Iterator[None]:
+    """End the process (exit status 1) if the block takes over ``seconds``, every thread's stack on stderr.
+
+    For the ROS middleware's teardown (destroying the node, shutting rclpy down), which DDS can hang (a
+    driver once did not end after Ctrl-C); it runs once the robot's stop is delivered and the run's files
+    and summary are written, so ending the process loses nothing. faulthandler's watchdog is a C thread:
+    it fires even while the hang holds the GIL, and its stacks say where it hung.
+    """
+    faulthandler.dump_traceback_later(seconds, exit=True)
+    try:
+        yield
+    finally:
+        faulthandler.cancel_dump_traceback_later()
+
+
 def deploy_ros2(options: DeployOptions, run_dir: Path, ros_args: list[str] | None = None) -> dict[str, Any]:
     """Drive the robot until docked, the run time is over, Ctrl-C/SIGTERM or an error; it stops on every path.
 
@@ -351,17 +371,25 @@ def deploy_ros2(options: DeployOptions, run_dir: Path, ros_args: list[str] | Non
             driver.event("end", outcome=driver.outcome, error=error)
             driver.wait_until_delivered()
             driver.close()
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
+            if error is None:  # written before the teardown, which bounded() may cut short
+                summary = _write_summary(driver, run, run_dir)
+        with bounded(TEARDOWN_SECONDS):
+            if node is not None:
+                node.destroy_node()
+            rclpy.try_shutdown()
         for number, handler in previous.items():
             signal.signal(number, handler)
+    print(json.dumps(summary))
+    return summary
+
+
+def _write_summary(driver: RosDriver, run: dict[str, Any], run_dir: Path) -> dict[str, Any]:
+    """The run's summary (outcome, counts, seconds, timings), written with its settings to ``summary.json``."""
     summary = {"outcome": driver.outcome, **driver.counts, "seconds": round(time.monotonic() - driver.start, 2),
                **driver.timings_ms()}  # fmt: skip
-    record = {**summary, "checkpoint": str(rl_path), "eye": str(eye_path), "dock_margin": controller.dock_margin,
-              "robot": dataclasses.asdict(robot)}  # fmt: skip
-    if robot.record:
+    record = {**summary, "checkpoint": run["checkpoint"], "eye": run["eye"], "dock_margin": run["dock_margin"],
+              "robot": run["robot"]}  # fmt: skip
+    if driver.robot.record:
         record["bag"] = str(run_dir / BAG_NAME)
     (run_dir / "summary.json").write_text(json.dumps(record, indent=2) + "\n")
-    print(json.dumps(summary))
     return summary
