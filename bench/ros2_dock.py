@@ -101,22 +101,32 @@ def outcomes(runs: list[dict]) -> dict:
             "median_seconds_docked": round(statistics.median(seconds), 1) if seconds else None}  # fmt: skip
 
 
+def run_medians(done: list[dict], timing: str) -> list[float]:
+    """Each run's median of one of the driver's timings (``summary.json``'s ``<timing>_ms``), where it has one."""
+    return [r["driver"][f"{timing}_ms"]["median"] for r in done
+            if (r["driver"].get(f"{timing}_ms") or {}).get("median") is not None]  # fmt: skip
+
+
 def debug_rows(runs: dict[str, list[dict]]) -> dict[str, dict]:
-    """Per debug setting: the runs, docked, the median command gap (ms) and its excess over the period, the latency."""
+    """Per debug setting: the runs, docked, the median command gap (ms) and its excess over the period, the timings.
+
+    The decision latency (frame stamp to command) of a run lies anywhere within a camera period by how its
+    frames fall between its ticks; its compute (the tick's start to the command) is the part the driver's
+    own work changes, so the two settings' computes tell what the debug topics add.
+    """
     rows = {}
     for setting, done in runs.items():
         gaps = [1e3 / r["base"]["command_rate_hz"] for r in done if r["base"] and r["base"]["command_rate_hz"]]
-        latencies = [r["driver"]["decision_latency_ms"]["median"] for r in done
-                     if r["driver"].get("decision_latency_ms", {}).get("median") is not None]  # fmt: skip
-        views = [r["driver"]["debug_view_ms"]["median"] for r in done
-                 if r["driver"].get("debug_view_ms", {}).get("median") is not None]  # fmt: skip
         gap = statistics.median(gaps) if gaps else math.nan
-        latency = statistics.median(latencies) if latencies else math.nan
+        latencies, computes, views = (run_medians(done, t) for t in ("decision_latency", "decision_compute",
+                                                                        "debug_view"))  # fmt: skip
         rows[setting] = {"summary": "debug", "debug_topics": setting, "runs": len(done),
                          "docked": outcomes(done)["docked"], "median_gap_ms": round(gap, 2),
                          "gap_over_period_pct": round(100 * (gap * DEBUG_RATE_HZ / 1e3 - 1), 2),
-                         "median_latency_ms": round(latency, 2),
+                         "median_latency_ms": round(statistics.median(latencies), 2) if latencies else math.nan,
                          "latency_ms_runs": sorted(round(v, 1) for v in latencies),
+                         "median_compute_ms": round(statistics.median(computes), 3) if computes else None,
+                         "compute_ms_runs": sorted(round(v, 2) for v in computes),
                          "median_debug_view_ms": round(statistics.median(views), 3) if views else None}  # fmt: skip
     return rows
 
@@ -218,8 +228,8 @@ def main() -> None:
         print(f"debug topics {row['debug_topics']} ({DEBUG_RATE_HZ:g} Hz, {row['runs']} starts): {row['docked']} "
               "docked, "
               f"median command gap {row['median_gap_ms']} ms ({row['gap_over_period_pct']:+}% of the period), "
-              f"median decision latency {row['median_latency_ms']} ms, debug view {row['median_debug_view_ms']} ms "
-              "a decision")  # fmt: skip
+              f"median decision latency {row['median_latency_ms']} ms (compute {row['median_compute_ms']} ms), "
+              f"debug view {row['median_debug_view_ms']} ms a decision")  # fmt: skip
     # The table's rows as JSON lines too, for a record (bench/record.py).
     for latency, row in rows.items():
         print(json.dumps({"summary": "ros2", "robot": f"fake base, camera latency {latency:g} s", **row}))

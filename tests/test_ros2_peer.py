@@ -103,6 +103,8 @@ def test_the_robot_docks_through_ros2_and_closes_the_gripper(ros_python, forward
     # stall; bench/ros2_dock.py measures the rate over longer runs.
     assert 5 < base["command_rate_hz"] < 20
     assert driver["zero_commands"] >= 3  # the stop on docking
+    # Each decision's compute (its tick's start to its command), the part of its latency the driver adds.
+    assert 0 < driver["decision_compute_ms"]["median"] <= driver["decision_compute_ms"]["max"]
     events = (run / "events.log").read_text()
     assert "docked" in events and "gripper" in events
     rows = (run / "decisions.csv").read_text().splitlines()

@@ -131,6 +131,7 @@ class RosDriver:
         self.stopped_because: str | None = None
         self.counts = {"decisions": 0, "commands": 0, "zero_commands": 0}
         self.latencies: list[float] = []  # seconds from a decision's frame stamp to its command
+        self.compute_seconds: list[float] = []  # seconds from a deciding tick's start to its command
         self.view_seconds: list[float] = []  # seconds each decision's debug view took to publish
         self.sent_at: deque[float] = deque()  # monotonic times of the last second's commands (diagnostics)
         self.view = view or DriverView(node, robot.debug, message_type)
@@ -196,6 +197,7 @@ class RosDriver:
         """If a command period has passed: decide (or stop) and publish one command, then the debug view."""
         if now < self.next_tick:
             return
+        started = time.perf_counter()
         self.next_tick = max(self.next_tick + self.period, now)
         reason = self.watchdog.reason_to_stop(now)
         if reason is not None:
@@ -219,13 +221,14 @@ class RosDriver:
         self.send(step.linear, step.angular)
         decision = step.decision
         if decision is not None:
+            self.compute_seconds.append(time.perf_counter() - started)
             self.latencies.append(self.clock() - self.frame_time)
             said = decision_message(decision, frame, phi, "docked" if decision.docked else "")
             self._record(self.decision_topic, "std_msgs/msg/String", {"data": json.dumps(said)})
             self.record(now, decision)
-            started = time.perf_counter()
+            shown = time.perf_counter()
             self.view.decided(decision, said, self.frame_stamp)
-            self.view_seconds.append(time.perf_counter() - started)
+            self.view_seconds.append(time.perf_counter() - shown)
         if decision is not None and decision.docked:
             self.event("docked", fwd=decision.fwd, lat=decision.lat, phi=self.odometry.phi)
             self.halt()
@@ -296,14 +299,20 @@ class RosDriver:
         return message
 
     def timings_ms(self) -> dict[str, dict[str, float | None]]:
-        """The median and the largest time from a decision's frame stamp to its command, and of its debug view (ms)."""
+        """Median and largest times (ms): frame stamp to command, the tick's start to command, the debug view.
+
+        The latency is the frame's age when the tick starts (0 to a camera period, by how the camera's
+        frames fall between the ticks) plus the decision's compute; the compute alone shows what the
+        driver's own work (such as the debug view) adds.
+        """
 
         def spread(seconds: list[float]) -> dict[str, float | None]:
             if not seconds:
                 return {"median": None, "max": None}
             return {"median": round(1e3 * statistics.median(seconds), 2), "max": round(1e3 * max(seconds), 2)}
 
-        return {"decision_latency_ms": spread(self.latencies), "debug_view_ms": spread(self.view_seconds)}
+        return {"decision_latency_ms": spread(self.latencies), "decision_compute_ms": spread(self.compute_seconds),
+                "debug_view_ms": spread(self.view_seconds)}  # fmt: skip
 
     def close(self) -> None:
         """Close the logs and finish the bag."""
