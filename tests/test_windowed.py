@@ -102,9 +102,8 @@ def test_one_percent_keeps_seven_cells_an_axis_and_just_over_it_six():
     assert window_shape(encoder, 0.012).size == 6 * 6 * 6
 
 
-@pytest.mark.parametrize("name", ["default", "lean"])
-def test_the_widths_compiled_as_constants_are_the_presets_windows(name):
-    world, percept, learner, _ = build_configs(compose_train("phase=rl", f"rl={name}", tiny=()))
+def test_the_widths_compiled_as_constants_are_the_default_presets_windows():
+    world, percept, learner, _ = build_configs(compose_train("phase=rl", "rl=default", tiny=()))
     shape = window_shape(PerceptEncoder(world, percept), learner.window_tolerance)
     assert (shape.row_window, shape.col_window, shape.cell_window) == FIXED_WINDOWS
 

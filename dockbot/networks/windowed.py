@@ -63,7 +63,7 @@ class WindowShape:
 
 
 READ, LEARN = 0, 1  # what walk_one does on a robot's window
-FIXED_WINDOWS = (6, 6, 6)  # the default and lean presets' windows (sigma one cell, tolerance 0.012)
+FIXED_WINDOWS = (6, 6, 6)  # the default preset's windows (sigma one cell, tolerance 0.012)
 
 
 @njit(cache=True, nogil=True, boundscheck=False, fastmath=True, inline="always")
