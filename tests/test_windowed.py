@@ -108,7 +108,7 @@ def test_the_widths_compiled_as_constants_are_the_default_presets_windows():
     assert (shape.row_window, shape.col_window, shape.cell_window) == FIXED_WINDOWS
 
 
-# 0.1, 0.01 and 1e-3 run the kernel with the widths as variables; 0.012 its copy with the widths fixed.
+# 0.1, 0.012 and 1e-3 run the kernel with the widths as variables; 0.01 its copy with the widths fixed.
 @pytest.mark.parametrize("tolerance", [0.1, 0.012, 0.01, 1e-3])
 def test_read_value_and_learning_are_the_dense_products_on_the_window(tolerance):
     encoder = PerceptEncoder(WORLD, PERCEPT)

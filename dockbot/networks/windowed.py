@@ -4,8 +4,8 @@ f = Phi (x) p, and p = rows (x) cols, so f is the product of three unit-peak Gau
 heading cells, the where area's rows and its columns. Along each axis only the cells near the profile's
 peak carry anything; outside a window of :func:`window_width` cells placed by the peak, every profile
 value is below ``tolerance``, so every entry of f left out is below ``tolerance`` of f's unit peak. With
-sigma one cell, the default preset's tolerance of 0.012 keeps 6 cells an axis (216 of its 8064 entries of
-f, under 3%); 0.01 would keep 7 (343).
+sigma one cell, the default preset's tolerance of 0.01 keeps 7 cells an axis (343 of its 8064 entries of
+f, about 4%); 0.012 would keep 6 (216).
 
 The weights are kept cell-major, ``(N, 8)``: the five units' weights of one entry of f side by side (three
 zero pads), so the read or the change of one entry is one 8-wide vector operation. The kernels run one
@@ -63,7 +63,7 @@ class WindowShape:
 
 
 READ, LEARN = 0, 1  # what walk_one does on a robot's window
-FIXED_WINDOWS = (6, 6, 6)  # the default preset's windows (sigma one cell, tolerance 0.012)
+FIXED_WINDOWS = (7, 7, 7)  # the default preset's windows (sigma one cell, tolerance 0.01)
 
 
 @njit(cache=True, nogil=True, boundscheck=False, fastmath=True, inline="always")

@@ -7,8 +7,9 @@ robot for its choice, three for a near start and two normal ones for a fresh off
 trial restarts). Its pieces are the kernels the stepwise path calls one at a time (:mod:`dockbot.networks.windowed`,
 :func:`dockbot.world.docking.outcome_one`); only the world's sines and cosines are numba's here, not torch's,
 so a fused run follows its own random stream. With a few hundred robots, the stepwise path spends about
-half its time between kernels; a fused step spends none. It goes phase by phase over the robots (all
-reads, then every move and percept, then the next values, then the learning), not robot by robot.
+half its time between kernels; a fused step spends none. It goes robot by robot (read, move, percept,
+next value), then learns: with the default's 7-cell windows that was faster than phase by phase over all
+robots.
 """
 
 from __future__ import annotations
@@ -56,20 +57,13 @@ def fused_step(weights: np.ndarray, percept: tuple, next_percept: tuple, robots:
         reads[0].copy(),
     )
     no_gates = np.zeros(LANES, dtype=np.float32)
-    # Phase by phase over all robots, not robot by robot: a robot's read, choice, move and percept form one
-    # chain of dependent operations, while the same phase of different robots is independent work that
-    # the CPU overlaps (each loop short enough for its reorder window). The weights change only in the last
-    # loop, so the order is the stepwise path's.
-    finite = True
+    taken, finite = 0, True
     for b in range(x.shape[0]):
-        walk_one(weights, profiles[b], anchors[b], no_gates, shape, READ, reads[b])
+        read = reads[b]
+        walk_one(weights, profiles[b], anchors[b], no_gates, shape, READ, read)
         for i in range(1, 5):
-            finite &= math.isfinite(reads[b, i])
-    if not finite:
-        return 0, 0.0, False
-    taken = 0
-    for b in range(x.shape[0]):
-        action[b] = choose_one(reads[b, 1:5], beta, uniform[b, 0], probabilities[b])
+            finite &= math.isfinite(read[i])
+        action[b] = choose_one(read[1:5], beta, uniform[b, 0], probabilities[b])
         d = distance[action[b]]
         c, s = np.float32(math.cos(phi[b])), np.float32(math.sin(phi[b]))
         x[b], y[b], phi[b] = x[b] - d * c, y[b] - d * s, phi[b] + turn[action[b]]
@@ -93,13 +87,13 @@ def fused_step(weights: np.ndarray, percept: tuple, next_percept: tuple, robots:
                 )  # float32, as torch
             steps[b] = 0
             offset[b, 0], offset[b, 1] = offset_px * normal[b, 0], offset_px * normal[b, 1]
-    for b in range(x.shape[0]):
-        c, s = np.float32(math.cos(phi[b])), np.float32(math.sin(phi[b]))
+            c, s = np.float32(math.cos(phi[b])), np.float32(math.sin(phi[b]))
         percept_one(x[b], y[b], c, s, phi[b], offset[b], distances, lengths, windows, next_profiles[b], next_anchors[b])
-    for b in range(x.shape[0]):
-        if outcome[b] == 0:  # a restarted robot's next value is unused: its trial ended
+        if result == 0:  # a restarted robot's next value is unused: its trial ended
             walk_one(weights, next_profiles[b], next_anchors[b], no_gates, shape, READ, spare_read)
             next_value[b] = spare_read[0]
+    if not finite:
+        return taken, 0.0, False
     total = 0.0
     for b in range(x.shape[0]):
         terminal = 1 <= outcome[b] <= 3  # docked, hit or lost: no value after it

@@ -27,7 +27,7 @@ learner:
   anneal_env_steps: 2000000  # beta reaches its final value after this many env steps (every robot's moves)
   rate_robots: 256           # the most robots whose changes add up at the full rates: with more, a step's
                              # summed change is scaled by rate_robots / num_robots (raise num_robots alone)
-  window_tolerance: 0.012    # read and learn on the window of f above 1.2% of its peak (6 cells an axis: 216
+  window_tolerance: 0.01     # read and learn on the window of f above 1% of its peak (7 cells an axis: 343
                              # of 8064 entries, dockbot/networks/windowed.py); null: the dense products
   near_start_share: 0.1      # share of trials started a few forward moves short of docking, at first
   near_start_env_steps: 100000  # ... falling linearly to none over this many env steps

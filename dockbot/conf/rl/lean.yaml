@@ -35,9 +35,6 @@ learner:
   replay_updates: 1
   replay_start: 20000
   near_start_env_steps: 200000
-  window_tolerance: 0.01     # 7 cells an axis, the window it was chosen with: with the default's 6 (0.012) it
-                             # learnt a little slower (seeds 0-9 of the collapse bench: mean greedy 0.986 at
-                             # 500k against 0.996, one seed 0.883 at 200k)
 budget:
   env_steps: 1000000
   trials: null
