@@ -19,7 +19,7 @@ from numba import njit
 
 from dockbot.config import build_section
 from dockbot.errors import DockbotError
-from dockbot.networks.windowed import WindowShape
+from dockbot.networks.windowed import ROBOT_LOOP, WindowShape
 from dockbot.world.docking import WorldConfig, target_in_view
 
 
@@ -54,6 +54,9 @@ class PerceptConfig:
 # the value is 7.4 sigma out, far below anything that could change a decision.
 TAIL_CUTOFF = 1e-12
 _TAIL_EXPONENT = math.log(TAIL_CUTOFF) - 1.0
+# The windowed percept's Gaussians by recurrence where every window cell is within this many sigma of the
+# peak: each exponent above -72, so no subnormal (slow on x86) and no overflow of the ratios.
+_RECURRENCE_REACH = 12.0
 
 
 def gaussian(distance: torch.Tensor, sigma: float) -> torch.Tensor:
@@ -251,7 +254,7 @@ def _view_to_distances(
     return source, scale, shift
 
 
-@njit(cache=True, nogil=True, boundscheck=False)
+@njit(cache=True, nogil=True, boundscheck=False, inline="always")
 def percept_one(x: float, y: float, c: float, s: float, phi: float, offset: np.ndarray, distances: tuple,
                 lengths: np.ndarray, windows: np.ndarray, profile: np.ndarray, anchor: np.ndarray) -> None:  # fmt: skip
     """One robot's view and its profiles on its windows, each window placed by its profile's peak.
@@ -260,31 +263,41 @@ def percept_one(x: float, y: float, c: float, s: float, phi: float, offset: np.n
     the heading's cosine ``c`` and sine ``s``, with the trial's ``offset``), but distances and exp only on
     each axis's window of ``w`` cells, whose first cell goes into ``anchor``; ``profile`` must be zero
     outside the windows. ``distances`` is :attr:`dockbot.perception.PerceptEncoder.view_to_distances` as
-    numpy arrays, with evenly spaced centres along each axis (:class:`WindowedPercept` checks it): the
-    peak lies at the fractional cell mu = -d_0 / spacing, and the window starts at ceil(mu - w / 2), so
+    numpy arrays, with evenly spaced centres along each axis (:class:`WindowedPercept` checks it), then each
+    axis's spacing of the centres (in sigma) and exp(-spacing^2): the peak lies at the fractional cell
+    mu = -d_0 / spacing, and the window starts at ceil(mu - w / 2), so
     that every cell left out is at least w / 2 cells from the peak (see
     :func:`dockbot.networks.windowed.window_width`).
     """
-    source, scale, shift = distances
+    source, scale, shift, spacing, decay = distances
     half, tail_exponent, tail_cutoff = np.float32(-0.5), np.float32(_TAIL_EXPONENT), np.float32(TAIL_CUTOFF)
     view = (x * c + y * s + offset[0], y * c - x * s + offset[1], phi)
     start = 0
     for axis in range(3):
-        length, window = lengths[axis], windows[axis]
+        length, window, step = lengths[axis], windows[axis], spacing[axis]
         v = view[source[start]]
         first = 0
         if length > window:
-            peak = -(shift[start] + v * scale[start]) / (shift[start + 1] - shift[start])
+            peak = -(shift[start] + v * scale[start]) / step
             first = min(max(int(math.ceil(peak - np.float32(0.5) * window)), 0), length - window)
         anchor[axis] = first
-        for i in range(start + first, start + first + window):
-            d = shift[i] + v * scale[i]
-            value = math.exp(max(d * d * half, tail_exponent))
-            profile[i] = value if value > tail_cutoff else np.float32(0.0)
+        d = shift[start + first] + v * scale[start + first]
+        if abs(d) + window * abs(step) < _RECURRENCE_REACH:
+            # exp(-(d + step)^2 / 2) = exp(-d^2 / 2) * ratio, ratio = exp(-d step - step^2 / 2), and the next
+            # ratio is this one times exp(-step^2): two exps an axis, not one a cell (the percept's largest cost)
+            value, ratio = math.exp(d * d * half), math.exp(step * (step * half - d))
+            for i in range(start + first, start + first + window):
+                profile[i] = value if value > tail_cutoff else np.float32(0.0)
+                value, ratio = value * ratio, ratio * decay[axis]
+        else:  # far from the peak (a target well outside the field): one exp a cell, its exponent bounded
+            for i in range(start + first, start + first + window):
+                d = shift[i] + v * scale[i]
+                value = math.exp(max(d * d * half, tail_exponent))
+                profile[i] = value if value > tail_cutoff else np.float32(0.0)
         start += length
 
 
-@njit(cache=True, nogil=True, boundscheck=False)
+@njit(**ROBOT_LOOP)
 def _window_percept(x: np.ndarray, y: np.ndarray, phi: np.ndarray, offset: np.ndarray, distances: tuple,
                     lengths: np.ndarray, windows: np.ndarray, profiles: np.ndarray,
                     anchors: np.ndarray) -> None:  # fmt: skip
@@ -294,13 +307,20 @@ def _window_percept(x: np.ndarray, y: np.ndarray, phi: np.ndarray, offset: np.nd
         percept_one(x[b], y[b], c, s, phi[b], offset[b], distances, lengths, windows, profiles[b], anchors[b])
 
 
-def _check_even_spacing(source: np.ndarray, scale: np.ndarray, shift: np.ndarray, lengths: np.ndarray) -> None:
-    """Raise ValueError unless each axis reads one view component, at one scale, from evenly spaced centres."""
+def _even_spacing(source: np.ndarray, scale: np.ndarray, shift: np.ndarray, lengths: np.ndarray) -> np.ndarray:
+    """Each axis's spacing of its centres (in sigma), checked to be even.
+
+    ValueError unless each axis reads one view component, at one scale, from evenly spaced centres. An
+    axis of one cell has spacing 1 (a window of it needs none).
+    """
+    spacing = np.ones(len(lengths), dtype=shift.dtype)
     for axis, (start, length) in enumerate(zip(np.cumsum(lengths) - lengths, lengths, strict=True)):
         cells = slice(start, start + length)
         steps = np.diff(shift[cells])
         if len(set(source[cells])) != 1 or np.ptp(scale[cells]) != 0 or not np.allclose(steps, steps[:1], rtol=1e-5):
             raise ValueError(f"windowed percept: axis {axis}'s centres are not evenly spaced at one scale")
+        spacing[axis] = steps[0] if length > 1 else 1.0
+    return spacing
 
 
 class WindowedPercept:
@@ -314,9 +334,10 @@ class WindowedPercept:
     def __init__(self, encoder: PerceptEncoder, shape: WindowShape) -> None:
         """For ``encoder``'s codes and windows of ``shape``."""
         # numpy arrays once, not a conversion a call: with one robot, such overheads are most of a step
-        self.distances = tuple(t.numpy() for t in encoder.view_to_distances)
+        source, scale, shift = (t.numpy() for t in encoder.view_to_distances)
         self.lengths = np.array([shape.rows, shape.cols, shape.cells])
-        _check_even_spacing(*self.distances, self.lengths)
+        spacing = _even_spacing(source, scale, shift, self.lengths)
+        self.distances = (source, scale, shift, spacing, np.exp(-np.square(spacing)))
         self.windows = np.array([shape.row_window, shape.col_window, shape.cell_window])
 
     def __call__(self, x: torch.Tensor, y: torch.Tensor, phi: torch.Tensor,

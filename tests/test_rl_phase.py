@@ -80,7 +80,9 @@ def test_a_run_that_docked_early_and_then_never_again_has_collapsed_too():
 
 
 def test_a_run_that_ends_before_the_collapse_point_is_not_judged(tmp_path):
-    options = train_options("rl.learner.near_start_share=0", "rl.budget.env_steps=400", "phase.eval.episodes=5")
+    # A docking window of a thousandth of a pixel: no trial can dock, whatever the random stream.
+    options = train_options("rl.learner.near_start_share=0", "world.dock_max_fwd=0.001", "world.dock_max_abs_lat=0.001",
+                            "rl.budget.env_steps=400", "phase.eval.episodes=5")  # fmt: skip
     summary = train_rl(options, tmp_path)
     assert summary["docked"] == 0 and summary["env_steps"] < 100_000  # none docked, but the window is 100 000
     assert summary["collapsed"] is None and summary["docked_at"] == 0

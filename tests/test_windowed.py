@@ -22,11 +22,18 @@ PERCEPT = PerceptConfig(
 Percept = tuple[tuple[torch.Tensor, torch.Tensor], torch.Tensor, torch.Tensor]
 
 
-def percepts(encoder: PerceptEncoder, count: int, seed: int, tolerance: float = 0.01) -> Percept:
+def percepts(
+    encoder: PerceptEncoder, count: int, seed: int, tolerance: float = 0.01, anywhere: bool = False
+) -> Percept:
     """At seeded random starts, each with a random offset of the target: the windowed percept, dense f and
-    the full profiles of :meth:`PerceptEncoder.profiles_from_view`."""
-    starts = fixed_starts(WORLD, count, seed)
-    x, y, phi = starts[:, 0], starts[:, 1], starts[:, 2]
+    the full profiles of :meth:`PerceptEncoder.profiles_from_view`. ``anywhere``: at poses drawn from a box
+    of 120 px around the target at any heading instead, most with the target far outside the field."""
+    if anywhere:
+        x, y, phi = torch.rand(3, count, generator=torch.Generator().manual_seed(seed)).mul(2).sub(1).unbind(0)
+        x, y, phi = 60 * x, 60 * y, math.pi * phi
+    else:
+        starts = fixed_starts(WORLD, count, seed)
+        x, y, phi = starts[:, 0], starts[:, 1], starts[:, 2]
     offset = 2.0 * torch.randn(count, 2, generator=torch.Generator().manual_seed(seed))
     view = (*target_in_view(x, y, phi), phi, offset)
     windowed = WindowedPercept(encoder, window_shape(encoder, tolerance))(x, y, phi, offset)
@@ -55,20 +62,23 @@ def test_every_entry_of_f_left_out_is_below_the_tolerance(tolerance):
     assert math.exp(-((w / 2) ** 2) / 2) <= tolerance < math.exp(-(((w - 1) / 2) ** 2) / 2)
 
 
-@pytest.mark.parametrize("tolerance", [0.012, 0.01])
-def test_the_windowed_percept_is_the_profiles_on_windows_placed_by_their_peaks(tolerance):
+# Anywhere: the profiles far from their peaks too, where the percept takes one exp a cell, not its recurrence.
+@pytest.mark.parametrize(("tolerance", "anywhere"), [(0.012, False), (0.01, False), (0.01, True)])
+def test_the_windowed_percept_is_the_profiles_on_windows_placed_by_their_peaks(tolerance, anywhere):
     encoder = PerceptEncoder(WORLD, PERCEPT)
     shape = window_shape(encoder, tolerance)
-    (profiles, anchors), _, full = percepts(encoder, 400, seed=8, tolerance=tolerance)
+    (profiles, anchors), _, full = percepts(encoder, 400, seed=8, tolerance=tolerance, anywhere=anywhere)
     starts, inside = 0, torch.zeros_like(full, dtype=torch.bool)
     for axis, (length, window) in enumerate([(shape.rows, shape.row_window), (shape.cols, shape.col_window),
                                              (shape.cells, shape.cell_window)]):  # fmt: skip
         for b, first in enumerate(anchors[:, axis].tolist()):
             inside[b, starts + first : starts + first + window] = True
-        # The window holds the peak, and no other placement of it would keep more of the profile.
+        # The window holds the peak (of a profile not wholly below the cut-off), and no other placement of
+        # it would keep more of the profile.
         axis_profile, axis_inside = full[:, starts : starts + length], inside[:, starts : starts + length]
-        assert torch.equal(axis_inside.gather(1, axis_profile.argmax(1, keepdim=True)).squeeze(1),
-                           torch.ones(len(full), dtype=torch.bool))  # fmt: skip
+        seen = axis_profile.amax(1) > 0
+        assert seen.sum() >= len(full) // 10  # the test has peaks to check
+        assert axis_inside.gather(1, axis_profile.argmax(1, keepdim=True)).squeeze(1)[seen].all()
         kept = (axis_profile * axis_inside).sum(1)
         best = axis_profile.unfold(1, window, 1).sum(2).max(1).values
         torch.testing.assert_close(kept, best)
@@ -209,14 +219,15 @@ def test_a_fused_step_is_the_stepwise_rules_on_its_draws(actor_rule, tolerance):
     for _ in range(15):
         learner.step()
     world, b = learner.world, 64
-    pool = world.reserve_starts(b).clone()  # drawn now, so the step below draws only its own numbers
+    # drawn now, so that the step below draws only its choices
+    pool, restart = world.reserve_starts(b).clone(), learner._reserve_restart_draws(b).clone()
     draws = torch.Generator()
     draws.set_state(learner.generator.get_state())
-    uniform, normal = torch.rand(b, 4, generator=draws), torch.randn(b, 2, generator=draws)
+    choice = torch.rand(b, generator=draws)
     expected = WindowedWeights(learner.network.weight, learner.windowed.shape)
     value, drive = expected.read(*learner.percept)
     probabilities = torch.softmax(learner.inverse_temperature() * drive, dim=1)
-    action = (probabilities.cumsum(1)[:, :3] <= uniform[:, :1]).sum(1)
+    action = (probabilities.cumsum(1)[:, :3] <= choice[:, None]).sum(1)
     x, y, phi = move(world_cfg, world.x, world.y, world.phi, action)
     steps = world.steps + 1
     outcome = classify(world_cfg, x, y, phi)
@@ -225,9 +236,11 @@ def test_a_fused_step_is_the_stepwise_rules_on_its_draws(actor_rule, tolerance):
     timeout_value = expected.value(*learner.window_percept(x, y, phi, offset))
     ended = (outcome != Outcome.RUNNING).nonzero().squeeze(1)
     x[ended], y[ended], phi[ended] = pool[: ended.numel()].unbind(1)
-    near = ended[uniform[ended, 1] < learner.near_start_share()]
-    x[near], y[near], phi[near] = 1.5 + 2.7 * uniform[near, 2], 2 * uniform[near, 3] - 1, 0.0
-    offset[ended] = 0.3 * normal[ended]
+    draw = restart[: ended.numel()]  # a restart's row, in the robots' order
+    is_near = draw[:, 0] < learner.near_start_share()
+    near = ended[is_near]
+    x[near], y[near], phi[near] = 1.5 + 2.7 * draw[is_near, 1], 2 * draw[is_near, 2] - 1, 0.0
+    offset[ended] = 0.3 * draw[:, 3:]
     percept_next = learner.window_percept(x, y, phi, offset)
     next_value = torch.where(outcome == Outcome.TIMEOUT, timeout_value, expected.value(*percept_next))
     reward = torch.tensor([0.0, 1.0, -0.3, -0.3, 0.0])[outcome]
@@ -237,6 +250,7 @@ def test_a_fused_step_is_the_stepwise_rules_on_its_draws(actor_rule, tolerance):
     report = learner.step()
     torch.testing.assert_close(torch.stack([world.x, world.y, world.phi]), torch.stack([x, y, phi]))
     assert torch.equal(report.outcome, outcome[ended]) and torch.equal(learner.where_offset, offset)
+    assert torch.equal(learner.restart_draws, restart[ended.numel() :])  # each restart took one row
     assert ended.numel() > 0 and near.numel() > 0 and (outcome == Outcome.TIMEOUT).any()
     torch.testing.assert_close(learner.percept[0], percept_next[0])
     torch.testing.assert_close(learner.windowed.cells, expected.cells)

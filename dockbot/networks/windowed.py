@@ -62,11 +62,21 @@ class WindowShape:
         return self.row_window * self.col_window * self.cell_window
 
 
+# The flags of every kernel that loops over robots. The per-robot helpers are inlined into it
+# (inline="always"), so these flags are theirs too (an inlined function's own flags do not apply):
+# ``contract`` lets LLVM fuse a product and a sum into one FMA (the learning ~20% faster, each result
+# rounded once); ``_nrt=False`` drops numba's reference counting, which otherwise costs two atomic calls
+# for each array view a loop takes, a robot after another (~10% of a fused step): none of these kernels
+# allocates an array. Caller-provided scratch arrays stand in for allocations.
+ROBOT_LOOP: dict[str, Any] = {
+    "cache": True, "nogil": True, "boundscheck": False, "fastmath": {"contract"}, "_nrt": False
+}  # fmt: skip
+
 READ, LEARN = 0, 1  # what walk_one does on a robot's window
 FIXED_WINDOWS = (7, 7, 7)  # the default preset's windows (sigma one cell, tolerance 0.01)
 
 
-@njit(cache=True, nogil=True, boundscheck=False, fastmath=True, inline="always")
+@njit(cache=True, nogil=True, boundscheck=False, inline="always")
 def _row_sums(w: np.ndarray, columns: np.ndarray, width: int) -> tuple:
     """The eight lanes' sums of ``columns[j] * w[8 j + u]`` over one window row of ``width`` cells.
 
@@ -81,7 +91,7 @@ def _row_sums(w: np.ndarray, columns: np.ndarray, width: int) -> tuple:
     return s0, s1, s2, s3, s4, s5, s6, s7
 
 
-@njit(cache=True, nogil=True, boundscheck=False, fastmath=True, inline="always")
+@njit(cache=True, nogil=True, boundscheck=False, inline="always")
 def _walk_window(weights: np.ndarray, p: np.ndarray, anchor: np.ndarray, g: np.ndarray, rows: int, cols: int,
                  row_window: int, col_window: int, cell_window: int, mode: int, out: np.ndarray) -> None:  # fmt: skip
     """:func:`walk_one` on windows of the given widths.
@@ -120,7 +130,7 @@ def _walk_window(weights: np.ndarray, p: np.ndarray, anchor: np.ndarray, g: np.n
         out[0], out[1], out[2], out[3], out[4], out[5], out[6], out[7] = a0, a1, a2, a3, a4, a5, a6, a7
 
 
-@njit(cache=True, nogil=True, boundscheck=False, fastmath=True, inline="always")
+@njit(cache=True, nogil=True, boundscheck=False, inline="always")
 def walk_one(weights: np.ndarray, p: np.ndarray, anchor: np.ndarray, g: np.ndarray, shape: tuple, mode: int,
              out: np.ndarray) -> None:  # fmt: skip
     """Walk one robot's window of f: its eight lanes' weighted sums into ``out`` (READ) or their changes (LEARN).
@@ -139,7 +149,7 @@ def walk_one(weights: np.ndarray, p: np.ndarray, anchor: np.ndarray, g: np.ndarr
         _walk_window(weights, p, anchor, g, rows, cols, row_window, col_window, cell_window, mode, out)
 
 
-@njit(cache=True, nogil=True, boundscheck=False)
+@njit(**ROBOT_LOOP)
 def _walk(weights: np.ndarray, profiles: np.ndarray, anchors: np.ndarray, gates: np.ndarray, shape: tuple,
           mode: int, out: np.ndarray) -> None:  # fmt: skip
     """:func:`walk_one` for every robot: READ into ``out`` ``(B, 8)``, LEARN with ``gates`` ``(B, 8)``."""
@@ -151,7 +161,7 @@ def _walk(weights: np.ndarray, profiles: np.ndarray, anchors: np.ndarray, gates:
             walk_one(weights, profiles[b], anchors[b], gates[0], shape, READ, out[b])
 
 
-@njit(cache=True, nogil=True, boundscheck=False)
+@njit(cache=True, nogil=True, boundscheck=False, inline="always")
 def choose_one(drive: np.ndarray, beta: float, uniform: float, probabilities: np.ndarray) -> int:
     """Eq. 3: the softmax of beta * a over a robot's four drives, and the unit its uniform number picks.
 
@@ -173,14 +183,14 @@ def choose_one(drive: np.ndarray, beta: float, uniform: float, probabilities: np
     return chosen
 
 
-@njit(cache=True, nogil=True, boundscheck=False)
+@njit(**ROBOT_LOOP)
 def _choose(drive: np.ndarray, beta: float, uniform: np.ndarray, probabilities: np.ndarray, action: np.ndarray) -> None:
     """:func:`choose_one` for every robot."""
     for b in range(drive.shape[0]):
         action[b] = choose_one(drive[b], beta, uniform[b], probabilities[b])
 
 
-@njit(cache=True, nogil=True, boundscheck=False)
+@njit(cache=True, nogil=True, boundscheck=False, inline="always")
 def gates_one(value: float, reward: float, next_value: float, terminal: bool, action: int, probabilities: np.ndarray,
               rule: tuple, gates: np.ndarray) -> float:  # fmt: skip
     """Steps 8-10's factors: delta = R + gamma * c' - c (c' = 0 after a terminal move), and each lane's gate.
@@ -201,7 +211,7 @@ def gates_one(value: float, reward: float, next_value: float, terminal: bool, ac
     return d
 
 
-@njit(cache=True, nogil=True, boundscheck=False)
+@njit(**ROBOT_LOOP)
 def _gates(value: np.ndarray, reward: np.ndarray, next_value: np.ndarray, terminal: np.ndarray, action: np.ndarray,
            probabilities: np.ndarray, rule: tuple, delta: np.ndarray, gates: np.ndarray) -> None:  # fmt: skip
     """:func:`gates_one` for every robot."""

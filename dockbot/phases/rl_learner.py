@@ -23,7 +23,7 @@ from dockbot.networks.actor_critic import (
     td_error,
     trace_weight_change,
 )
-from dockbot.networks.windowed import WindowedWeights, WindowShape, vectorised
+from dockbot.networks.windowed import LANES, WindowedWeights, WindowShape, vectorised
 from dockbot.perception import PerceptConfig, PerceptEncoder, WindowedPercept, perceptual_state
 from dockbot.phases.rl_fused import fused_step
 from dockbot.phases.rl_replay import ReplayMemory
@@ -112,6 +112,7 @@ class ActorCriticLearner:
         self.fused = self.windowed is not None and self.memory is None
         self._fused_args: tuple | None = None  # built at the first fused step (see _fused_constants)
         self._fused_robots: tuple | None = None  # the world's tensors and their numpy views
+        self.restart_draws = torch.empty(0, 5)  # see _reserve_restart_draws
 
     @property
     def network(self) -> ActorCritic:
@@ -250,10 +251,9 @@ class ActorCriticLearner:
         cfg, world, count = self.cfg, self.world, self.cfg.num_robots
         if self._fused_args is None:
             self._fused_args = self._fused_constants()
-        tables, code, rule, out, ended = self._fused_args
-        pool = world.reserve_starts(count).numpy()
-        uniform = torch.rand(count, 4, generator=self.generator)  # choice, near start, its fwd and lat
-        normal = torch.randn(count, 2, generator=self.generator)  # a restarted trial's offset
+        tables, code, rule, out, scratch, ended = self._fused_args
+        pool, restart = world.reserve_starts(count).numpy(), self._reserve_restart_draws(count).numpy()
+        choice = torch.rand(count, generator=self.generator)
         profiles, anchors = self.percept
         percept_next = torch.zeros_like(profiles), torch.empty_like(anchors)
         w = self.world_cfg
@@ -265,22 +265,36 @@ class ActorCriticLearner:
             self._fused_robots = robots, tuple(t.numpy() for t in robots)  # numpy views, again if a tensor is new
         taken, total, finite = _fused(
             self.windowed.flat, (profiles.numpy(), anchors.numpy()), (percept_next[0].numpy(), percept_next[1].numpy()),
-            self._fused_robots[1], pool, uniform.numpy(), normal.numpy(), tables, starts, code,
-            float(self.inverse_temperature()), rule, out,
+            self._fused_robots[1], pool, choice.numpy(), restart, tables, starts, code,
+            float(self.inverse_temperature()), rule, out, scratch,
         )  # fmt: skip
         if not finite:
             raise _diverged()
-        world.pool = world.pool[taken:]
+        world.pool, self.restart_draws = world.pool[taken:], self.restart_draws[taken:]
         self.percept = percept_next
         self.env_steps += count
         return StepReport(outcome=ended[0, :taken].clone(), length=ended[1, :taken].clone(), abs_delta=total / count)
 
+    def _reserve_restart_draws(self, count: int) -> torch.Tensor:
+        """The fused step's pre-drawn restart numbers ``(n, 5)``, drawn up to at least ``count`` rows first.
+
+        A row is a restart's: uniform numbers for a near start and its fwd and lat, normal ones for its
+        offset. Drawn a block at a time, as the world's start pool, and taken in order.
+        """
+        if self.restart_draws.shape[0] < count:
+            size = max(self.world.pool_size, count)
+            fresh = torch.cat([torch.rand(size, 3, generator=self.generator),
+                               torch.randn(size, 2, generator=self.generator)], dim=1)  # fmt: skip
+            self.restart_draws = torch.cat([self.restart_draws, fresh])
+        return self.restart_draws
+
     def _fused_constants(self) -> tuple:
-        """The fused kernel's arguments that stay the same from step to step: tables, code, rule, outputs.
+        """The fused kernel's arguments that stay the same from step to step: tables, code, rule, outputs, scratch.
 
         Built once: with a few robots, building them a step took most of its time. The outputs are
-        overwritten each step (the pads of the gates stay 0); last, the ended trials' outcomes and lengths
-        among them, the only output read after a step (copied into its report).
+        overwritten each step (the pads of the gates stay 0), the ended trials' outcomes and lengths among
+        them, the only output read after a step (copied into its report); then the kernel's scratch arrays;
+        last, the ended trials' tensor.
         """
         count, w, cfg, percept = self.cfg.num_robots, self.world_cfg, self.cfg, self.window_percept
         tables = (*kernel_tables(w), w.max_steps)
@@ -290,7 +304,9 @@ class ActorCriticLearner:
         action, outcome = torch.empty(count, dtype=torch.int64), torch.empty(count, dtype=torch.int64)
         ended = torch.empty(2, count, dtype=torch.int64)
         out = tuple(t.numpy() for t in (reads, probabilities, action, outcome, ended, torch.empty(count), gates))
-        return tables, code, rule, out, ended
+        scratch = tuple(t.numpy() for t in (torch.zeros(int(percept.lengths.sum())), torch.zeros(3, dtype=torch.int64),
+                                            torch.zeros(LANES), torch.zeros(LANES)))  # fmt: skip
+        return tables, code, rule, out, scratch, ended
 
     def _replay(self, inverse_temperature: float) -> None:
         """Learn from a batch of remembered transitions as from new ones (:mod:`dockbot.phases.rl_replay`)."""
@@ -321,6 +337,7 @@ class ActorCriticLearner:
             "learner": asdict(self.cfg),
             "env_steps": self.env_steps,
             "memory": None if self.memory is None else self.memory.state_dict(),
+            "restart_draws": self.restart_draws,
         }
 
     def load_state_dict(self, state: dict[str, Any]) -> None:
@@ -333,6 +350,7 @@ class ActorCriticLearner:
         self.traces = None if state["traces"] is None else state["traces"].clone()
         self.generator.set_state(state["generator"])
         self.where_offset = state["where_offset"].clone()
+        self.restart_draws = state.get("restart_draws", torch.empty(0, 5)).clone()  # none in older checkpoints
         if self.memory is not None:
             self.memory.load_state_dict(state["memory"])
         self.percept = self._perceive(self.world.x, self.world.y, self.world.phi, self.where_offset)

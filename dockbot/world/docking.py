@@ -169,7 +169,7 @@ def _reward_table(cfg: WorldConfig, device: torch.device) -> torch.Tensor:
     return torch.tensor([0.0, cfg.reward_docked, cfg.reward_hit, cfg.reward_lost, 0.0, 0.0], device=device)
 
 
-@njit(cache=True, nogil=True, boundscheck=False)
+@njit(cache=True, nogil=True, boundscheck=False, inline="always")
 def outcome_one(x: float, y: float, phi: float, c: float, s: float, steps: int, limits: np.ndarray,
                 max_steps: int) -> int:  # fmt: skip
     """:func:`classify` of one pose (heading cosine ``c`` and sine ``s``) with a timeout after ``max_steps``.
