@@ -70,6 +70,7 @@ def run_recorded(name: str, command: list[str], allow_dirty: bool = False, folde
             "error: tracked files differ from HEAD, so the record's commit would not say what ran "
             "(commit first, or pass --allow-dirty)"
         )
+    folder.mkdir(parents=True, exist_ok=True)  # before the run: a bench of an hour must not end unwritable
     load_before, (total_before, steal_before) = os.getloadavg()[0], cpu_times()
     started = time.perf_counter()
     date = datetime.now(timezone.utc).replace(microsecond=0).isoformat()
