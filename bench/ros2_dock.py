@@ -11,7 +11,9 @@ each latency given is one row. A start counts as docked only if the gripper comm
 stood still on a pose the world calls docked; a gripper command anywhere else is a false dock. The starts
 are the first ``--episodes`` of the rl evaluation's seeded set (12345). Then ``--silence-runs`` runs
 where the base goes silent 0.5 s after the first move measure the time from sensor silence to the first
-zero command (target: the 0.5 s timeout plus one command period). The same starts in the simulator with
+zero command (target: the 0.5 s timeout plus one command period). ``--replay-runs`` starts run with
+``robot.record=true`` and each bag is replayed by ``deploy.py robot=video robot.source=<bag>``: the
+decisions taken again identical to those recorded (target: all). The same starts in the simulator with
 the same eye (read out as the driver reads it: the ideal camera, or ``--calibration``) are the reference row.
 It prints a short JSON line per run, a table, and the table's rows as JSON lines (``"summary"``: ros2, simulator,
 silence).
@@ -79,6 +81,26 @@ def episode(start: list[float], rl: str, eye: str, folder: Path, domain: int, *b
     ended = driver.returncode in (0, 3, 130)  # docked, its run time over, or stopped (robots/ros2.py EXIT_STATUS)
     summary = json.loads(out.strip().splitlines()[-1]) if ended else {"error": err}
     return {"driver": summary, "base": json.loads(result.read_text()) if result.is_file() else None}
+
+
+def replay(bag: Path, folder: Path) -> dict:
+    """``deploy.py robot=video`` on a driver's bag: its summary (decisions, identical, first difference)."""
+    done = subprocess.run([sys.executable, str(ROOT / "deploy.py"), "robot=video", f"robot.source={bag}",
+                           "robot.video=false", f"hydra.run.dir={folder}"],
+                          cwd=ROOT, env={**os.environ, "PYTHONPATH": str(ROOT)}, capture_output=True, text=True,
+                          timeout=600)  # fmt: skip
+    if done.returncode != 0:
+        return {"error": done.stderr.strip().splitlines()[-1] if done.stderr.strip() else f"exit {done.returncode}"}
+    return json.loads(done.stdout.strip().splitlines()[-1])
+
+
+def replay_row(replays: list[dict]) -> dict:
+    """The replays' totals: runs, decisions, identical, the share, the runs with every decision identical."""
+    good = [r for r in replays if "error" not in r]
+    decisions, same = sum(r["decisions"] for r in good), sum(r["identical"] for r in good)
+    return {"summary": "replay", "runs": len(replays), "replayed": len(good), "decisions": decisions,
+            "identical": same, "identical_share": round(same / decisions, 4) if decisions else None,
+            "runs_all_identical": sum(r["identical"] == r["decisions"] for r in good)}  # fmt: skip
 
 
 def run_line(run: dict, **labels) -> str:
@@ -156,6 +178,7 @@ def main() -> None:
     parser.add_argument("--drive", choices=["default", "fast"], default="fast", help="the driver's speeds (DRIVES)")
     parser.add_argument("--silence-runs", type=int, default=5)
     parser.add_argument("--debug-runs", type=int, default=20, help="starts run with the debug topics off and on")
+    parser.add_argument("--replay-runs", type=int, default=5, help="starts recorded (robot.record=true) and replayed")
     parser.add_argument("--calibration", help="the driver's robot.calibration (a calibration.json of deploy.py "
                         "robot=sim); the simulator's row reads the eye the same way")  # fmt: skip
     args = parser.parse_args()
@@ -210,6 +233,16 @@ def main() -> None:
                 debug_runs[setting].append(result)
                 print(run_line(result, debug_topics=setting, start=[round(v, 3) for v in start]), flush=True)
         debugs = debug_rows(debug_runs)
+        replays = []
+        for i, start in enumerate(starts[: args.replay_runs]):
+            folder = Path(scratch) / f"r{i}"
+            result = episode(start, args.rl, args.eye, folder, 161 + i % 30, "--mode", args.mode, "--latency", "0",
+                             "--jitter", str(args.jitter), "--seed", str(i),
+                             driver_args=(*calibrated, "robot.record=true"), drive=args.drive)  # fmt: skip
+            bag = folder / "run" / "run.mcap"
+            replays.append(replay(bag, folder / "replay") if bag.is_file() else {"error": f"no bag at {bag}"})
+            print(run_line(result, replay=i, start=[round(v, 3) for v in start]), json.dumps(replays[-1]), flush=True)
+        replayed = replay_row(replays)
     drive = " ".join(DRIVES[args.drive]) or "the shipped defaults"
     print(f"\nfake base --mode {args.mode}, jitter {args.jitter} s, {CAMERA_HZ:g} Hz camera; driver: {drive}")
     print("| camera latency | docked | false docks | other ends | median command rate | median s to dock |")
@@ -230,6 +263,10 @@ def main() -> None:
               f"median command gap {row['median_gap_ms']} ms ({row['gap_over_period_pct']:+}% of the period), "
               f"median decision latency {row['median_latency_ms']} ms (compute {row['median_compute_ms']} ms), "
               f"debug view {row['median_debug_view_ms']} ms a decision")  # fmt: skip
+    print(
+        f"recorded and replayed ({replayed['replayed']} of {replayed['runs']} runs): {replayed['identical']} of "
+        f"{replayed['decisions']} decisions identical, {replayed['runs_all_identical']} runs all identical"
+    )
     # The table's rows as JSON lines too, for a record (bench/record.py).
     for latency, row in rows.items():
         print(json.dumps({"summary": "ros2", "robot": f"fake base, camera latency {latency:g} s", **row}))
@@ -243,6 +280,7 @@ def main() -> None:
                       "max_zero_after_silence_s": round(max(stops), 3) if stops else None}))  # fmt: skip
     for row in debugs.values():
         print(json.dumps(row))
+    print(json.dumps(replayed))
 
 
 if __name__ == "__main__":
