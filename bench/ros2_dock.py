@@ -241,7 +241,7 @@ def main() -> None:
                              driver_args=(*calibrated, "robot.record=true"), drive=args.drive)  # fmt: skip
             bag = folder / "run" / "run.mcap"
             replays.append(replay(bag, folder / "replay") if bag.is_file() else {"error": f"no bag at {bag}"})
-            print(run_line(result, replay=i, start=[round(v, 3) for v in start]), json.dumps(replays[-1]), flush=True)
+            print(run_line(result, replay=i, start=[round(v, 3) for v in start], replayed=replays[-1]), flush=True)
         replayed = replay_row(replays)
     drive = " ".join(DRIVES[args.drive]) or "the shipped defaults"
     print(f"\nfake base --mode {args.mode}, jitter {args.jitter} s, {CAMERA_HZ:g} Hz camera; driver: {drive}")
