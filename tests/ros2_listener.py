@@ -2,10 +2,12 @@
 
     python tests/ros2_listener.py --out heard.json [--node /dockbot] [--set rate_hz=3.0]
 
-It says ``listener: ready`` on stderr once subscribed; on SIGINT or SIGTERM it writes, per topic, the number
-of messages and a summary of the last one (an image's size and encoding, the percept's layout, the
-decision's keys, the diagnostics' status and keys) to ``--out`` and ends with status 0. ``--set``: once
-the node's parameter service is up, it asks to set that parameter (a float) and keeps the answer.
+It says ``listener: ready`` on stderr once subscribed and ``listener: matched`` once each subscription is
+matched to a publisher (from then on it hears every message of the driver's); on SIGINT or SIGTERM it
+writes, per topic, the number of messages and a summary of the last one (an image's size and encoding,
+the percept's layout, the decision's keys, the diagnostics' status and keys) to ``--out`` and ends with
+status 0. ``--set``: once the node's parameter service is up, it asks to set that parameter (a float) and
+keeps the answer.
 """
 
 import argparse
@@ -73,8 +75,7 @@ def main() -> None:
 
         return hear
 
-    for topic, kind in topics.items():
-        node.create_subscription(kind, topic, listener(topic), 50)
+    subscriptions = [node.create_subscription(kind, topic, listener(topic), 50) for topic, kind in topics.items()]
     answer = None
     if args.set:
         from rclpy.parameter import Parameter
@@ -83,8 +84,12 @@ def main() -> None:
         client = AsyncParameterClient(node, args.node)
         name, value = args.set.split("=")
     print("listener: ready", file=sys.stderr, flush=True)
+    matched = False
     while not stop:
         rclpy.spin_once(node, timeout_sec=0.05)
+        if not matched and all(subscription.get_publisher_count() for subscription in subscriptions):
+            matched = True
+            print("listener: matched", file=sys.stderr, flush=True)
         if args.set and answer is None and client.services_are_ready():
             answer = client.set_parameters([Parameter(name, value=float(value))])
     if answer is not None and answer.done():

@@ -8,6 +8,7 @@ tests are skipped, except in CI, where a missing ROS environment is a failure.
 import json
 import os
 import random
+import select
 import signal
 import subprocess
 import time
@@ -56,35 +57,49 @@ def peer_env(tmp_path):
             "ROS_LOG_DIR": str(tmp_path / "ros_log"), "PYTHONPATH": str(ROOT)}  # fmt: skip
 
 
+def next_line(process, timeout: float) -> str:
+    """The next line ``process`` writes on its stderr, or "" if none comes within ``timeout`` seconds."""
+    ready, _, _ = select.select([process.stderr], [], [], timeout)
+    return process.stderr.readline().strip() if ready else ""
+
+
 def run_peers(ros_python, tmp_path, start, rl, eye, *base_args, driver_args=(), status=0, listen=False):
-    """The fake base and the driver (and, with ``listen``, a listener to the debug topics, started first)."""
+    """The fake base and the driver (and, with ``listen``, a listener to the debug topics).
+
+    With ``listen`` the base starts only once the listener is matched to each of the driver's debug topics:
+    the driver stands until it hears the base, so the listener hears every decision, on a loaded host too.
+    """
     env = peer_env(tmp_path)
     result_file, heard_file = tmp_path / "base.json", tmp_path / "heard.json"
     listener = None
-    if listen:  # subscribed before the driver starts, so that it hears the driver's first messages
+    if listen:
         listen_to = [str(ros_python), str(ROOT / "tests" / "ros2_listener.py"), "--out", str(heard_file)]
         listener = subprocess.Popen(listen_to, cwd=ROOT, env=env, stderr=subprocess.PIPE, text=True)
         assert listener.stderr.readline().strip() == "listener: ready"
-    base = subprocess.Popen([str(ros_python), "-m", "dockbot.robots.fake_base", "--start", start, "--out",
-                             str(result_file), "--plain", "--duration", "40", *base_args],
-                            cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)  # fmt: skip
+    driver = subprocess.Popen([str(ros_python), str(ROOT / "deploy.py"), "robot=ros2", f"checkpoint={rl}",
+                               f"eye={eye}", *DRIVE, *driver_args, f"hydra.run.dir={tmp_path / 'run'}"],
+                              cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)  # fmt: skip
+    base = None
     try:
-        driver = subprocess.run([str(ros_python), str(ROOT / "deploy.py"), "robot=ros2", f"checkpoint={rl}",
-                                 f"eye={eye}", *DRIVE, *driver_args, f"hydra.run.dir={tmp_path / 'run'}"],
-                                cwd=ROOT, env=env, capture_output=True, text=True, timeout=120)  # fmt: skip
+        if listener is not None:
+            assert next_line(listener, timeout=90) == "listener: matched", "the driver's debug topics never matched"
+        base = subprocess.Popen([str(ros_python), "-m", "dockbot.robots.fake_base", "--start", start, "--out",
+                                 str(result_file), "--plain", "--duration", "40", *base_args], cwd=ROOT, env=env,
+                                stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)  # fmt: skip
+        stdout, stderr = driver.communicate(timeout=120)
         base_output = base.communicate(timeout=60)[0]
         if listener is not None:
             listener.send_signal(signal.SIGINT)
             assert listener.wait(timeout=30) == 0, listener.stderr.read()
     finally:
-        base.kill()
-        if listener is not None:
-            listener.kill()
-    assert driver.returncode == status, driver.stderr  # 0: docked, 3: its run time was over
+        for process in (driver, base, listener):
+            if process is not None:
+                process.kill()
+    assert driver.returncode == status, stderr  # 0: docked, 3: its run time was over
     assert result_file.is_file(), base_output
     heard = json.loads(heard_file.read_text()) if listen else None
     return (
-        json.loads(driver.stdout.strip().splitlines()[-1]),
+        json.loads(stdout.strip().splitlines()[-1]),
         json.loads(result_file.read_text()),
         tmp_path / "run",
         heard,
@@ -118,8 +133,8 @@ def test_the_robot_docks_through_ros2_and_closes_the_gripper(ros_python, forward
     assert all(frame.phi == pytest.approx(0.0, abs=1e-9) for frame in recorded[1:])
     # While it drove, the debug topics showed each decision: the eye's input and where activity as 24x16
     # images, the percept, the decision, and the diagnostics.
-    # (A subscriber hears what is published once it is matched, each topic on its own: the first decisions
-    # may come before that, on a loaded host.)
+    # (The base started once the listener was matched, so it heard the first decisions; the last may be
+    # published as the driver ends.)
     said = heard["/dockbot/decision"]["all"]
     decisions = [d for d in said if d["frame"] is not None]  # the others: why it stood (waiting for sensors)
     assert all(d["action"] == "stop" and d["stopped_because"] for d in said if d["frame"] is None)
